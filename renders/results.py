@@ -162,7 +162,7 @@ def render_results(
     Raises:
         ReachError: no such results folder, or no finished run (matching the filters).
     """
-    from suite.store import best_per_task, open_results
+    from suite.runner.store import best_per_task, open_results
     from suite.tasks import TASKS
 
     store = open_results(out_dir)

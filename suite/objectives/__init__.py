@@ -19,7 +19,8 @@ from suite.objectives.reaching import UNSTABLE_RETURN, ReachingObjective
 
 def objective_names() -> list[str]:
     """Names accepted by :func:`objective` (test functions as ``<function>-<dim>[-noisy]``)."""
-    from suite import tasks, testfunctions
+    from suite import tasks
+    from suite.objectives import testfunctions
 
     return list(tasks.TASKS) + [f"{n}-<dim>[-noisy]" for n in testfunctions.FUNCTIONS]
 
@@ -33,7 +34,8 @@ def objective(name: str, seed: int | None = None, **options):
         seed: seeds the noise of noisy objectives.
         options: task options (``nthread``, ``learn_goal``, ``start``); test functions take none.
     """
-    from suite import tasks, testfunctions
+    from suite import tasks
+    from suite.objectives import testfunctions
 
     if name in tasks.TASKS:
         return ReachingObjective(name, seed=seed, **options)

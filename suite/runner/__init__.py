@@ -1,13 +1,13 @@
 """The suite runner: sweeps of (task x optimiser x seed) into a results store.
 
 >>> from suite.runner import load_config, run_sweep
->>> from suite.presets import preset
+>>> from suite.runner.presets import preset
 >>> specs = preset("quick").runs()
 >>> report = run_sweep(specs, "results/quick", engine="local", workers=2)
 
 Modules, one job each: :mod:`~suite.runner.spec` (what a run is, its seeds),
 :mod:`~suite.runner.config` (presets and TOML files, overrides),
-:mod:`~suite.runner.targets` (when a task counts as solved),
+:mod:`~suite.objectives.targets` (when a task counts as solved),
 :mod:`~suite.runner.execute` (one run, in a worker), :mod:`~suite.runner.engines`
 (local processes, Ray), :mod:`~suite.runner.progress` (bars and lines),
 :mod:`~suite.runner.sweep` (the driver and only writer of the results file).

@@ -25,7 +25,7 @@ from typing import Any, Protocol
 from suite.errors import ReachError
 from suite.runner.execute import RunResult, execute_run
 from suite.runner.spec import RunSpec
-from suite.store import RunSummary
+from suite.runner.store import RunSummary
 
 # one BLAS / OpenMP thread per worker: N workers use N cores
 SINGLE_THREAD_ENV = {

@@ -22,9 +22,9 @@ from typing import Any
 
 import numpy as np
 
-from suite.runner import targets
+from suite.objectives import targets
 from suite.runner.spec import RunSpec, derive_seeds
-from suite.store import IterationRecord, RunKey, RunSummary
+from suite.runner.store import IterationRecord, RunKey, RunSummary
 
 FLUSH_SECONDS = 0.5
 

@@ -11,7 +11,7 @@ import sys
 import time
 from typing import TextIO
 
-from suite.store import RunSummary
+from suite.runner.store import RunSummary
 
 
 def _summary_text(summary: RunSummary) -> str:

@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from suite.store import RunKey, canonical_options
+from suite.runner.store import RunKey, canonical_options
 
 
 @dataclass(frozen=True)

@@ -26,7 +26,7 @@ from suite.runner.engines import make_engine
 from suite.runner.execute import build_objective, first_iteration_size
 from suite.runner.progress import Progress
 from suite.runner.spec import RunSpec
-from suite.store import ResultsStore, RunKey, open_results
+from suite.runner.store import ResultsStore, RunKey, open_results
 
 POLL_SECONDS = 0.2
 
@@ -37,7 +37,7 @@ _OPTIMIZER_COST = {"more-rls": 3.0, "more-ls": 3.0, "more-blr": 3.0}
 
 def estimated_cost(spec: RunSpec) -> float:
     """A rough cost of ``spec`` used to start long runs first (shorter tail of a sweep)."""
-    from suite.runner.targets import is_reaching_task
+    from suite.objectives.targets import is_reaching_task
 
     per_episode = _EPISODE_COST[is_reaching_task(spec.task)]
     return spec.budget * per_episode * _OPTIMIZER_COST.get(spec.optimizer, 1.0)
@@ -133,7 +133,7 @@ def run_sweep(
 
 
 def _execute(todo, store: ResultsStore, engine_name, workers, address, bars, report) -> None:
-    from suite.leaderboard import write_leaderboard
+    from suite.report.leaderboard import write_leaderboard
 
     stamp = versions()
     engine = make_engine(engine_name, workers, address)
@@ -170,12 +170,12 @@ def _execute(todo, store: ResultsStore, engine_name, workers, address, bars, rep
 
 
 def _write_outputs(store: ResultsStore, out_dir: Path, plots: bool, bars: Progress) -> None:
-    from suite.leaderboard import write_leaderboard
+    from suite.report.leaderboard import write_leaderboard
 
     path = write_leaderboard(store, out_dir)
     bars.note(f"leaderboard: {path}")
     if plots:
-        from suite.plots import write_plots
+        from suite.report.plots import write_plots
 
         for p in write_plots(store, out_dir / "plots"):
             bars.note(f"plot: {p}")

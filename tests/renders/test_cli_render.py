@@ -16,7 +16,7 @@ SMALL = ["--overlay-size", "160x160", "--video-size", "64x64"]
 
 def _results_folder(path, runs):
     """A results folder made through the store API: finished runs (task, opt, seed, theta, R)."""
-    from suite.store import RunKey, RunSummary, canonical_options, open_results
+    from suite.runner.store import RunKey, RunSummary, canonical_options, open_results
 
     with open_results(path, create=True) as store:
         for task, optimizer, seed, theta, ret in runs:
@@ -81,7 +81,7 @@ def test_wrong_theta_size(tmp_path, capsys):
 
 
 def test_results_folder_without_runs(tmp_path, capsys):
-    from suite.store import open_results
+    from suite.runner.store import open_results
 
     open_results(tmp_path / "empty", create=True).close()
     err = _one_line_error(capsys, main(["render", str(tmp_path / "empty")]))

@@ -11,9 +11,9 @@ import statistics
 
 import pytest
 
-from suite.leaderboard import compute_leaderboard, format_leaderboard, leaderboard_of
+from suite.report.leaderboard import compute_leaderboard, format_leaderboard, leaderboard_of
 from suite.runner import RunSpec, run_sweep
-from suite.store import open_results, results_path
+from suite.runner.store import open_results, results_path
 
 
 @pytest.fixture(scope="module")

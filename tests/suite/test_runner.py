@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from suite.errors import ReachError
-from suite.presets import PRESETS, preset
+from suite.objectives.targets import evaluate
 from suite.runner import (
     RunSpec,
     apply_overrides,
@@ -17,7 +17,7 @@ from suite.runner import (
     parse_seeds,
 )
 from suite.runner.execute import build_objective, first_iteration_size
-from suite.runner.targets import evaluate
+from suite.runner.presets import PRESETS, preset
 
 
 class ListSink:

@@ -13,7 +13,7 @@ import time
 import pytest
 
 from suite.runner import RunSpec, run_sweep
-from suite.store import open_results, results_path
+from suite.runner.store import open_results, results_path
 
 # columns that are the run's numbers (times and ids are not)
 RUN_COLUMNS = ("task, optimizer, options, seed, budget, status, error, stop_reason, dim, "

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from suite.errors import ReachError
-from suite.store import (
+from suite.runner.store import (
     SCHEMA_VERSION,
     IterationRecord,
     ResultsStore,

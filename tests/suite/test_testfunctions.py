@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from suite.testfunctions import TEST_FUNCTIONS, make_test_function
+from suite.objectives.testfunctions import TEST_FUNCTIONS, make_test_function
 
 
 @pytest.mark.parametrize("name", ["rosenbrock-15", "sphere-10", "ellipsoid-8", "rastrigin-5"])
@@ -76,7 +76,7 @@ def test_unknown_names():
 
 
 def test_evaluate_flags_points_below_the_target_from_noise_free_values():
-    from suite.testfunctions import TARGET_F, make_test_function
+    from suite.objectives.testfunctions import TARGET_F, make_test_function
 
     obj = make_test_function("rosenbrock-4-noisy", seed=0)
     X = np.vstack([np.ones(4), np.ones(4) + 1e-3, np.zeros(4)])

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 
-from suite.leaderboard import FORMATS, leaderboard_of
+from suite.report.leaderboard import FORMATS, leaderboard_of
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

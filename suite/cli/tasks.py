@@ -16,12 +16,9 @@ def task_table(include_test_functions: bool = False) -> str:
 
     rows = [(name, spec.description) for name, spec in tasks.TASKS.items()]
     if include_test_functions:
-        try:
-            from suite import testfunctions
-        except ImportError:  # test functions land with the optimisers
-            testfunctions = None
-        if testfunctions is not None:
-            rows += [(f"{name}-D", desc) for name, desc in testfunctions.describe().items()]
+        from suite.objectives import testfunctions
+
+        rows += [(f"{name}-D", desc) for name, desc in testfunctions.describe().items()]
     width = max(len(name) for name, _ in rows)
     lines = [f"{'task'.ljust(width)}  description", f"{'-' * width}  {'-' * 11}"]
     lines += [f"{name.ljust(width)}  {desc}" for name, desc in rows]

@@ -23,7 +23,7 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 
 from more import OPTIMIZERS, make_optimizer
-from suite.testfunctions import make_test_function
+from suite.objectives.testfunctions import make_test_function
 
 THRESHOLDS = (1.0, 1e-2, 1e-4, 1e-8)
 DEFAULT_BUDGET = {8: 15_000, 15: 25_000}

@@ -21,8 +21,8 @@ import sys
 from pathlib import Path
 
 from suite.errors import ReachError
-from suite.presets import PRESETS, preset
 from suite.runner.config import apply_overrides, load_config, parse_budget, parse_seeds
+from suite.runner.presets import PRESETS, preset
 from suite.runner.sweep import run_sweep
 
 DEFAULT_PRESET = "quick"

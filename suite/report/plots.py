@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from suite.store import ResultsStore, RunRow
+from suite.runner.store import ResultsStore, RunRow
 
 GRID_POINTS = 200
 REGRET_FLOOR = 1e-12
@@ -52,7 +52,7 @@ def write_plots(store: ResultsStore, plot_dir: str | Path) -> list[Path]:
     matplotlib.use("Agg", force=True)
     import matplotlib.pyplot as plt
 
-    from suite.runner.targets import describe_target, is_reaching_task
+    from suite.objectives.targets import describe_target, is_reaching_task
 
     by_task = _finished(store)
     if not by_task:

@@ -1,9 +1,9 @@
 """``reach bench KIND [options]``: the project's benchmarks.
 
 * ``throughput``: episodes per second of the objective vs raw ``mujoco.rollout`` and the
-  dm_control step loop (:mod:`suite.bench_throughput`);
+  dm_control step loop (:mod:`suite.bench.throughput`);
 * ``optimizers``: sample efficiency and step time of every optimiser
-  (:mod:`suite.bench_optimizers`);
+  (:mod:`suite.bench.optimizers`);
 * ``rendering``: frames per second of the renderer vs raw ``mujoco.Renderer``
   (:mod:`renders.bench`).
 
@@ -16,8 +16,8 @@ import argparse
 import importlib
 
 BENCHMARKS = {
-    "throughput": "suite.bench_throughput",
-    "optimizers": "suite.bench_optimizers",
+    "throughput": "suite.bench.throughput",
+    "optimizers": "suite.bench.optimizers",
     "rendering": "renders.bench",
 }
 

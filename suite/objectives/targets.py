@@ -5,7 +5,7 @@ objective          target (what ``solved`` means)
 =================  =======================================================================
 reaching tasks     the tip within ``spec.success_tolerance`` (1 cm) of every waypoint at its
                    step, without collision: ``obj.evaluate``'s ``solved``
-test functions     noise-free ``f(x) < 1e-8`` (``suite.testfunctions.TARGET_F``), also for
+test functions     noise-free ``f(x) < 1e-8`` (``suite.objectives.testfunctions.TARGET_F``), also for
                    the ``-noisy`` variants: ``obj.evaluate``'s ``solved``
 =================  =======================================================================
 """
@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from suite.testfunctions import TARGET_F as TEST_FUNCTION_TARGET
+from suite.objectives.testfunctions import TARGET_F as TEST_FUNCTION_TARGET
 
 
 def is_reaching_task(task: str) -> bool:

@@ -13,11 +13,11 @@ import sys
 # sub-command -> (module, one-line help). Each module defines
 # ``add_arguments(parser)`` and ``run(args) -> int``; modules are imported only when used.
 COMMANDS: dict[str, tuple[str, str]] = {
-    "tasks": ("suite.cli_tasks", "list the tasks and test functions"),
-    "run": ("suite.cli_run", "run a sweep of task x optimiser x seed"),
-    "leaderboard": ("suite.cli_leaderboard", "print the leaderboard of a results folder"),
-    "render": ("suite.cli_render", "render best episodes or a weight vector off-screen"),
-    "bench": ("suite.cli_bench", "speed and sample-efficiency benchmarks"),
+    "tasks": ("suite.cli.tasks", "list the tasks and test functions"),
+    "run": ("suite.cli.run", "run a sweep of task x optimiser x seed"),
+    "leaderboard": ("suite.cli.leaderboard", "print the leaderboard of a results folder"),
+    "render": ("suite.cli.render", "render best episodes or a weight vector off-screen"),
+    "bench": ("suite.cli.bench", "speed and sample-efficiency benchmarks"),
 }
 
 

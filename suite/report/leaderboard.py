@@ -3,7 +3,7 @@
 For each task and optimiser (with its options), over the finished runs:
 
 * ``success``: fraction of runs that reached the task's target
-  (:mod:`suite.runner.targets`);
+  (:mod:`suite.objectives.targets`);
 * ``median episodes``: median of the episodes to target over the successful runs
   (the 1-based index of the first episode that reached it);
 * ``aRT``: the average running time of COCO (Hansen et al. 2016): episodes spent over all
@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from suite.store import ResultsStore, RunRow, open_results
+from suite.runner.store import ResultsStore, RunRow, open_results
 
 FORMATS = ("md", "html", "csv")
 LEADERBOARD_FILE = "leaderboard.md"
@@ -91,7 +91,7 @@ def aggregate(task: str, optimizer: str, options: dict, runs: list[RunRow]) -> E
 
 def compute_leaderboard(store: ResultsStore) -> Leaderboard:
     """The leaderboard of every task in ``store``."""
-    from suite.runner.targets import describe_target
+    from suite.objectives.targets import describe_target
 
     groups: dict[tuple[str, str, str], list[RunRow]] = {}
     left_out = 0
