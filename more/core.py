@@ -38,6 +38,9 @@ Robust numerics:
   of clipped eigenvalues is recorded.  (MORE reference implementations do the same; a
   direction without negative curvature is then driven by the linear term and the KL
   bound alone.)
+* When nlopt fails on the dual, a one-dimensional solver that always converges takes
+  over (:func:`more.dual.solve_profile_dual`); ``dual_fallbacks`` counts those updates
+  and ``last_update_info["dual_fallback"]`` marks them.
 * A failed update (non-finite model, surrogate exception, infeasible dual, covariance
   not positive definite) keeps the old distribution; the reason is in
   ``last_update_info["reason"]``.  Non-finite numbers never reach ``mean``/``cov``.
@@ -171,6 +174,7 @@ class MORE:
         self.iteration = 0
         self.evaluations = 0
         self.failures = 0
+        self.dual_fallbacks = 0  # updates whose dual nlopt failed on (more.dual, fallback)
         self.eta, self.omega = 1.0, 1.0
         self.best_x: np.ndarray | None = None
         self.best_return = -math.inf
@@ -277,7 +281,9 @@ class MORE:
             clipped_eigenvalues=n_clipped,
             dual=sol.message,
             dual_evaluations=sol.evaluations,
+            dual_fallback=sol.fallback,
         )
+        self.dual_fallbacks += int(sol.fallback)
         if not sol.feasible:
             self._fail(info, f"dual infeasible: {sol.message}")
             return

@@ -28,6 +28,14 @@ section 5.1) and box bounds; afterwards the constraints are checked and, if viol
 beyond tolerance, repaired by a one-dimensional search: for a given eta the omega with
 ``H(pi) = beta`` is closed-form, and eta is raised (bisection in log eta) until
 ``KL <= eps``; as ``eta -> inf`` ``pi -> q``, which is feasible whenever ``H(q) >= beta``.
+
+When nlopt raises (``RoundoffLimited`` and the like, 1-4 % of iterations on the reaching
+task) the dual is solved by :func:`solve_profile_dual` instead, which always converges:
+``omega`` is eliminated in closed form and the remaining convex one-dimensional problem
+in ``log eta`` is solved by Brent's method on its derivative ``eps - KL``.  The solution
+is marked (``DualSolution.fallback``; :attr:`more.core.MORE.dual_fallbacks` counts them).
+Before, the warm start ``(eta0, omega0)`` was returned unoptimised whenever it happened
+to be feasible, i.e. the update silently took a step far inside the trust region.
 """
 
 from __future__ import annotations
@@ -37,6 +45,7 @@ from dataclasses import dataclass
 
 import nlopt
 import numpy as np
+from scipy.optimize import brentq
 
 LOG_BOUNDS = (math.log(1e-20), math.log(1e20))
 KL_RTOL = 1e-4
@@ -56,6 +65,7 @@ class DualSolution:
     feasible: bool
     message: str
     evaluations: int
+    fallback: bool = False  # nlopt failed; solved by :func:`solve_profile_dual`
 
 
 class Dual:
@@ -193,14 +203,58 @@ def _solve_scaled(
         eta = math.exp(x[0])
         omega = math.exp(x[1]) if with_entropy else 0.0
     except (nlopt.RoundoffLimited, nlopt.nlopt.exception, RuntimeError, ValueError) as exc:
-        message = f"lbfgs failed ({type(exc).__name__}: {exc})"
-        eta, omega = eta0, omega0 if with_entropy else 0.0
+        eta, omega, ok, kl, h = solve_profile_dual(dual)
+        message = f"lbfgs failed ({type(exc).__name__}: {exc}); 1-d profile dual (brent)"
+        if not ok:
+            message += "; infeasible"
+        mean, var = dual.distribution(eta, omega)
+        return DualSolution(eta, omega, mean, var, kl, h, ok, message, dual.evaluations, True)
     ok, kl, h = dual.feasible(eta, omega)
     if not ok or not (math.isfinite(eta) and math.isfinite(omega)):
         eta, omega, ok, kl, h = _repair(dual, eta)
         message += "; constraints repaired by 1-d search" if ok else "; infeasible"
     mean, var = dual.distribution(eta, omega)
     return DualSolution(eta, omega, mean, var, kl, h, ok, message, dual.evaluations)
+
+
+def solve_profile_dual(dual: Dual) -> tuple[float, float, bool, float, float]:
+    """The dual's minimiser by a one-dimensional search; ``(eta, omega, ok, kl, entropy)``.
+
+    For fixed ``eta``, ``dg/domega = H(pi) - beta`` increases with ``omega`` (the new
+    covariance is ``(eta + omega) F`` and ``F`` does not depend on ``omega``), so the
+    minimising ``omega*(eta) >= 0`` is the closed form of :meth:`Dual.omega_for_entropy`.
+    The profile ``g(eta, omega*(eta))`` is convex (a partial minimum of the convex dual)
+    with derivative ``eps - KL(pi_eta || q)`` (Danskin), hence ``KL`` decreases along it
+    and the minimiser over ``log eta`` in ``LOG_BOUNDS`` is
+
+    * the lower bound, if ``KL <= eps`` already there (KL bound inactive);
+    * the root of ``KL(eta) = eps`` (Brent's method; the KL bound is then tight);
+    * none (``ok`` False), if ``KL > eps`` even at the upper bound (``H(q) < beta``).
+
+    The result is nudged upwards in ``log eta`` until :meth:`Dual.feasible` accepts it.
+    """
+    lo, hi = LOG_BOUNDS
+
+    def excess(t: float) -> float:
+        dual.evaluations += 1
+        e = math.exp(t)
+        mean, var = dual.distribution(e, dual.omega_for_entropy(e))
+        kl = dual.kl(mean, var)
+        return kl - dual.epsilon if math.isfinite(kl) else math.inf
+
+    if excess(lo) <= 0.0:
+        t = lo
+    elif excess(hi) > 0.0:
+        t = hi
+    else:
+        t = float(brentq(excess, lo, hi, xtol=1e-14, rtol=1e-15, maxiter=500))
+        step = 1e-12
+        while not dual.feasible(math.exp(t), dual.omega_for_entropy(math.exp(t)))[0] and t < hi:
+            t, step = min(t + step, hi), 4.0 * step
+    eta = math.exp(t)
+    omega = dual.omega_for_entropy(eta)
+    ok, kl, h = dual.feasible(eta, omega)
+    return eta, omega, ok, kl, h
 
 
 def _repair(dual: Dual, eta: float) -> tuple[float, float, bool, float, float]:
