@@ -19,6 +19,7 @@ BENCHMARKS = {
     "throughput": "suite.bench.throughput",
     "optimizers": "suite.bench.optimizers",
     "rendering": "renders.bench",
+    "scaling": "suite.bench.scaling",
 }
 
 
