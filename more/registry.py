@@ -64,6 +64,7 @@ from more.blr import BLR
 from more.cma import CMAES
 from more.core import MORE, default_samples
 from more.features import n_features
+from more.kf import KF, AdaptiveNoiseKF
 from more.ls import LS
 from more.random_search import RandomSearch
 from more.rls import RLS
@@ -119,6 +120,9 @@ SURROGATE_OPTIONS = {
         "reward_clip",
     ),
 }
+_KF_OPTIONS = ("drift", "kl_noise", "noise_var", "prior_var", "whiten", "normalize")
+SURROGATE_OPTIONS["kf"] = (*_KF_OPTIONS, "reward_transform", "reward_clip")
+SURROGATE_OPTIONS["kf-noise"] = (*SURROGATE_OPTIONS["kf"], "noise_forgetting", "noise_prior_count")
 
 
 @dataclass(frozen=True)
@@ -133,7 +137,7 @@ class OptimizerSpec:
 
 
 def _more_builder(kind: str) -> Callable[..., Optimizer]:
-    surrogate_cls = {"rls": RLS, "ls": LS, "blr": BLR}[kind]
+    surrogate_cls = {"rls": RLS, "ls": LS, "blr": BLR, "kf": KF, "kf-noise": AdaptiveNoiseKF}[kind]
 
     def build(dim, mean, sigma, seed, **opts) -> MORE:
         sur_opts = {k: opts.pop(k) for k in list(opts) if k in SURROGATE_OPTIONS[kind]}
@@ -259,6 +263,30 @@ def _blr_defaults(d: int) -> dict[str, Any]:
     }
 
 
+def _kf_defaults(d: int, learn_noise: bool = False) -> dict[str, Any]:
+    """``more-kf`` / ``more-kf-noise`` (:mod:`more.kf`): more-rls's schedule, no pool.
+
+    The pool holds only the current batch (it supplies the reward normalisation; every
+    sample enters the filter once).  Measurements: ``docs/more-tuning.md``.
+    """
+    n = default_rls_samples(d)
+    opts = {
+        "samples": n,
+        "pool_size": n,
+        "epsilon": DEFAULT_RLS_EPSILON,
+        "gamma": default_gamma(d),
+        "step_ref": DEFAULT_STEP_REF,
+        "drift": 1e-3,
+        "kl_noise": 0.0,
+        "noise_var": 1.0,
+        "prior_var": 1.0,
+        **_reward_defaults(),
+    }
+    if learn_noise:
+        opts.update(noise_forgetting=0.99, noise_prior_count=2.0)
+    return opts
+
+
 OPTIMIZERS: dict[str, OptimizerSpec] = {
     "more-rls": OptimizerSpec(
         "more-rls",
@@ -280,6 +308,20 @@ OPTIMIZERS: dict[str, OptimizerSpec] = {
         MORE_OPTIONS + SURROGATE_OPTIONS["blr"],
         _blr_defaults,
         _more_builder("blr"),
+    ),
+    "more-kf": OptimizerSpec(
+        "more-kf",
+        "MORE with a pool-free Kalman-filter surrogate and prediction step (thesis 6.2)",
+        MORE_OPTIONS + SURROGATE_OPTIONS["kf"],
+        _kf_defaults,
+        _more_builder("kf"),
+    ),
+    "more-kf-noise": OptimizerSpec(
+        "more-kf-noise",
+        "more-kf with the measurement noise learned online (variational Bayes)",
+        MORE_OPTIONS + SURROGATE_OPTIONS["kf-noise"],
+        lambda d: _kf_defaults(d, learn_noise=True),
+        _more_builder("kf-noise"),
     ),
     "cmaes": OptimizerSpec(
         "cmaes",

@@ -28,7 +28,9 @@ def minimise(name, f, dim, mean, sigma, budget, seed=0, **options):
 
 
 def test_registry_names():
-    assert set(OPTIMIZERS) == {"more-rls", "more-ls", "more-blr", "cmaes", "random"}
+    assert set(OPTIMIZERS) == {
+        "more-rls", "more-ls", "more-blr", "more-kf", "more-kf-noise", "cmaes", "random"
+    }  # fmt: skip
 
 
 @pytest.mark.parametrize("name", ["more-rls", "cmaes"])
