@@ -28,30 +28,70 @@ def unknown_name(kind: str, name: str, choices: Iterable[str]) -> ReachError:
     return ReachError(f"unknown {kind} {name!r}{hint} (known: {', '.join(choices)})")
 
 
-def as_finite_array(value, name: str, shape: tuple[int | None, ...]) -> np.ndarray:
-    """Return ``value`` as a float64 array of ``shape`` (None = any size), all finite."""
+_REAL_KINDS = "fiu"  # numpy dtype kinds accepted as numbers: real floating, signed, unsigned
+_KIND_NAMES = {"b": "booleans", "c": "complex numbers", "O": "Python objects", "U": "strings",
+               "S": "bytes", "V": "structured records", "M": "datetimes", "m": "timedeltas"}
+
+
+def _shape_text(shape: tuple[int | None, ...]) -> str:
+    return "(" + ", ".join("N" if s is None else str(s) for s in shape) + ")"
+
+
+def _as_real_array(value, name: str) -> np.ndarray:
+    """``value`` as a numpy array of real numbers (not yet converted to float64).
+
+    Booleans, complex numbers (whose imaginary part a float conversion would drop),
+    strings and objects are refused: they are not weight vectors, and converting them
+    silently would evaluate something else than what was given.
+    """
     try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
+        raw = np.asarray(value)
+    except (TypeError, ValueError) as exc:  # ragged nesting, objects numpy cannot hold
         raise ReachError(
-            f"{name}: expected an array of numbers, got {type(value).__name__}"
+            f"{name}: expected an array of real numbers, got a {type(value).__name__} that is "
+            "not one (rows of different lengths or mixed nesting)"
         ) from exc
-    want = "(" + ", ".join("N" if s is None else str(s) for s in shape) + ")"
-    if arr.ndim != len(shape) or any(
-        s is not None and a != s for a, s in zip(arr.shape, shape, strict=False)
+    if raw.dtype.kind not in _REAL_KINDS:
+        what = _KIND_NAMES.get(raw.dtype.kind, f"dtype {raw.dtype}")
+        raise ReachError(
+            f"{name}: expected real numbers (floating or integer), got {what} "
+            f"(dtype {raw.dtype}, shape {raw.shape})"
+        )
+    return raw
+
+
+def as_finite_array(value, name: str, shape: tuple[int | None, ...]) -> np.ndarray:
+    """Return ``value`` as a float64 array of ``shape`` (None = any size >= 1), all finite.
+
+    Refused with a :class:`ReachError` naming ``name``: anything that is not an array of
+    real numbers (bool, complex, strings, objects, ragged lists), a wrong number of
+    dimensions or a wrong size, an empty batch (a ``None`` dimension of size 0: MuJoCo's
+    rollout crashes the interpreter on it), and NaN or infinite values (also integers too
+    large for float64).
+    """
+    raw = _as_real_array(value, name)
+    want = _shape_text(shape)
+    if raw.ndim != len(shape) or any(
+        s is not None and a != s for a, s in zip(raw.shape, shape, strict=False)
     ):
-        raise ReachError(f"{name}: expected shape {want}, got {arr.shape}")
+        raise ReachError(f"{name}: expected shape {want}, got {raw.shape}")
+    if raw.size == 0:
+        raise ReachError(f"{name}: expected shape {want} with N >= 1, got an empty {raw.shape}")
+    with np.errstate(over="ignore"):
+        arr = raw.astype(np.float64)
     if not np.all(np.isfinite(arr)):
         bad = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
-        raise ReachError(f"{name}: expected finite values, got {arr[bad]} at index {bad}")
+        raise ReachError(f"{name}: expected finite values, got {raw[bad]} at index {bad}")
     return arr
 
 
 def positive(value, name: str) -> float:
     """Return ``value`` as a float, refusing NaN, inf, zero and negatives."""
+    if isinstance(value, bool | np.bool_):
+        raise ReachError(f"{name}: expected a positive number, got the boolean {value!r}")
     try:
         x = float(value)
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:
         raise ReachError(f"{name}: expected a positive number, got {value!r}") from exc
     if not np.isfinite(x) or x <= 0:
         raise ReachError(f"{name}: expected a positive finite number, got {value!r}")
