@@ -7,14 +7,24 @@
   Included by every task scene (models/<task>.xml); elements that code reads are named.
 
   Links: capsules of radius 0.05 and mass 1 kg. Tracking: each joint has a position
-  actuator (kp = 1e4 N m/rad) with actuator damping (kv = 200 N m s/rad) plus joint
-  armature 1 kg m^2; the implicitfast integrator integrates the damping implicitly, so one
-  0.01 s physics step per control step is stable. Measured (tests/suite/test_tasks.py::
-  test_tracking): 2 s minimum-jerk movements of up to 1.5 rad per joint are followed within
-  0.025 rad at every step and settle to 3e-4 rad 0.3 s later; halving the timestep to
-  0.005 s changes the tracking error by less than 0.002 rad, so 0.01 s is kept (it is the
-  largest lever on episode throughput). Heavier links (8.4 kg, density 1000) lagged by
-  0.27 rad with the same gains. No gravity: the arm moves in the horizontal plane.
+  actuator (kp = 1e4 N m/rad) whose force is limited to 8000 N m, plus joint damping
+  (200 N m s/rad) and joint armature 1 kg m^2; the implicitfast integrator integrates the
+  damping implicitly, so one 0.01 s physics step per control step is stable. Measured
+  (tests/suite/test_tasks.py::test_tracking): 2 s minimum-jerk movements of up to 1.5 rad
+  per joint are followed within 0.025 rad at every step and settle to 3e-4 rad 0.3 s later;
+  halving the timestep to 0.005 s changes the tracking error by less than 0.002 rad, so
+  0.01 s is kept (it is the largest lever on episode throughput). Heavier links (8.4 kg,
+  density 1000) lagged by 0.27 rad with the same gains. No gravity: the arm moves in the
+  horizontal plane.
+
+  Stability under any set-points in ctrlrange (tests/suite/test_reliability.py): the
+  damping is the joint's, not the actuator's (kv), so the force limit caps the spring
+  only and the damping always acts; speeds then stay below about forcerange / damping
+  plus what a contact adds. With kv inside the actuator and no limit, random set-points
+  drove joint speeds past 1e3 rad/s and MuJoCo reset the state (mjWARN_BADQACC). Without
+  the limit the two placements of the damping give the same motion; the limit is far above
+  the torques of DMP movements before their first contact (those of weights drawn with
+  sigma 1 and 2 are unchanged) and a limit of 15000 N m let random set-points diverge again.
 -->
 <mujoco model="arm5">
   <compiler angle="radian" autolimits="true"/>
@@ -24,9 +34,9 @@
     <default class="link">
       <geom type="capsule" size="0.05" fromto="0 0 0 1 0 0" mass="1"
             contype="1" conaffinity="1" condim="1" rgba="0.25 0.45 0.8 1"/>
-      <joint type="hinge" axis="0 0 1" armature="1" damping="0"/>
+      <joint type="hinge" axis="0 0 1" armature="1" damping="200"/>
     </default>
-    <position kp="10000" kv="200" ctrlrange="-3.14159265 3.14159265"/>
+    <position kp="10000" kv="0" forcerange="-8000 8000" ctrlrange="-3.14159265 3.14159265"/>
   </default>
 
   <worldbody>
