@@ -81,7 +81,7 @@ class KF(RLS):
         self,
         *,
         drift: float = 1e-3,
-        kl_noise: float = 0.0,
+        kl_noise: float = 0.1,
         noise_var: float = 1.0,
         prior_var: float = 1.0,
         whiten: bool = True,

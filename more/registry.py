@@ -17,6 +17,10 @@ name           defaults
                BLR: projection_dim d, n_projections 1, prior_precision 1e-3,
                noise_var 0.1 (see ``_blr_defaults`` for why not the original p = d/3),
                normalize (robust, clip 5)
+``more-kf``    as more-rls but pool_size n (the batch: every sample enters the filter
+               once), KF: drift 1e-3, kl_noise 0.1 (prediction step), noise_var 1.0
+``more-kf-``   more-kf, measurement noise learned (VB): noise_forgetting 0.99,
+``noise``      noise_prior_count 2 (:mod:`more.kf`; measurements docs/more-tuning.md)
 ``cmaes``      population_size N (cmaes.CMA default)
 ``random``     samples N
 =============  ==========================================================================
@@ -277,7 +281,7 @@ def _kf_defaults(d: int, learn_noise: bool = False) -> dict[str, Any]:
         "gamma": default_gamma(d),
         "step_ref": DEFAULT_STEP_REF,
         "drift": 1e-3,
-        "kl_noise": 0.0,
+        "kl_noise": 0.1,
         "noise_var": 1.0,
         "prior_var": 1.0,
         **_reward_defaults(),
