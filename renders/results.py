@@ -12,12 +12,16 @@ from pathlib import Path
 
 import numpy as np
 
+import suite
 from renders.arm import ArmRenderer
 from renders.overlay import episode_title, render_overlay, save_overlay
 from renders.paths import prepare_out_dir, safe_name
 from renders.sheet import SheetPanel, render_sheet
 from renders.video import save_video
-from suite.errors import ReachError
+from suite.errors import ReachError, unknown_name
+from suite.objectives import ReachingObjective
+from suite.runner.store import best_per_task, open_results
+from suite.tasks import TASKS, get_spec
 
 RENDERS_DIR = "renders"
 OVERLAY_SIZE = (600, 600)
@@ -34,10 +38,11 @@ def parse_size(text: str) -> tuple[int, int]:
 
 
 def task_objective(task: str, dim: int, seed: int | None = None):
-    """The objective of ``task`` for a weight vector of ``dim`` numbers (learned goal or not)."""
-    import suite
-    from suite.objectives import ReachingObjective
+    """The objective of ``task`` for a weight vector of ``dim`` numbers (learned goal or not).
 
+    Only for a bare weight vector (``reach render --theta``): runs of a results folder
+    carry their objective options and are replayed with them.
+    """
     base = suite.objective(task, seed=seed, nthread=1)
     if dim == base.dim:
         return base
@@ -127,8 +132,6 @@ def render_theta(
         video: also write the MP4 and the GIF.
         seed: seeds the actuation noise of noisy tasks.
     """
-    from suite.tasks import get_spec
-
     get_spec(task)  # unknown task: a clear error before anything else
     theta = np.asarray(theta, dtype=np.float64).ravel()
     obj = task_objective(task, theta.size, seed=seed)
@@ -142,12 +145,15 @@ def render_theta(
     return paths
 
 
+VIDEO_CHOICES = ("all", "best", "none")
+
+
 def render_results(
     out_dir: str | Path,
     task: str | None = None,
     optimizer: str | None = None,
     *,
-    video: bool = True,
+    videos: str = "all",
     renders_dir: str | Path | None = None,
     overlay_size: tuple[int, int] = OVERLAY_SIZE,
     video_size: tuple[int, int] = VIDEO_SIZE,
@@ -155,58 +161,66 @@ def render_results(
     """Render the best run of each (task, optimiser) of results folder ``out_dir``.
 
     Writes into ``renders_dir`` (default ``out_dir/renders``): per (task, optimiser) an
-    overlay PNG, an MP4 and a GIF (``video=False``: the PNG only), and per task a sheet
-    with one panel per optimiser. Runs of test functions are skipped. Noisy tasks replay
-    one episode with the run's seed. Returns the files written, in order.
+    overlay PNG and per task a sheet with one panel per optimiser; videos by ``videos``:
+    ``all`` an MP4 and a GIF per (task, optimiser), ``best`` one MP4 of the best run per
+    task (what a quick sweep needs; ``reach render DIR`` does the rest), ``none`` none.
+    Episodes are replayed with the run's objective options; noisy tasks replay one episode
+    with the run's seed. Runs of test functions are skipped. Returns the files written.
 
     Raises:
         ReachError: no such results folder, or no finished run (matching the filters).
     """
-    from suite.runner.store import best_per_task, open_results
-    from suite.tasks import TASKS
-
-    store = open_results(out_dir)
-    try:
-        runs = store.best_runs(task=task, optimizer=optimizer)
-    finally:
-        store.close()
-    if not runs:
+    if videos not in VIDEO_CHOICES:
+        raise unknown_name("videos choice", str(videos), VIDEO_CHOICES)
+    with open_results(out_dir) as store:
+        rows = store.runs(task=task, optimizer=optimizer, status="finished")
+    best = best_per_task(rows)
+    if not best:
         which = " ".join(f"--{k} {v}" for k, v in (("task", task), ("optimizer", optimizer)) if v)
         raise ReachError(
-            f"{out_dir}: no finished runs{' matching ' + which if which else ''} to render "
-            f"(run `reach run --out {out_dir}` first)"
+            f"{out_dir}: no finished runs{' matching ' + which if which else ''} to render"
         )
-    best = best_per_task(runs)
     target = prepare_out_dir(renders_dir or Path(out_dir) / RENDERS_DIR, "renders folder")
     written: list[Path] = []
     for name in sorted({t for t, _ in best}):
         if name not in TASKS:
             continue  # a test function: nothing to render
-        chosen = [best[k] for k in sorted(best) if k[0] == name]
-        written += _render_task(name, chosen, target, video, overlay_size, video_size)
+        chosen = sorted((best[k] for k in best if k[0] == name),
+                        key=lambda r: (-r.summary.best_return, r.key.optimizer))
+        written += _render_task(name, chosen, target, videos, overlay_size, video_size)
     return written
 
 
-def _render_task(task, runs, target: Path, video, overlay_size, video_size) -> list[Path]:
+def _render_task(task, runs, target: Path, videos, overlay_size, video_size) -> list[Path]:
+    """Overlays (and videos) of ``runs`` of one task, best first, and the task's sheet."""
     written: list[Path] = []
     panels: list[SheetPanel] = []
     renderers: dict = {}
     objectives: dict = {}
     try:
-        for run in runs:
-            key = (run.theta.size, run.seed)
+        for i, run in enumerate(runs):
+            key = (run.key.objective_options, run.key.seed)
             if key not in objectives:
-                objectives[key] = task_objective(task, run.theta.size, seed=run.seed)
+                objectives[key] = suite.objective(task, seed=run.key.seed, nthread=1,
+                                                  **run.key.objective_options_dict)
             obj = objectives[key]
-            episode = obj.episode(run.theta)
+            episode = obj.episode(run.summary.best_theta)
+            stem = f"{safe_name(task)}_{safe_name(run.key.optimizer)}"
             paths, overlay = render_episode(
-                obj.model, episode, target, f"{safe_name(task)}_{safe_name(run.optimizer)}",
-                title=episode_title(episode, f"{run.optimizer} (seed {run.seed})"),
-                video=video, overlay_size=overlay_size, video_size=video_size,
+                obj.model, episode, target, stem,
+                title=episode_title(episode, f"{run.key.optimizer} (seed {run.key.seed})"),
+                video=videos == "all", overlay_size=overlay_size, video_size=video_size,
                 renderers=renderers.setdefault(key, {}),
             )
+            if videos == "best" and i == 0:
+                cache = renderers[key]
+                size = tuple(video_size)
+                if size not in cache:
+                    cache[size] = ArmRenderer(obj.model, *size)
+                paths += save_video(obj.model, episode, target / f"{stem}.mp4",
+                                    renderer=cache[size])
             written += paths
-            panels.append(SheetPanel(label=run.optimizer, overlay=overlay, episode=episode))
+            panels.append(SheetPanel(label=run.key.optimizer, overlay=overlay, episode=episode))
         written.append(render_sheet(panels).save(target / f"{safe_name(task)}_sheet.png"))
     finally:
         for cache in renderers.values():

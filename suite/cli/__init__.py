@@ -58,6 +58,7 @@ def main(argv: list[str] | None = None) -> int:
         command = next((a for a in argv if not a.startswith("-")), None)
         parser = build_parser(command if command in COMMANDS else None)
         args = parser.parse_args(argv)
+        args.argv = list(argv)
         if args.command is None:
             parser.print_help()
             return 2

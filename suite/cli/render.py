@@ -70,8 +70,8 @@ def run(args: argparse.Namespace) -> int:
     else:
         from renders.results import render_results
 
-        paths = render_results(args.dir, task=args.task, optimizer=args.optimizer, video=video,
-                               renders_dir=args.out, **sizes)
+        paths = render_results(args.dir, task=args.task, optimizer=args.optimizer,
+                               videos="all" if video else "none", renders_dir=args.out, **sizes)
     for path in paths:
         print(path)
     return 0

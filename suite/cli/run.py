@@ -9,20 +9,29 @@
 Without PRESET and ``--config`` the ``quick`` preset is the base. ``--tasks``,
 ``--optimizers``, ``--seeds`` and ``--budget`` override the preset or file (see
 :func:`suite.runner.config.apply_overrides`). A sweep started again in the same ``--out``
-skips its finished runs. At the end: ``DIR/leaderboard.md``, ``DIR/plots/*.png`` and,
-unless ``--no-render``, ``renders.render_results(DIR)`` if the renders package has it.
-Exit code 0, or 1 when some runs failed (their error is in the results file).
+skips its finished runs; a folder that holds another sweep is refused. ``DIR/leaderboard.md``
+is rewritten after every run; at the end ``DIR/plots/*.png`` and, unless ``--no-render``,
+the renders of the best runs (overlays and sheets, one MP4 per task: ``--videos best``;
+``--videos all`` as ``reach render DIR``). Exit code 0, or 1 when some runs failed (their
+error is in the results file).
 """
 
 from __future__ import annotations
 
 import argparse
+import shlex
+import signal
 import sys
 from pathlib import Path
 
 from suite.errors import ReachError
+from suite.report.leaderboard import write_leaderboard
+from suite.report.plots import write_plots
 from suite.runner.config import apply_overrides, load_config, parse_budget, parse_seeds
+from suite.runner.engines import interrupt_on_sigterm
+from suite.runner.manifest import Manifest
 from suite.runner.presets import PRESETS, preset
+from suite.runner.store import open_results
 from suite.runner.sweep import run_sweep
 
 DEFAULT_PRESET = "quick"
@@ -51,6 +60,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--address", metavar="ADDR", help="Ray cluster address (--engine ray)")
     parser.add_argument("--out", metavar="DIR", help="output folder (default results/<sweep>)")
     parser.add_argument("--no-render", action="store_true", help="skip rendering at the end")
+    parser.add_argument("--videos", choices=("best", "all", "none"), default="best",
+                        help="videos rendered at the end: one MP4 of the best run per task "
+                        "(default), MP4 and GIF of every optimiser, or none")
 
 
 def _budget(text: str | None) -> int | None:
@@ -76,21 +88,39 @@ def _check_out_dir(out: Path) -> None:
         raise ReachError(f"--out {out}: cannot write there ({exc.strerror or exc})") from exc
 
 
-def render(out_dir: Path) -> None:
-    """Call ``renders.render_results(out_dir)`` if that exists; otherwise say why not."""
+def render(out_dir: Path, videos: str) -> None:
+    """Render the best runs of ``out_dir``; a failure (e.g. no GL) is one line, not fatal."""
     try:
-        from renders import render_results
+        from renders import render_results  # imports the GL stack: only when rendering
     except ImportError as exc:
-        print(f"reach: rendering skipped (renders.render_results not available: {exc})",
-              file=sys.stderr)
+        print(f"reach: rendering skipped ({exc})", file=sys.stderr)
         return
     print(f"rendering the best runs into {out_dir / 'renders'} ...", file=sys.stderr)
     try:
-        paths = render_results(out_dir)
+        paths = render_results(out_dir, videos=videos)
     except Exception as exc:  # noqa: BLE001 - results are stored; report and go on
-        print(f"reach: rendering failed: {type(exc).__name__}: {exc}", file=sys.stderr)
+        print(f"reach: rendering failed ({type(exc).__name__}: {exc}); the results and the "
+              f"leaderboard are complete. Install Mesa's EGL (Debian: apt-get install libegl1 "
+              f"libegl-mesa0 libgl1-mesa-dri) and run `reach render {out_dir}`",
+              file=sys.stderr)
         return
     print(f"renders: {len(paths)} files in {out_dir / 'renders'}", file=sys.stderr)
+
+
+def write_outputs(out: Path) -> None:
+    """The leaderboard and the plots of ``out``, each path on a line of stderr."""
+    with open_results(out) as store:
+        print(f"leaderboard: {write_leaderboard(store, out)}", file=sys.stderr)
+        for path in write_plots(store, out / "plots"):
+            print(f"plot: {path}", file=sys.stderr)
+
+
+def _interrupted(exc: KeyboardInterrupt, out: Path) -> int:
+    """One line for an interrupted sweep; exit code 128 + the signal (130 SIGINT, 143 SIGTERM)."""
+    signum = int(getattr(exc, "signum", signal.SIGINT))
+    print(f"reach: interrupted ({signal.Signals(signum).name}); the finished runs are stored in "
+          f"{out / 'results.sqlite'}, run the same command again to resume", file=sys.stderr)
+    return 128 + signum
 
 
 def run(args: argparse.Namespace) -> int:
@@ -114,11 +144,19 @@ def run(args: argparse.Namespace) -> int:
     specs = config.runs()
     out = Path(args.out) if args.out else Path("results") / config.name
     _check_out_dir(out)
-    report = run_sweep(specs, out, engine=args.engine, workers=args.workers or None,
-                       address=args.address)
+    command = shlex.join(["reach", *(args.argv or [])])
+    manifest = Manifest.of(config.name, config.description, specs, command=command)
+    try:
+        with interrupt_on_sigterm():  # SIGTERM is handled like Ctrl-C
+            report = run_sweep(specs, out, engine=args.engine, workers=args.workers or None,
+                               address=args.address, manifest=manifest,
+                               on_run_stored=lambda store: write_leaderboard(store, out))
+    except KeyboardInterrupt as exc:
+        return _interrupted(exc, out)
     print(f"{report.planned} runs: {report.skipped} already finished, {report.finished} "
           f"finished now, {len(report.failed)} failed; results in {out / 'results.sqlite'}",
           file=sys.stderr)
-    if not args.no_render:
-        render(out)
+    write_outputs(out)
+    if not args.no_render and args.videos is not None:
+        render(out, args.videos)
     return 1 if report.failed else 0

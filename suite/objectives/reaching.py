@@ -38,6 +38,7 @@ Choices (documented defaults):
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
@@ -47,11 +48,39 @@ import dmp
 from suite.errors import ReachError, as_finite_array
 from suite.objectives.demonstrations import DEMONSTRATIONS
 from suite.objectives.episode import Episode
+from suite.objectives.evaluation import Evaluation
+from suite.objectives.targets import TargetLadder, ladder
 from suite.tasks import get_spec, scene
 from suite.tasks.spec import CONTROL_TIMESTEP, EPISODE_STEPS, step_terms, waypoint_errors
 
 MAX_JOINT_SPEED = 1e3  # rad/s; PD-tracked movements of this arm stay below ~20 rad/s
 UNSTABLE_RETURN = -1e8  # return of an episode whose physics diverged
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """Everything one batch of ``B`` episodes produced (steps 1..T; see the module doc).
+
+    ``returns``, ``solved``, ``target_errors`` (largest waypoint error, inf on collision or
+    divergence), ``end_step`` (1-based last executed step), ``collided`` and ``unstable``
+    are ``(B,)``; ``waypoint_errors`` ``(B, n_waypoints)``; ``terms`` maps each reward term
+    to ``(B, T)``; ``qpos``, ``qvel`` ``(B, T, nq)``; ``tip`` ``(B, T, 2)`` and ``tip0`` the
+    tip at the start; ``controls`` ``(B, T, 5)`` as sent (noise included).
+    """
+
+    returns: np.ndarray
+    solved: np.ndarray
+    waypoint_errors: np.ndarray
+    target_errors: np.ndarray
+    terms: dict[str, np.ndarray]
+    end_step: np.ndarray
+    collided: np.ndarray
+    unstable: np.ndarray
+    qpos: np.ndarray
+    qvel: np.ndarray
+    tip: np.ndarray
+    tip0: np.ndarray
+    controls: np.ndarray
 
 
 def _state_slices(model: mujoco.MjModel) -> tuple[slice, slice]:
@@ -131,48 +160,52 @@ class ReachingObjective:
         return self._initial_sigma
 
     @property
+    def ladder(self) -> TargetLadder:
+        """The task's target ladder (largest waypoint error, 30 cm ... 1 mm)."""
+        return ladder(self.name)
+
+    @property
     def noisy(self) -> bool:
         return self.spec.action_noise_std > 0
 
     def __call__(self, thetas) -> np.ndarray:
         """Returns of a batch: ``thetas`` ``(B, dim)`` -> ``(B,)``, higher is better."""
         thetas = as_finite_array(thetas, "thetas", (None, self.dim))
-        return self._simulate(thetas)["returns"]
+        return self._simulate(thetas).returns
 
-    def evaluate(self, thetas) -> tuple[np.ndarray, np.ndarray]:
-        """Returns ``(B,)`` and whether each episode solved the task ``(B,)`` (bool).
+    def evaluate(self, thetas) -> Evaluation:
+        """Returns, target errors and solved flags of a batch (see :class:`Evaluation`).
 
-        Solved: the tip within ``spec.success_tolerance`` (1 cm) of every waypoint at its
-        step, without collision; the runner's target for reaching tasks.
+        The error of an episode is its largest waypoint error in metres, ``inf`` if it
+        collided or diverged; solved means within ``spec.success_tolerance`` (1 cm), the
+        headline of :attr:`ladder`.
         """
         thetas = as_finite_array(thetas, "thetas", (None, self.dim))
         sim = self._simulate(thetas)
-        return sim["returns"], sim["solved"]
+        return Evaluation(sim.returns, sim.target_errors, sim.solved)
 
     def episode(self, theta) -> Episode:
         """One episode in full (per-step terms, joint and tip paths, collision step)."""
         theta = as_finite_array(theta, "theta", (self.dim,))
         sim = self._simulate(theta[None])
-        n = int(sim["end_step"][0])
-        terms = {k: v[0, :n].copy() for k, v in sim["terms"].items()}
-        qpos = np.vstack([self._initial_state[self._qpos], sim["qpos"][0, :n]])
-        qvel = np.vstack([self._initial_state[self._qvel], sim["qvel"][0, :n]])
-        tip = np.vstack([sim["tip0"], sim["tip"][0, :n]])
-        collided = bool(sim["collided"][0])
-        unstable = bool(sim["unstable"][0])
+        n = int(sim.end_step[0])
+        terms = {k: v[0, :n].copy() for k, v in sim.terms.items()}
+        qpos = np.vstack([self._initial_state[self._qpos], sim.qpos[0, :n]])
+        qvel = np.vstack([self._initial_state[self._qvel], sim.qvel[0, :n]])
+        tip = np.vstack([sim.tip0, sim.tip[0, :n]])
         return Episode(
             task=self.name,
             theta=theta.copy(),
-            controls=sim["controls"][0, :n].copy(),
+            controls=sim.controls[0, :n].copy(),
             qpos=qpos,
             qvel=qvel,
             tip=tip,
             terms=terms,
-            collision_step=n if collided else None,
-            unstable=unstable,
-            waypoint_errors=sim["waypoint_errors"][0],
+            collision_step=n if bool(sim.collided[0]) else None,
+            unstable=bool(sim.unstable[0]),
+            waypoint_errors=sim.waypoint_errors[0],
             success_tolerance=self.spec.success_tolerance,
-            episode_return=float(sim["returns"][0]),
+            episode_return=float(sim.returns[0]),
         )
 
     def controls(self, thetas: np.ndarray) -> np.ndarray:
@@ -204,7 +237,7 @@ class ReachingObjective:
         except Exception:  # noqa: BLE001 - interpreter shutdown
             pass
 
-    def _simulate(self, thetas: np.ndarray) -> dict:
+    def _simulate(self, thetas: np.ndarray) -> Simulation:
         B, T = thetas.shape[0], EPISODE_STEPS
         controls = self.controls(thetas)
         if self.noisy:
@@ -250,17 +283,9 @@ class ReachingObjective:
         errors = waypoint_errors(self.spec, tip, first)
         solved = ~collided & ~unstable & np.all(errors <= self.spec.success_tolerance, axis=1)
         self.evaluations += B
-        return {
-            "returns": returns,
-            "solved": solved,
-            "waypoint_errors": errors,
-            "terms": terms,
-            "end_step": first,
-            "collided": collided,
-            "unstable": unstable,
-            "qpos": qpos,
-            "qvel": qvel,
-            "tip": tip,
-            "tip0": sensordata[0, 0, self._tip],
-            "controls": controls,
-        }
+        target_errors = np.where(collided | unstable, np.inf, errors.max(axis=1))
+        return Simulation(
+            returns=returns, solved=solved, waypoint_errors=errors, target_errors=target_errors,
+            terms=terms, end_step=first, collided=collided, unstable=unstable, qpos=qpos,
+            qvel=qvel, tip=tip, tip0=sensordata[0, 0, self._tip], controls=controls,
+        )

@@ -1,42 +1,76 @@
-"""The registry of targets: when does an episode count as reaching the task's target.
+"""Target ladders: the precisions at which a run counts as having reached a task, easy to final.
+
+As in COCO (Hansen et al. 2016, "COCO: performance assessment"), a run is judged against
+a ladder of targets rather than one threshold, so that a comparison says something even
+where nobody reaches the final precision. Each evaluated episode has an *error*, lower
+is better, and reaches every target it is at or below:
 
 =================  =======================================================================
-objective          target (what ``solved`` means)
+objective          error of an episode, and the ladder
 =================  =======================================================================
-reaching tasks     the tip within ``spec.success_tolerance`` (1 cm) of every waypoint at its
-                   step, without collision: ``obj.evaluate``'s ``solved``
-test functions     noise-free ``f(x) < 1e-8`` (``suite.objectives.testfunctions.TARGET_F``), also for
-                   the ``-noisy`` variants: ``obj.evaluate``'s ``solved``
+reaching tasks     the largest tip distance (metres) over the task's waypoints, each at its
+                   step; ``inf`` if the episode collided or its physics diverged (a target
+                   counts only collision-free). Ladder 30 cm, 10 cm, 3 cm, **1 cm**, 3 mm,
+                   1 mm; the headline is the task's ``success_tolerance`` (1 cm).
+test functions     the noise-free ``f(x) - f*`` (also for the ``-noisy`` variants, whose
+                   returns carry the noise). Ladder 1e1, 1e0, ..., **1e-8**; the headline
+                   is :data:`~suite.objectives.testfunctions.TARGET_F`.
 =================  =======================================================================
+
+The ladder of reaching tasks stops at 1 mm: CMA-ES's optimum of the via-point task lies
+below 0.4 mm at both waypoints (``shared/design.md``), so 3 mm and 1 mm separate the
+optimisers that converge from those that merely get inside the headline target.
 """
 
 from __future__ import annotations
 
-from typing import Any
+import math
 
 import numpy as np
 
-from suite.objectives.testfunctions import TARGET_F as TEST_FUNCTION_TARGET
+from suite import tasks
+from suite.objectives import testfunctions
+from suite.objectives.evaluation import TargetLadder
+
+REACHING_LADDER = (0.3, 0.1, 0.03, 0.01, 0.003, 0.001)  # metres
+TEST_FUNCTION_LADDER = testfunctions.LADDER.targets  # 1e1 ... 1e-8
 
 
 def is_reaching_task(task: str) -> bool:
     """Whether ``task`` is a reaching task (else a test function)."""
-    from suite import tasks
-
     return task in tasks.TASKS
 
 
-def describe_target(task: str) -> str:
-    """One line saying what reaching the target of ``task`` means."""
+def ladder(task: str) -> TargetLadder:
+    """The target ladder of objective ``task`` (without building the objective)."""
     if is_reaching_task(task):
-        from suite import tasks
-
         tol = tasks.TASKS[task].success_tolerance
-        return f"tip within {tol * 100:g} cm of every waypoint, no collision"
-    return f"noise-free f(x) < {TEST_FUNCTION_TARGET:g}"
+        targets = tuple(sorted(set(REACHING_LADDER) | {tol}, reverse=True))
+        return TargetLadder("largest waypoint error, collision-free", "m", targets, tol)
+    testfunctions.make_test_function(task)  # validates the name (close matches)
+    return testfunctions.LADDER
 
 
-def evaluate(obj: Any, thetas: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Returns ``(B,)`` and solved flags ``(B,)`` of a batch, by the objective's target."""
-    returns, solved = obj.evaluate(thetas)
-    return np.asarray(returns, dtype=np.float64), np.asarray(solved, dtype=bool)
+def describe_target(task: str) -> str:
+    """One line saying what reaching the headline target of ``task`` means."""
+    return ladder(task).describe()
+
+
+def first_hits(errors: np.ndarray, ladder_: TargetLadder, offset: int = 0) -> list[int | None]:
+    """1-based episode index of the first error at or below each target (None: never).
+
+    Args:
+        errors: ``(B,)`` errors of consecutive episodes.
+        offset: episodes evaluated before ``errors[0]``.
+    """
+    reached = ladder_.reached(errors)
+    out: list[int | None] = []
+    for k in range(len(ladder_.targets)):
+        column = reached[:, k]
+        out.append(offset + int(np.argmax(column)) + 1 if column.any() else None)
+    return out
+
+
+def error_or_inf(value: float | None) -> float:
+    """A stored error (None for 'never finite') as a float."""
+    return math.inf if value is None else float(value)

@@ -27,10 +27,13 @@ from collections.abc import Callable
 import numpy as np
 
 from suite.errors import ReachError, as_finite_array, unknown_name
+from suite.objectives.evaluation import Evaluation, TargetLadder
 
 NOISE_STD = 0.1
 TARGET_F = 1e-8
 """A test function counts as solved by an evaluated point with noise-free ``f < TARGET_F``."""
+LADDER = TargetLadder("f - f*", "", tuple(10.0 ** -k for k in range(-1, 9)), TARGET_F)
+"""Targets on the noise-free ``f - f*``: 1e1, 1e0, ..., 1e-8 (the last is the headline)."""
 
 
 def rosenbrock(X: np.ndarray) -> np.ndarray:
@@ -110,11 +113,17 @@ class TestFunction:
         """Noise-free function values (B,) (minimum ``f_min = 0``)."""
         return self._fn(self._check(thetas))
 
-    def evaluate(self, thetas) -> tuple[np.ndarray, np.ndarray]:
-        """Returns ``(B,)`` and whether each point reached the target, noise-free
-        ``f < TARGET_F`` ``(B,)``: the runner's target for test functions."""
+    def evaluate(self, thetas) -> Evaluation:
+        """Returns ``-f`` (noisy for ``-noisy``), errors ``f - f*`` (noise-free) and solved
+        ``f - f* < TARGET_F`` (the ladder's headline) of a batch."""
         values = self.f(thetas)
-        return self._returns(values), values < TARGET_F
+        errors = values - self.f_min
+        return Evaluation(self._returns(values), errors, errors < TARGET_F)
+
+    @property
+    def ladder(self) -> TargetLadder:
+        """The target ladder on ``f - f*`` (1e1 ... 1e-8; see :mod:`suite.objectives.targets`)."""
+        return LADDER
 
     def __call__(self, thetas) -> np.ndarray:
         """Returns ``-f(thetas)`` (B,), plus Gaussian noise for the noisy variant."""

@@ -1,21 +1,18 @@
-"""Leaderboards: per task, optimisers ranked by episodes to target (COCO's aRT).
+"""Leaderboards: per task, optimisers ranked by aRT at the headline target of its ladder.
 
-For each task and optimiser (with its options), over the finished runs:
+Runs are grouped by everything that defines them, so that nothing mixes silently: one
+board per ``(task, objective options, budget)``, one entry per ``(optimizer, options)``
+in it. For each entry over its finished runs (:mod:`suite.report.performance`):
 
-* ``success``: fraction of runs that reached the task's target
-  (:mod:`suite.objectives.targets`);
-* ``median episodes``: median of the episodes to target over the successful runs
-  (the 1-based index of the first episode that reached it);
-* ``aRT``: the average running time of COCO (Hansen et al. 2016): episodes spent over all
-  runs, a successful run counting its episodes until success and an unsuccessful one all
-  the episodes it spent (its budget, less the remainder of an iteration that did not fit,
-  or less if the optimiser stopped early), divided by the number of successes; ``inf``
-  when no run succeeded;
-* median [IQR] of the final return (mean return of the last iteration) and of the best
-  return (best episode of the run).
+* success at every target of the task's ladder (:mod:`suite.objectives.targets`) and the
+  aRT there; the headline target (1 cm, or ``f - f* < 1e-8``) with its bootstrap
+  confidence interval;
+* median [IQR] of the best error a run reached (``inf`` for a run with no collision-free
+  episode) and of its best return.
 
-Ranking: by aRT, then by higher success rate, then by higher median best return. Runs
-that failed (status ``failed``) or are unfinished are left out and counted in ``note``.
+Ranking: by aRT at the headline target; ties (typically: nobody there) broken by the aRT
+at the hardest target where anyone on the board succeeded, then at the next easier ones,
+then by the median best error. Failed or unfinished runs are left out and counted.
 """
 
 from __future__ import annotations
@@ -25,12 +22,16 @@ import html
 import io
 import json
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from datetime import UTC, datetime
 from pathlib import Path
 
-import numpy as np
-
-from suite.runner.store import ResultsStore, RunRow, open_results
+from suite.errors import unknown_name
+from suite.objectives.evaluation import TargetLadder
+from suite.objectives.targets import ladder
+from suite.report.performance import CONFIDENCE, art, art_interval, quartiles
+from suite.runner.records import RunRow
+from suite.runner.store import ResultsStore, open_results
 
 FORMATS = ("md", "html", "csv")
 LEADERBOARD_FILE = "leaderboard.md"
@@ -38,18 +39,16 @@ LEADERBOARD_FILE = "leaderboard.md"
 
 @dataclass(frozen=True)
 class Entry:
-    """One optimiser's line on a task's leaderboard."""
+    """One optimiser's line on a board."""
 
     rank: int
-    task: str
     optimizer: str
     options: dict
     runs: int
-    successes: int
-    success_rate: float
-    median_episodes: float | None  # over successful runs; None without any
-    art: float  # inf without any success
-    final_return: tuple[float, float, float]  # median, 25 %, 75 %
+    hits: tuple[int, ...]  # per target of the ladder: runs that reached it
+    art: tuple[float, ...]  # per target: aRT (inf without a success)
+    art_interval: tuple[float, float]  # at the headline target
+    best_error: tuple[float, float, float]  # median, 25 %, 75 %
     best_return: tuple[float, float, float]
 
     @property
@@ -61,144 +60,229 @@ class Entry:
         return f"{self.optimizer} ({opts})"
 
 
+@dataclass(frozen=True)
+class Board:
+    """The ranked entries of one ``(task, objective options, budget)``."""
+
+    task: str
+    objective_options: dict
+    budget: int
+    ladder: TargetLadder
+    entries: list[Entry]
+
+    @property
+    def title(self) -> str:
+        opts = "".join(f", {k}={v}" for k, v in sorted(self.objective_options.items()))
+        return f"{self.task}{opts} (budget {self.budget:,} episodes)"
+
+
 @dataclass
 class Leaderboard:
-    """Per-task ranked entries, with the targets and a note on runs left out."""
+    """Every board of a results folder, its manifest and a note on runs left out."""
 
-    tasks: dict[str, list[Entry]]
-    targets: dict[str, str]
+    boards: list[Board]
+    manifest: dict
     note: str = ""
 
 
-def _quartiles(values: list[float]) -> tuple[float, float, float]:
-    q1, med, q3 = np.percentile(np.asarray(values, dtype=np.float64), [25, 50, 75])
-    return float(med), float(q1), float(q3)
-
-
-def aggregate(task: str, optimizer: str, options: dict, runs: list[RunRow]) -> Entry:
-    """The leaderboard numbers of the finished ``runs`` of one optimiser on one task."""
-    solved = [r.solved_at for r in runs if r.solved_at is not None]
-    spent = sum(r.solved_at if r.solved_at is not None else (r.episodes or 0) for r in runs)
-    art = spent / len(solved) if solved else math.inf
+def aggregate(optimizer: str, options: dict, runs: list[RunRow], lad: TargetLadder) -> Entry:
+    """The leaderboard numbers of the finished ``runs`` of one optimiser on one board."""
+    spent = [int(r.summary.episodes or 0) for r in runs]
+    per_target = [[r.summary.hits.get(t) for r in runs] for t in lad.targets]
+    headline = per_target[lad.headline_index]
     return Entry(
-        rank=0, task=task, optimizer=optimizer, options=options, runs=len(runs),
-        successes=len(solved), success_rate=len(solved) / len(runs),
-        median_episodes=float(np.median(solved)) if solved else None, art=art,
-        final_return=_quartiles([r.final_return for r in runs]),
-        best_return=_quartiles([r.best_return for r in runs]),
+        rank=0, optimizer=optimizer, options=options, runs=len(runs),
+        hits=tuple(sum(h is not None for h in hs) for hs in per_target),
+        art=tuple(art(hs, spent) for hs in per_target),
+        art_interval=art_interval(headline, spent),
+        best_error=quartiles([r.best_error for r in runs]),
+        best_return=quartiles([r.summary.best_return for r in runs]),
     )
 
 
-def compute_leaderboard(store: ResultsStore) -> Leaderboard:
-    """The leaderboard of every task in ``store``."""
-    from suite.objectives.targets import describe_target
+def rank_entries(entries: list[Entry], lad: TargetLadder) -> list[Entry]:
+    """Entries ranked as the module doc says, with their ``rank`` set (1 = best)."""
+    reached = [k for k in range(len(lad.targets)) if any(e.hits[k] for e in entries)]
+    tie_breaks = sorted(reached, reverse=True)  # hardest target anyone reached first
 
-    groups: dict[tuple[str, str, str], list[RunRow]] = {}
+    def key(e: Entry) -> tuple:
+        return (e.art[lad.headline_index], *(e.art[k] for k in tie_breaks),
+                e.best_error[0], -e.best_return[0], e.label)
+
+    return [replace(e, rank=i + 1) for i, e in enumerate(sorted(entries, key=key))]
+
+
+def compute_leaderboard(store: ResultsStore) -> Leaderboard:
+    """The leaderboard of every board in ``store``."""
+    groups: dict[tuple, dict[tuple, list[RunRow]]] = {}
     left_out = 0
     for row in store.runs():
-        if row.status != "finished" or row.best_return is None:
+        if not row.finished or row.summary.best_return is None:
             left_out += 1
             continue
-        groups.setdefault((row.key.task, row.key.optimizer, row.key.options), []).append(row)
-    tasks: dict[str, list[Entry]] = {}
-    for (task, optimizer, options), runs in groups.items():
-        tasks.setdefault(task, []).append(aggregate(task, optimizer, json.loads(options), runs))
-    for task, entries in tasks.items():
-        entries.sort(key=lambda e: (e.art, -e.success_rate, -e.best_return[0], e.label))
-        tasks[task] = [_with_rank(e, i + 1) for i, e in enumerate(entries)]
+        k = row.key
+        board = groups.setdefault((k.task, k.objective_options, k.budget), {})
+        board.setdefault((k.optimizer, k.options), []).append(row)
+    boards = []
+    for (task, objective_options, budget), entries in sorted(groups.items()):
+        lad = ladder(task)
+        ranked = rank_entries([aggregate(opt, json.loads(o), runs, lad)
+                               for (opt, o), runs in entries.items()], lad)
+        boards.append(Board(task, json.loads(objective_options), budget, lad, ranked))
     note = f"{left_out} runs failed or unfinished, left out" if left_out else ""
-    return Leaderboard(dict(sorted(tasks.items())), {t: describe_target(t) for t in tasks}, note)
-
-
-def _with_rank(entry: Entry, rank: int) -> Entry:
-    return Entry(**{**entry.__dict__, "rank": rank})
+    return Leaderboard(boards, store.manifest(), note)
 
 
 # -- formatting ----------------------------------------------------------------------------
-COLUMNS = ("rank", "optimizer", "runs", "success", "median episodes", "aRT",
-           "final return median [IQR]", "best return median [IQR]")
-
-
 def _num(x: float | None) -> str:
-    if x is None:
+    if x is None or (isinstance(x, float) and math.isnan(x)):
         return "-"
     if math.isinf(x):
         return "inf"
-    return f"{x:.0f}" if abs(x) >= 100 or float(x).is_integer() else f"{x:.4g}"
+    return f"{x:,.0f}" if abs(x) >= 100 or float(x).is_integer() else f"{x:.3g}"
 
 
-def _iqr(q: tuple[float, float, float]) -> str:
-    return f"{q[0]:.4g} [{q[1]:.4g}, {q[2]:.4g}]"
+def _err(x: float, lad: TargetLadder) -> str:
+    if math.isinf(x) or math.isnan(x):
+        return "inf" if math.isinf(x) else "-"
+    if lad.unit == "m":
+        return f"{x * 100:.3g} cm" if x >= 0.01 else f"{x * 1000:.3g} mm"
+    return f"{x:.2e}"
 
 
-def _cells(e: Entry) -> list[str]:
-    return [str(e.rank), e.label, str(e.runs), f"{e.successes}/{e.runs}",
-            _num(e.median_episodes), _num(e.art), _iqr(e.final_return), _iqr(e.best_return)]
+def _interval(ci: tuple[float, float]) -> str:
+    return "-" if math.isinf(ci[0]) else f"[{_num(ci[0])}, {_num(ci[1])}]"
+
+
+def ranking_rows(board: Board) -> tuple[list[str], list[list[str]]]:
+    """Header and cells of a board's ranking table."""
+    lad, h = board.ladder, board.ladder.headline_index
+    head = lad.label(lad.headline)
+    header = ["rank", "optimizer", "runs", f"success ({head})", f"aRT ({head})",
+              f"{CONFIDENCE:.0%} CI of aRT", "best error median [IQR]", "best return median"]
+    rows = [[str(e.rank), e.label, str(e.runs), f"{e.hits[h]}/{e.runs}", _num(e.art[h]),
+             _interval(e.art_interval),
+             f"{_err(e.best_error[0], lad)} [{_err(e.best_error[1], lad)}, "
+             f"{_err(e.best_error[2], lad)}]", f"{e.best_return[0]:.4g}"]
+            for e in board.entries]
+    return header, rows
+
+
+def ladder_rows(board: Board, bold: tuple[str, str] = ("**", "**")
+                ) -> tuple[list[str], list[list[str]]]:
+    """Header and cells of a board's target-ladder table: aRT (successes) per target."""
+    lad = board.ladder
+    header = ["optimizer"] + [
+        f"{bold[0]}{lad.label(t)}{bold[1]}" if t == lad.headline else lad.label(t)
+        for t in lad.targets
+    ]
+    rows = [[e.label] + [f"{_num(a)} ({k}/{e.runs})" for a, k in zip(e.art, e.hits,
+                                                                      strict=True)]
+            for e in board.entries]
+    return header, rows
+
+
+def _md_table(header: list[str], rows: list[list[str]]) -> list[str]:
+    align = ["---" if c == "optimizer" else "---:" for c in header]
+    return ["| " + " | ".join(header) + " |", "|" + "|".join(align) + "|",
+            *("| " + " | ".join(r) + " |" for r in rows)]
+
+
+def manifest_lines(manifest: dict) -> list[str]:
+    """The manifest as short lines: configuration, command, versions, date."""
+    if not manifest:
+        return ["(no manifest: results written by an older reach)"]
+    versions = manifest.get("versions", {})
+    created = datetime.fromtimestamp(manifest.get("created", 0), UTC).strftime("%Y-%m-%d %H:%M")
+    lines = [f"configuration: {manifest.get('config')} ({len(manifest.get('runs', []))} runs)"
+             + (f" - {manifest['description']}" if manifest.get("description") else "")]
+    if manifest.get("command"):
+        lines.append(f"command: `{manifest['command']}`")
+    lines.append("versions: " + ", ".join(f"{k} {v}" for k, v in sorted(versions.items())))
+    lines.append(f"created: {created} UTC")
+    return lines
 
 
 def format_markdown(board: Leaderboard) -> str:
     lines = ["# Leaderboard", ""]
-    if not board.tasks:
+    lines += [f"- {line}" for line in manifest_lines(board.manifest)] + [""]
+    if not board.boards:
         lines.append("No finished runs yet.")
-    for task, entries in board.tasks.items():
-        lines += [f"## {task}", "", f"Target: {board.targets[task]}. Ranked by aRT "
-                  "(episodes spent over all runs / successes).", ""]
-        lines.append("| " + " | ".join(COLUMNS) + " |")
-        lines.append("|" + "|".join("---:" if c not in ("optimizer",) else "---"
-                                    for c in COLUMNS) + "|")
-        lines += ["| " + " | ".join(_cells(e)) + " |" for e in entries]
-        lines.append("")
+    for b in board.boards:
+        lad = b.ladder
+        lines += [f"## {b.title}", "",
+                  f"Target: {lad.describe()}. Ranked by aRT at {lad.label(lad.headline)} "
+                  "(episodes spent over all runs / successes; interval: bootstrap of "
+                  "simulated restarts); ties broken at the hardest target anyone reached.", ""]
+        lines += _md_table(*ranking_rows(b)) + [""]
+        lines += [f"Target ladder ({lad.measure}): aRT (runs that reached it)", ""]
+        lines += _md_table(*ladder_rows(b)) + [""]
     if board.note:
         lines += [f"_{board.note}_", ""]
     return "\n".join(lines)
 
 
-def format_html(board: Leaderboard) -> str:
-    out = ["<!doctype html>", "<html><head><meta charset='utf-8'><title>Leaderboard</title>"
-           "</head><body>", "<h1>Leaderboard</h1>"]
-    for task, entries in board.tasks.items():
-        out.append(f"<h2>{html.escape(task)}</h2><p>Target: {html.escape(board.targets[task])}"
-                   "</p><table border='1'>")
-        out.append("<tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in COLUMNS) + "</tr>")
-        for e in entries:
-            out.append("<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in _cells(e)) + "</tr>")
-        out.append("</table>")
+def _html_table(header: list[str], rows: list[list[str]]) -> str:
+    out = ["<table>", "<tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in header) + "</tr>"]
+    out += ["<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in rows]
+    return "\n".join(out + ["</table>"])
+
+
+def format_html_fragment(board: Leaderboard) -> str:
+    """The boards as HTML (no page around them), for the report page."""
+    out = ["<ul>" + "".join(f"<li>{html.escape(x)}</li>"
+                            for x in manifest_lines(board.manifest)) + "</ul>"]
+    for b in board.boards:
+        lad = b.ladder
+        out.append(f"<h2>{html.escape(b.title)}</h2><p>Target: {html.escape(lad.describe())}"
+                   f"; ranked by aRT at {html.escape(lad.label(lad.headline))}.</p>")
+        out.append(_html_table(*ranking_rows(b)))
+        out.append(f"<p>Target ladder ({html.escape(lad.measure)}): aRT (runs that reached "
+                   "it)</p>")
+        out.append(_html_table(*ladder_rows(b, bold=("", " (headline)"))))
     if board.note:
         out.append(f"<p><em>{html.escape(board.note)}</em></p>")
-    out.append("</body></html>")
-    return "\n".join(out) + "\n"
+    return "\n".join(out)
 
 
-CSV_COLUMNS = ("task", "rank", "optimizer", "options", "runs", "successes", "success_rate",
-               "median_episodes", "aRT", "final_return_median", "final_return_q1",
-               "final_return_q3", "best_return_median", "best_return_q1", "best_return_q3")
+def format_html(board: Leaderboard) -> str:
+    return ("<!doctype html>\n<html><head><meta charset='utf-8'><title>Leaderboard</title>"
+            "</head><body>\n<h1>Leaderboard</h1>\n" + format_html_fragment(board)
+            + "\n</body></html>\n")
+
+
+CSV_COLUMNS = ("task", "objective_options", "budget", "rank", "optimizer", "options", "runs",
+               "target", "headline", "successes", "aRT", "aRT_ci_low", "aRT_ci_high",
+               "best_error_median", "best_error_q1", "best_error_q3", "best_return_median")
 
 
 def format_csv(board: Leaderboard) -> str:
-    """Full-precision numbers (``repr`` of floats), one row per entry."""
+    """Full-precision numbers (``repr`` of floats), one row per entry and target."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(CSV_COLUMNS)
-    for task, entries in board.tasks.items():
-        for e in entries:
-            w.writerow([task, e.rank, e.optimizer, json.dumps(e.options, sort_keys=True), e.runs,
-                        e.successes, repr(e.success_rate),
-                        "" if e.median_episodes is None else repr(e.median_episodes),
-                        repr(e.art), *map(repr, e.final_return), *map(repr, e.best_return)])
+    for b in board.boards:
+        for e in b.entries:
+            for k, t in enumerate(b.ladder.targets):
+                headline = t == b.ladder.headline
+                ci = e.art_interval if headline else ("", "")
+                w.writerow([b.task, json.dumps(b.objective_options, sort_keys=True), b.budget,
+                            e.rank, e.optimizer, json.dumps(e.options, sort_keys=True), e.runs,
+                            repr(t), int(headline), e.hits[k], repr(e.art[k]),
+                            *(repr(c) if c != "" else "" for c in ci),
+                            *map(repr, e.best_error), repr(e.best_return[0])])
     return buf.getvalue()
 
 
 def format_leaderboard(board: Leaderboard, fmt: str = "md") -> str:
     """The leaderboard as ``md``, ``html`` or ``csv`` text."""
     if fmt not in FORMATS:
-        from suite.errors import unknown_name
-
         raise unknown_name("format", str(fmt), FORMATS)
     return {"md": format_markdown, "html": format_html, "csv": format_csv}[fmt](board)
 
 
 def write_leaderboard(store: ResultsStore, out_dir: str | Path) -> Path:
-    """Write ``out_dir/leaderboard.md`` and return its path."""
+    """Write ``out_dir/leaderboard.md`` (atomically) and return its path."""
     path = Path(out_dir) / LEADERBOARD_FILE
     tmp = path.with_suffix(".md.tmp")
     tmp.write_text(format_markdown(compute_leaderboard(store)), encoding="utf-8")
@@ -209,6 +293,6 @@ def write_leaderboard(store: ResultsStore, out_dir: str | Path) -> Path:
 def leaderboard_of(out_dir: str | Path, fmt: str = "md") -> str:
     """The leaderboard text of results folder ``out_dir``."""
     if fmt not in FORMATS:
-        format_leaderboard(Leaderboard({}, {}), fmt)  # raises with close matches
+        raise unknown_name("format", str(fmt), FORMATS)
     with open_results(out_dir) as store:
         return format_leaderboard(compute_leaderboard(store), fmt)

@@ -7,7 +7,9 @@
 
 Modules, one job each: :mod:`~suite.runner.spec` (what a run is, its seeds),
 :mod:`~suite.runner.config` (presets and TOML files, overrides),
-:mod:`~suite.objectives.targets` (when a task counts as solved),
+:mod:`~suite.runner.driver` (the one ask/evaluate/tell loop),
+:mod:`~suite.runner.records` and :mod:`~suite.runner.store` (what is stored, SQLite),
+:mod:`~suite.runner.manifest` (what produced a folder),
 :mod:`~suite.runner.execute` (one run, in a worker), :mod:`~suite.runner.engines`
 (local processes, Ray), :mod:`~suite.runner.progress` (bars and lines),
 :mod:`~suite.runner.sweep` (the driver and only writer of the results file).
@@ -21,12 +23,14 @@ from suite.runner.config import (
     parse_config,
     parse_seeds,
 )
+from suite.runner.driver import RunLoop, iterate
 from suite.runner.execute import RunResult, execute_run
+from suite.runner.manifest import Manifest, versions
 from suite.runner.spec import RunSpec, derive_seeds
-from suite.runner.sweep import SweepReport, check_runs, run_sweep, versions
+from suite.runner.sweep import SweepReport, check_runs, run_sweep
 
 __all__ = [
-    "RunResult", "RunSpec", "SweepConfig", "SweepReport", "apply_overrides", "check_runs",
-    "derive_seeds", "execute_run", "load_config", "parse_budget", "parse_config",
-    "parse_seeds", "run_sweep", "versions",
+    "Manifest", "RunLoop", "RunResult", "RunSpec", "SweepConfig", "SweepReport",
+    "apply_overrides", "check_runs", "derive_seeds", "execute_run", "iterate", "load_config",
+    "parse_budget", "parse_config", "parse_seeds", "run_sweep", "versions",
 ]

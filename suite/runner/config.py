@@ -6,11 +6,12 @@ A configuration (TOML)::
     seeds = "0-2"                            # "0-9", "0,1,2", "0-4,7", 3 or [0, 1, 2]
     optimizers = ["more-rls", "cmaes"]       # default: every optimiser of more.OPTIMIZERS
     budget = 1000                            # episodes per run, the default of each group
+    objective = { learn_goal = true }        # optional: objective options (part of a run's key)
 
     [[sweep]]                                # one or more groups of tasks
     tasks = ["viapoint", "hole"]
     budget = 1000                            # optional: overrides the default above
-    # seeds = ..., optimizers = ...          # optional: override the defaults above
+    # seeds = ..., optimizers = ..., objective = {...}   # optional: override the defaults
 
     [[sweep]]
     tasks = ["rosenbrock-8"]
@@ -29,11 +30,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from more import OPTIMIZERS
 from suite.errors import ReachError
 from suite.runner.spec import RunSpec
 
-TOP_KEYS = ("description", "seeds", "optimizers", "budget", "tasks", "sweep")
-GROUP_KEYS = ("tasks", "budget", "seeds", "optimizers")
+TOP_KEYS = ("description", "seeds", "optimizers", "budget", "objective", "tasks", "sweep")
+GROUP_KEYS = ("tasks", "budget", "seeds", "optimizers", "objective")
+OBJECTIVE_KEYS = ("learn_goal", "start")
+MAX_SEED = 2**32 - 1  # numpy's SeedSequence entropy word; larger seeds are not more random
+MAX_SEEDS = 100_000  # seeds in one sweep
+MAX_BUDGET = 10**9  # episodes per run (about four days of one core on a reaching task)
 OPTIMIZER_KEYS = ("name", "options")
 
 
@@ -53,6 +59,7 @@ class Group:
     optimizers: list[OptimizerChoice]
     seeds: list[int]
     budget: int | None
+    objective_options: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass
@@ -78,7 +85,8 @@ class SweepConfig:
             for task in group.tasks:
                 for seed in group.seeds:
                     for opt in group.optimizers:
-                        spec = RunSpec(task, opt.name, seed, group.budget, dict(opt.options))
+                        spec = RunSpec(task, opt.name, seed, group.budget, dict(opt.options),
+                                       dict(group.objective_options))
                         if spec.key not in seen:
                             seen.add(spec.key)
                             out.append(spec)
@@ -107,22 +115,43 @@ def parse_seeds(value: Any, where: str = "--seeds") -> list[int]:
                 raise ReachError(f"{where}: expected {expected}, got {value!r}") from None
             if b < a:
                 raise ReachError(f"{where}: range {part!r} runs backwards (expected a-b, a <= b)")
+            if b > MAX_SEED or b - a + 1 + len(values) > MAX_SEEDS:
+                raise ReachError(f"{where}: expected seeds in 0-{MAX_SEED}, at most {MAX_SEEDS} "
+                                 f"of them, got {value!r}")
             values.extend(range(a, b + 1))
     else:
         raise ReachError(f"{where}: expected {expected}, got {value!r} ({type(value).__name__})")
     if not values or any(v < 0 for v in values):
         raise ReachError(f"{where}: expected {expected}, got {value!r}")
+    if any(v > MAX_SEED for v in values) or len(values) > MAX_SEEDS:
+        raise ReachError(f"{where}: expected seeds in 0-{MAX_SEED}, at most {MAX_SEEDS} of "
+                         f"them, got {value!r}")
     return sorted(dict.fromkeys(values))
 
 
 def parse_budget(value: Any, where: str = "--budget") -> int:
-    """A budget of episodes: an integer >= 1."""
-    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+    """A budget of episodes: an integer in 1..MAX_BUDGET."""
+    if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_BUDGET:
         raise ReachError(
-            f"{where}: expected a positive integer (episodes), "
+            f"{where}: expected a positive integer (episodes) up to {MAX_BUDGET}, "
             f"got {value!r} ({type(value).__name__})"
         )
     return int(value)
+
+
+def parse_objective_options(value: Any, source: str, key: str) -> dict[str, Any]:
+    """Objective options ``{ learn_goal = true, start = "rest" }``, checked by name and type."""
+    if not isinstance(value, dict):
+        raise ReachError(f"{source}: key {key!r}: expected a table of objective options "
+                         f"({', '.join(OBJECTIVE_KEYS)}), got {value!r}")
+    _check_keys(value, OBJECTIVE_KEYS, source, f"{key}.")
+    if "learn_goal" in value and not isinstance(value["learn_goal"], bool):
+        raise ReachError(f"{source}: key '{key}.learn_goal': expected true or false, "
+                         f"got {value['learn_goal']!r}")
+    if "start" in value and value["start"] not in ("demonstration", "rest"):
+        raise ReachError(f"{source}: key '{key}.start': expected 'demonstration' or 'rest', "
+                         f"got {value['start']!r}")
+    return dict(value)
 
 
 def _check_keys(table: dict, known: tuple[str, ...], source: str, prefix: str) -> None:
@@ -180,8 +209,6 @@ def _optimizers(value: Any, source: str, key: str) -> list[OptimizerChoice]:
 
 
 def _all_optimizers() -> list[OptimizerChoice]:
-    from more import OPTIMIZERS
-
     return [OptimizerChoice(n) for n in OPTIMIZERS]
 
 
@@ -195,6 +222,8 @@ def parse_config(data: dict[str, Any], name: str, source: str) -> SweepConfig:
     optimizers = (_optimizers(data["optimizers"], source, "optimizers")
                   if "optimizers" in data else _all_optimizers())
     budget = parse_budget(data["budget"], f"{source}: key 'budget'") if "budget" in data else None
+    objective = (parse_objective_options(data["objective"], source, "objective")
+                 if "objective" in data else {})
     tables = data.get("sweep", [])
     if not isinstance(tables, list) or not all(isinstance(t, dict) for t in tables):
         raise ReachError(f"{source}: key 'sweep': expected [[sweep]] tables, got {tables!r}")
@@ -218,6 +247,9 @@ def parse_config(data: dict[str, Any], name: str, source: str) -> SweepConfig:
                    if "seeds" in table else seeds),
             budget=(parse_budget(table["budget"], f"{source}: key '{prefix}budget'")
                     if "budget" in table else budget),
+            objective_options=(parse_objective_options(table["objective"], source,
+                                                       f"{prefix}objective")
+                               if "objective" in table else dict(objective)),
         ))
     return config
 
@@ -257,7 +289,8 @@ def apply_overrides(
             if home is None:
                 home = Group([], groups[0].optimizers if groups else _all_optimizers(),
                              groups[0].seeds if groups else [0], config.default_budget)
-            new.append(Group([task], home.optimizers, home.seeds, home.budget))
+            new.append(Group([task], home.optimizers, home.seeds, home.budget,
+                             dict(home.objective_options)))
         groups = new
     out = []
     for g in groups:
@@ -266,6 +299,7 @@ def apply_overrides(
             optimizers=[OptimizerChoice(o) for o in optimizers] if optimizers else g.optimizers,
             seeds=seeds if seeds is not None else g.seeds,
             budget=budget if budget is not None else g.budget,
+            objective_options=dict(g.objective_options),
         ))
     return SweepConfig(config.name, config.source, config.description, out,
                        budget if budget is not None else config.default_budget)

@@ -1,19 +1,27 @@
 """Named sweeps for ``reach run PRESET``, written in the ``--config`` TOML format.
 
 =========  ==========================================================================
-preset     what it runs (every optimiser of ``more.OPTIMIZERS``)
+preset     what it runs
 =========  ==========================================================================
-quick      the README's main job, about 1.5 minutes on 2 cores: viapoint, hole,
-           viapoint-noisy (1,500 episodes each) and rosenbrock-8 (5,000), seeds 0-2
-thesis     the thesis' comparison: rosenbrock-15 (20,000 evaluations), rosenbrock-8
-           (10,000) and viapoint (3,000 episodes), seeds 0-9
-full       every reaching task (5,000 episodes), rosenbrock-8/-15 and the noisy
-           rosenbrock-8 (10,000 / 20,000 / 10,000), sphere-10 (2,000), seeds 0-9
+quick      the README's main job (minutes on 2 cores): viapoint and viapoint-noisy
+           (6,000 episodes), hole (4,000) and rosenbrock-8 (5,000); the three MORE
+           variants, CMA-ES and random search; seeds 0-2
+thesis     the thesis's comparison at its scale: rosenbrock-15 (20,000 evaluations),
+           rosenbrock-8 (10,000) and viapoint (10,000 episodes); seeds 0-9; the MORE
+           variants, CMA-ES and the model-based baselines users would pick (BOBYQA, NGOpt)
+full       every reaching task (10,000 episodes), rosenbrock-8, its noisy variant
+           (10,000) and rosenbrock-15 (20,000), sphere-10 (2,000); seeds 0-9; as thesis
 =========  ==========================================================================
 
-Budgets are episodes (objective evaluations) per run. A reaching episode costs about
-1.5 ms on one core (one rollout thread); MORE's surrogate fits and dual add about 5-140 ms
-per iteration, depending on surrogate and dimension.
+Budgets come from measurement: each gives every reaching task a budget at which CMA-ES
+reaches the headline target (1 cm) in most seeds, so that the leaderboard ranks. Measured
+with today's defaults (``docs/budgets.md`` has the tables and commands): on viapoint
+CMA-ES reached 1 cm in 20 of 20 seeds within 10,000 episodes (median 3,710, at most
+4,501), so 6,000 leaves room and 10,000 more; with 8,000 episodes on seeds 0-2 every MORE
+variant and CMA-ES solved viapoint (at most 4,501 episodes), viapoint-noisy (at most
+4,429) and hole (at most 2,373; CMA-ES at most 924), and random search none. Rosenbrock
+budgets are about twice CMA-ES's median evaluations to 1e-8 (3,485 at d = 8, 10,572 at
+d = 15). Budgets are episodes (objective evaluations) per run.
 """
 
 from __future__ import annotations
@@ -23,22 +31,31 @@ import tomllib
 from suite.errors import unknown_name
 from suite.runner.config import SweepConfig, parse_config
 
+BASELINES = ["more-rls", "more-ls", "more-blr", "cmaes", "random"]
+MODEL_BASED = ["bobyqa", "ngopt"]
+
 PRESETS: dict[str, str] = {
-    "quick": """
-description = "all reaching tasks and Rosenbrock-8, every optimiser, 3 seeds (minutes)"
+    "quick": f"""
+description = "reaching tasks and Rosenbrock-8, MORE variants, CMA-ES, random; 3 seeds"
 seeds = "0-2"
+optimizers = {BASELINES!r}
 
 [[sweep]]
-tasks = ["viapoint", "hole", "viapoint-noisy"]
-budget = 1500
+tasks = ["viapoint", "viapoint-noisy"]
+budget = 6000
+
+[[sweep]]
+tasks = ["hole"]
+budget = 4000
 
 [[sweep]]
 tasks = ["rosenbrock-8"]
 budget = 5000
 """,
-    "thesis": """
-description = "the thesis' comparison: Rosenbrock-15, Rosenbrock-8, via-point; 10 seeds"
+    "thesis": f"""
+description = "the thesis's comparison: Rosenbrock-15, Rosenbrock-8, via-point; 10 seeds"
 seeds = "0-9"
+optimizers = {BASELINES + MODEL_BASED!r}
 
 [[sweep]]
 tasks = ["rosenbrock-15"]
@@ -50,15 +67,16 @@ budget = 10000
 
 [[sweep]]
 tasks = ["viapoint"]
-budget = 3000
+budget = 10000
 """,
-    "full": """
+    "full": f"""
 description = "every reaching task and the Rosenbrock family, 10 seeds (hours)"
 seeds = "0-9"
+optimizers = {BASELINES + MODEL_BASED!r}
 
 [[sweep]]
 tasks = ["viapoint", "hole", "viapoint-noisy"]
-budget = 5000
+budget = 10000
 
 [[sweep]]
 tasks = ["rosenbrock-8", "rosenbrock-8-noisy"]

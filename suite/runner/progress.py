@@ -11,16 +11,18 @@ import sys
 import time
 from typing import TextIO
 
-from suite.runner.store import RunSummary
+from suite.runner.records import RunSummary
 
 
 def _summary_text(summary: RunSummary) -> str:
     if summary.status != "finished":
         return f"FAILED: {summary.error}"
     best = "-" if summary.best_return is None else f"{summary.best_return:.6g}"
+    error = ("" if summary.best_error is None or summary.best_error == float("inf")
+             else f", best error {summary.best_error:.3g}")
     solved = f", target at episode {summary.solved_at}" if summary.solved_at else ""
     secs = f" in {summary.time_total:.2f} s" if summary.time_total is not None else ""
-    return f"{summary.episodes} episodes, best {best}{solved} ({summary.stop_reason}){secs}"
+    return f"{summary.episodes} episodes, best {best}{error}{solved} ({summary.stop_reason}){secs}"
 
 
 class Progress:

@@ -1,4 +1,4 @@
-"""What a run is: ``(task, optimizer, options, seed, budget)``, and the seeds it derives.
+"""What a run is: ``(task, objective options, optimizer, options, seed, budget)``, and its seeds.
 
 One seed drives a run: :func:`derive_seeds` turns it into the objective's noise seed and
 the optimiser's seed through :class:`numpy.random.SeedSequence`, so both streams are
@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from suite.runner.store import RunKey, canonical_options
+from suite.runner.records import RunKey, canonical_options
 
 
 @dataclass(frozen=True)
@@ -26,6 +26,7 @@ class RunSpec:
         options: optimiser options (overrides of its defaults).
         seed: the one seed of the run.
         budget: episodes (objective evaluations) the run may spend.
+        objective_options: options of the objective (``learn_goal``, ``start``).
     """
 
     task: str
@@ -33,16 +34,19 @@ class RunSpec:
     seed: int
     budget: int
     options: dict[str, Any] = field(default_factory=dict, hash=False)
+    objective_options: dict[str, Any] = field(default_factory=dict, hash=False)
 
     @property
     def key(self) -> RunKey:
         """The run's identity in the results store."""
-        return RunKey(self.task, self.optimizer, canonical_options(self.options), int(self.seed),
+        return RunKey(self.task, self.optimizer, canonical_options(self.options),
+                      canonical_options(self.objective_options), int(self.seed),
                       int(self.budget))
 
     @classmethod
     def from_key(cls, key: RunKey) -> RunSpec:
-        return cls(key.task, key.optimizer, key.seed, key.budget, json.loads(key.options))
+        return cls(key.task, key.optimizer, key.seed, key.budget, json.loads(key.options),
+                   json.loads(key.objective_options))
 
     def label(self) -> str:
         return self.key.label()

@@ -20,7 +20,7 @@ def _results_folder(path, runs):
 
     with open_results(path, create=True) as store:
         for task, optimizer, seed, theta, ret in runs:
-            key = RunKey(task, optimizer, canonical_options({}), seed, 100)
+            key = RunKey(task, optimizer, canonical_options({}), canonical_options({}), seed, 100)
             run_id = store.start_run(key, {"suite": "test"})
             store.finish_run(run_id, RunSummary(status="finished", dim=theta.size, episodes=100,
                                                 iterations=10, best_return=ret, best_theta=theta))
@@ -58,7 +58,7 @@ def test_render_results_folder(tmp_path, solved_theta, collision_theta, capsys):
     # filters; the function API
     from renders import render_results
 
-    only = render_results(results, optimizer="more-rls", video=False, overlay_size=(96, 96))
+    only = render_results(results, optimizer="more-rls", videos="none", overlay_size=(96, 96))
     assert [p.name for p in only] == ["viapoint_more-rls_overlay.png", "viapoint_sheet.png"]
     assert render_results(results, task="sphere-2") == []
 

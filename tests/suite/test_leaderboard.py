@@ -1,87 +1,148 @@
-"""The leaderboard, recomputed by hand from the stored iteration rows."""
+"""The leaderboard: aRT and its bootstrap interval by hand, ladders, groups, ranking, plots."""
 
 from __future__ import annotations
 
 import csv
 import io
-import json
 import math
 import sqlite3
-import statistics
 
+import matplotlib.pyplot as plt
+import numpy as np
 import pytest
 
-from suite.report.leaderboard import compute_leaderboard, format_leaderboard, leaderboard_of
+from suite.objectives.targets import ladder
+from suite.report import plots
+from suite.report.leaderboard import (
+    compute_leaderboard,
+    format_leaderboard,
+    leaderboard_of,
+    rank_entries,
+    write_leaderboard,
+)
+from suite.report.performance import art, art_interval
 from suite.runner import RunSpec, run_sweep
+from suite.runner.records import RunKey, RunSummary
 from suite.runner.store import open_results, results_path
 
 
+# -- aRT and its interval, derived by hand ---------------------------------------------------
+def test_art_by_hand():
+    # two hits (100, 300) and one run that spent 1000 without: (100 + 300 + 1000) / 2
+    assert art([100, None, 300], [500, 1000, 600]) == 700.0
+    assert art([None, None], [10, 20]) == math.inf
+    assert art([7, 9], [100, 100]) == 8.0
+
+
+def test_art_interval_of_identical_successes_is_a_point():
+    assert art_interval([50, 50, 50], [80, 80, 80]) == (50.0, 50.0)
+    assert art_interval([None, None], [5, 5]) == (math.inf, math.inf)
+
+
+def test_art_interval_by_hand_one_success_one_failure():
+    # runs: a hit at 10, a failure that spent 100. A simulated restart costs 100 K + 10 with
+    # K ~ Geometric(1/2) failures; a replicate is the mean of two: (100 (K1 + K2) + 20) / 2.
+    # S = K1 + K2 is negative binomial: P(S = k) = (k + 1) / 2^(k + 2). P(S = 0) = 0.25 >
+    # 0.025, so the 2.5 % bound is S = 0: 10. The CDF is 0.9648 at S = 6 and 0.9805 at S = 7,
+    # so the 97.5 % bound is S = 7: (700 + 20) / 2 = 360.
+    lo, hi = art_interval([10, None], [10, 100], samples=20_000)
+    assert (lo, hi) == (10.0, 360.0)
+    assert art([10, None], [10, 100]) == 110.0  # the expectation of a simulated restart
+
+
+def test_art_interval_mean_of_replicates_is_the_art():
+    hits, spent = [120, None, 480, None, 200], [150, 900, 500, 700, 260]
+    want = art(hits, spent)
+    lo, hi = art_interval(hits, spent)
+    assert lo < want < hi
+
+
+# -- ranking ----------------------------------------------------------------------------------
+def _entry_runs(task, optimizer, hits_per_run, spent, budget=1000):
+    lad = ladder(task)
+    rows = []
+    for seed, (hits, e) in enumerate(zip(hits_per_run, spent, strict=True)):
+        summary = RunSummary("finished", dim=2, episodes=e, iterations=1, best_return=-1.0,
+                             final_return=-1.0, best_error=1.0,
+                             hits=dict(zip(lad.targets, hits, strict=True)))
+        rows.append(type("Row", (), {"summary": summary, "best_error": 1.0,
+                                     "key": RunKey(task, optimizer, "{}", "{}", seed, budget)}))
+    return rows
+
+
+def test_ties_at_the_headline_are_broken_at_the_hardest_target_anyone_reached():
+    from suite.report.leaderboard import aggregate
+
+    lad = ladder("viapoint")  # 30 cm, 10 cm, 3 cm, 1 cm (headline), 3 mm, 1 mm
+    n = len(lad.targets)
+    # nobody reaches 1 cm; A reaches 3 cm late, B reaches 3 cm early but 30 cm late
+    a = _entry_runs("viapoint", "A", [[10, 20, 900] + [None] * (n - 3)], [1000])
+    b = _entry_runs("viapoint", "B", [[500, 600, 700] + [None] * (n - 3)], [1000])
+    c = _entry_runs("viapoint", "C", [[1] + [None] * (n - 1)], [1000])
+    entries = [aggregate(name, {}, rows, lad) for name, rows in (("A", a), ("B", b), ("C", c))]
+    ranked = rank_entries(entries, lad)
+    assert [e.optimizer for e in ranked] == ["B", "A", "C"]
+    assert [e.rank for e in ranked] == [1, 2, 3]
+
+
+# -- a real sweep -----------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def results(tmp_path_factory):
     out = tmp_path_factory.mktemp("board")
     specs = [RunSpec(task, opt, seed, budget, options)
-             for task, budget in (("sphere-2", 500), ("sphere-3", 300))
+             for task, budget in (("sphere-2", 500), ("sphere-2", 250), ("rosenbrock-3", 300))
              for opt, options in (("cmaes", {}), ("random", {}), ("more-rls", {}),
                                   ("cmaes", {"population_size": 12}))
-             for seed in range(4)]
-    report = run_sweep(specs, out, workers=2, progress=False, plots=True)
+             for seed in range(3)]
+    report = run_sweep(specs, out, workers=2, progress=False)
     assert report.finished == len(specs)
+    with open_results(out) as store:
+        write_leaderboard(store, out)
+        plots.write_plots(store, out / "plots")
     return out
 
 
 def by_hand(out) -> dict:
-    """Leaderboard numbers from the iteration rows, with plain Python."""
+    """aRT per (task, budget, optimizer, options, target) from the stored hit rows."""
     db = sqlite3.connect(results_path(out))
-    runs = db.execute("SELECT id, task, optimizer, options FROM runs WHERE status='finished'")
-    groups: dict = {}
-    for run_id, task, opt, options in runs.fetchall():
-        rows = db.execute("SELECT episodes, best_return, mean_return, solved_at FROM iterations "
-                          "WHERE run_id=? ORDER BY iteration", (run_id,)).fetchall()
-        solved = next((r[3] for r in rows if r[3] is not None), None)
-        groups.setdefault((task, opt, options), []).append({
-            "spent": rows[-1][0], "solved": solved, "final": rows[-1][2],
-            "best": max(r[1] for r in rows)})
+    runs = db.execute("SELECT id, task, budget, optimizer, options, episodes FROM runs "
+                      "WHERE status='finished'").fetchall()
+    spent: dict = {}
+    succ: dict = {}
+    for run_id, task, budget, opt, options, episodes in runs:
+        for target, hit in db.execute("SELECT target, episodes FROM target_hits WHERE "
+                                      "run_id=?", (run_id,)):
+            k = (task, budget, opt, options, target)
+            spent[k] = spent.get(k, 0) + (hit if hit is not None else episodes)
+            succ[k] = succ.get(k, 0) + (hit is not None)
     db.close()
-    out_ = {}
-    for (task, opt, options), runs in groups.items():
-        hits = [r["solved"] for r in runs if r["solved"] is not None]
-        spent = sum(r["solved"] if r["solved"] is not None else r["spent"] for r in runs)
-
-        def q(values):
-            q1, _, q3 = statistics.quantiles(values, n=4, method="inclusive")
-            return statistics.median(values), q1, q3
-
-        out_[(task, opt, options)] = {
-            "runs": len(runs), "successes": len(hits), "success_rate": len(hits) / len(runs),
-            "median_episodes": statistics.median(hits) if hits else None,
-            "art": spent / len(hits) if hits else math.inf,
-            "final": q([r["final"] for r in runs]), "best": q([r["best"] for r in runs]),
-        }
-    return out_
+    return {k: spent[k] / succ[k] if succ[k] else math.inf for k in spent}
 
 
-def test_leaderboard_equals_a_recomputation_by_hand(results):
+def test_leaderboard_equals_a_recomputation_by_hand_and_groups_by_budget(results):
     expected = by_hand(results)
-    assert any(v["successes"] for v in expected.values()), "the sweep should reach some targets"
-    assert any(v["art"] == math.inf for v in expected.values())
     with open_results(results) as store:
         board = compute_leaderboard(store)
+    # sphere-2 at two budgets: two boards, never mixed
+    assert [(b.task, b.budget) for b in board.boards] == [
+        ("rosenbrock-3", 300), ("sphere-2", 250), ("sphere-2", 500)]
     seen = 0
-    for task, entries in board.tasks.items():
-        for e in entries:
-            want = expected[(task, e.optimizer, json.dumps(e.options, sort_keys=True,
-                                                           separators=(",", ":")))]
-            assert (e.runs, e.successes) == (want["runs"], want["successes"])
-            assert e.success_rate == want["success_rate"]
-            assert e.median_episodes == want["median_episodes"]
-            assert e.art == pytest.approx(want["art"], rel=1e-12)
-            assert e.final_return == pytest.approx(want["final"], rel=1e-12)
-            assert e.best_return == pytest.approx(want["best"], rel=1e-12)
-            seen += 1
-        # ranked by aRT, then success rate, then median best return
-        keys = [(e.art, -e.success_rate, -e.best_return[0]) for e in entries]
-        assert keys == sorted(keys) and [e.rank for e in entries] == list(range(1, len(keys) + 1))
+    for b in board.boards:
+        for e in b.entries:
+            options = '{"population_size":12}' if e.options else "{}"
+            for k, t in enumerate(b.ladder.targets):
+                assert e.art[k] == pytest.approx(
+                    expected[(b.task, b.budget, e.optimizer, options, t)], rel=1e-12)
+                seen += 1
+            assert e.runs == 3
+        assert [e.rank for e in b.entries] == list(range(1, len(b.entries) + 1))
+        heads = [e.art[b.ladder.headline_index] for e in b.entries]
+        assert heads == sorted(heads)
     assert seen == len(expected)
+    # the ladder separates optimisers: random reaches easy targets, not the headline
+    sphere = board.boards[2]
+    rnd = next(e for e in sphere.entries if e.optimizer == "random")
+    assert rnd.hits[0] == 3 and rnd.hits[sphere.ladder.headline_index] == 0
 
 
 def test_printed_csv_and_markdown_carry_the_same_numbers(results):
@@ -89,14 +150,47 @@ def test_printed_csv_and_markdown_carry_the_same_numbers(results):
     rows = list(csv.DictReader(io.StringIO(leaderboard_of(results, "csv"))))
     assert len(rows) == len(expected)
     for row in rows:
-        want = expected[(row["task"], row["optimizer"],
-                         json.dumps(json.loads(row["options"]), separators=(",", ":")))]
-        assert int(row["successes"]) == want["successes"]
-        assert float(row["aRT"]) == pytest.approx(want["art"], rel=1e-12)
-        assert float(row["best_return_median"]) == pytest.approx(want["best"][0], rel=1e-12)
+        options = row["options"].replace(" ", "")
+        want = expected[(row["task"], int(row["budget"]), row["optimizer"], options,
+                         float(row["target"]))]
+        assert float(row["aRT"]) == pytest.approx(want, rel=1e-12)
+        assert (row["aRT_ci_low"] != "") == (row["headline"] == "1")
     md = (results / "leaderboard.md").read_text()
     with open_results(results) as store:
         assert md == format_leaderboard(compute_leaderboard(store), "md")
-    for task in ("sphere-2", "sphere-3"):
-        assert f"## {task}" in md
-        assert (results / "plots" / f"{task}.png").stat().st_size > 0
+    assert "## sphere-2 (budget 250 episodes)" in md and "**1e-08**" in md
+    assert "configuration: unnamed (36 runs)" in md and "mujoco" in md
+
+
+def test_plots_have_log_axes_and_the_ecdf_counts_run_target_pairs(results):
+    names = sorted(p.name for p in (results / "plots").glob("*.png"))
+    assert names == ["ecdf.png", "rosenbrock-3.png", "sphere-2_budget250.png",
+                     "sphere-2_budget500.png"]
+    with open_results(results) as store:
+        boards = plots._boards(store)
+        key = ("sphere-2", "{}", 500)
+        fig = plots.learning_curve(store, key, boards[key])
+        ax = fig.axes[0]
+        assert ax.get_xscale() == "log" and ax.get_yscale() == "log"
+        ys = np.concatenate([line.get_ydata() for line in ax.get_lines()[:-1]])
+        assert np.all(ys > 0)  # errors f - f*, not returns
+        plt.close(fig)
+        fig = plots.ecdf_figure(boards)
+        assert len([a for a in fig.axes if a.get_visible()]) == len(boards) + 1  # + pooled
+        assert all(a.get_xscale() == "log" for a in fig.axes if a.get_visible())
+        plt.close(fig)
+    # fraction of (run, target) pairs: 2 runs x 2 targets, hits at 5, 50 and one never
+    xs = np.array([1, 5, 49, 50, 10**6])
+    assert list(plots.runtime_fractions([[5, 50], [5, None]], xs)) == [0, 0.5, 0.5, 0.75, 0.75]
+
+
+def test_a_sweep_with_another_configuration_is_refused(results, tmp_path):
+    from suite.errors import ReachError
+
+    with pytest.raises(ReachError, match="holds another sweep"):
+        run_sweep([RunSpec("sphere-2", "cmaes", 9, 100)], results, workers=1, progress=False)
+    # the same sweep again resumes: everything is finished, nothing runs
+    specs = [RunSpec("sphere-2", "cmaes", 0, 100)]
+    run_sweep(specs, tmp_path, workers=1, progress=False)
+    again = run_sweep(specs, tmp_path, workers=1, progress=False)
+    assert again.skipped == 1 and again.finished == 0

@@ -102,10 +102,12 @@ def test_diverging_physics_gets_the_documented_penalty_only_where_it_diverges():
         # position gains far too stiff for the explicit part of the integrator
         obj.model.actuator_gainprm[:, 0] = 1e9
         obj.model.actuator_biasprm[:, 1] = -1e9
+        obj.model.actuator_forcelimited[:] = 0  # the arm's force limit would keep it stable
         thetas = np.zeros((3, obj.dim))
         thetas[1] = 1.0  # only this episode moves, and diverges
-        returns, solved = obj.evaluate(thetas)
-        assert returns[1] == UNSTABLE_RETURN and not solved[1]
+        ev = obj.evaluate(thetas)
+        returns = ev.returns
+        assert returns[1] == UNSTABLE_RETURN and not ev.solved[1] and ev.errors[1] == np.inf
         np.testing.assert_allclose(returns[[0, 2]], -1e4 * (17 + 50), rtol=1e-12)
         assert obj.episode(thetas[1]).unstable
 
@@ -136,11 +138,14 @@ def test_learn_goal_adds_five_parameters_and_moves_the_end_posture():
 
 def test_evaluate_flags_solved_episodes_from_the_waypoint_errors(viapoint):
     thetas = np.random.default_rng(8).normal(size=(5, viapoint.dim))
-    returns, solved = viapoint.evaluate(thetas)
+    ev = viapoint.evaluate(thetas)
     for b in range(5):
         episode = viapoint.episode(thetas[b])
-        assert solved[b] == episode.success
-        assert returns[b] == episode.episode_return
+        assert ev.solved[b] == episode.success
+        assert ev.returns[b] == episode.episode_return
+        # the target error: the largest waypoint error, inf once the episode collided
+        want = np.inf if episode.collision_step else episode.waypoint_errors.max()
+        assert ev.errors[b] == want
     assert EPISODE_STEPS == 200
 
 

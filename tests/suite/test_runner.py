@@ -6,7 +6,6 @@ import numpy as np
 import pytest
 
 from suite.errors import ReachError
-from suite.objectives.targets import evaluate
 from suite.runner import (
     RunSpec,
     apply_overrides,
@@ -77,26 +76,45 @@ def test_one_seed_fixes_the_run_and_different_seeds_differ():
     assert obj_seed != opt_seed and derive_seeds(5) == (obj_seed, opt_seed)
 
 
-def test_solved_at_is_the_first_episode_that_reaches_the_target():
-    spec = RunSpec("sphere-2", "cmaes", 0, 600)
+@pytest.mark.parametrize("spec", [RunSpec("sphere-2", "cmaes", 0, 600),
+                                  RunSpec("hole", "cmaes", 0, 1500)])
+def test_first_hits_of_every_target_agree_with_the_iteration_records(spec):
     result = execute_run(spec)
     s = result.summary
-    assert s.solved_at is not None, "sphere-2 with cmaes should reach 1e-8 within 600 episodes"
-    first = next(r for r in result.records if r.solved_at is not None)
-    before = result.records[first.iteration - 1].episodes if first.iteration else 0
-    assert before < s.solved_at <= first.episodes
-    assert all(r.solved_at == s.solved_at for r in result.records[first.iteration:])
-    assert first.best_return > -1e-8  # on a noise-free function: f < 1e-8 at the best episode
+    lad = build_objective(spec.task, 0).ladder
+    assert list(s.hits) == list(lad.targets)
+    assert s.solved_at == s.hits[lad.headline] is not None, "should reach the headline target"
+    for target, hit in s.hits.items():
+        # the first iteration whose best error so far reaches the target holds the hit
+        first = next((r for r in result.records if r.error_so_far <= target), None)
+        if first is None:
+            assert hit is None
+            continue
+        before = result.records[first.iteration - 1].episodes if first.iteration else 0
+        assert before < hit <= first.episodes
+    hits = [h for h in s.hits.values() if h is not None]
+    assert hits == sorted(hits)  # harder targets are never reached earlier
+    assert s.best_error == result.records[-1].error_so_far <= lad.headline
 
 
-def test_reaching_run_and_its_target():
+def test_reaching_run_and_its_evaluation():
     spec = RunSpec("viapoint", "cmaes", 0, 36)
     result = execute_run(spec)
     assert result.summary.status == "finished" and result.summary.dim == 25
     obj = build_objective("viapoint", 0)
-    returns, solved = evaluate(obj, np.zeros((2, obj.dim)))
-    assert returns.shape == (2,) and solved.dtype == bool
+    ev = obj.evaluate(np.zeros((2, obj.dim)))
+    # the arm held at its start posture: tip (0, 5), 5.66 m from (1, 1) and 7.07 m from (5, 0)
+    assert np.allclose(ev.errors, np.hypot(5.0, 5.0)) and not ev.solved.any()
+    assert ev.returns.shape == (2,) and ev.solved.dtype == bool
     obj.close()
+
+
+def test_objective_options_are_part_of_the_run_and_reach_the_objective():
+    plain = RunSpec("viapoint", "cmaes", 0, 24)
+    goal = RunSpec("viapoint", "cmaes", 0, 24, objective_options={"learn_goal": True})
+    assert plain.key != goal.key and RunSpec.from_key(goal.key) == goal
+    assert execute_run(plain).summary.dim == 25
+    assert execute_run(goal).summary.dim == 30
 
 
 def test_failure_becomes_a_failed_summary():
@@ -126,15 +144,36 @@ def test_presets_parse_and_cover_what_they_promise():
     quick = preset("quick").runs()
     assert {s.task for s in quick} == {"viapoint", "hole", "viapoint-noisy", "rosenbrock-8"}
     assert {s.seed for s in quick} == {0, 1, 2}
-    import more
-
-    assert {s.optimizer for s in quick} == set(more.OPTIMIZERS)
+    assert {s.optimizer for s in quick} == {"more-rls", "more-ls", "more-blr", "cmaes", "random"}
+    # budgets at which CMA-ES reached 1 cm on every measured seed (docs/budgets.md)
+    assert {s.task: s.budget for s in quick}["viapoint"] >= 6000
     thesis = preset("thesis").runs()
     budgets = {s.task: s.budget for s in thesis}
     assert set(budgets) == {"rosenbrock-15", "rosenbrock-8", "viapoint"}
     assert budgets["rosenbrock-15"] == 20000 and {s.seed for s in thesis} == set(range(10))
+    assert budgets["viapoint"] == 10000
     assert set(PRESETS) >= {"quick", "thesis", "full"}
     check_runs(quick)
+
+
+def test_objective_options_in_a_config(tmp_path):
+    path = tmp_path / "goal.toml"
+    path.write_text('budget = 50\n[[sweep]]\ntasks = ["viapoint"]\n'
+                    'objective = { learn_goal = true }\noptimizers = ["cmaes"]\n')
+    (spec,) = load_config(path).runs()
+    assert spec.objective_options == {"learn_goal": True}
+    path.write_text('budget = 50\ntasks = ["viapoint"]\nobjective = { learn_goal = 1 }\n')
+    with pytest.raises(ReachError, match="learn_goal': expected true or false, got 1"):
+        load_config(path)
+    path.write_text('budget = 50\ntasks = ["viapoint"]\nobjective = { lern_goal = true }\n')
+    with pytest.raises(ReachError, match="did you mean 'learn_goal'"):
+        load_config(path)
+
+
+@pytest.mark.parametrize("text", ["0-99999999999", f"{2**32}", "0-100000"])
+def test_parse_seeds_refuses_sizes_past_any_sweep(text):
+    with pytest.raises(ReachError, match="at most 100000"):
+        parse_seeds(text)
 
 
 def test_config_file_and_overrides(tmp_path):

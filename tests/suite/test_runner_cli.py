@@ -87,7 +87,8 @@ def test_run_then_leaderboard_in_every_format(tmp_path):
     assert (out / "leaderboard.md").is_file()
     assert (out / "plots" / "sphere-2.png").stat().st_size > 0
     assert (out / "plots" / "ecdf.png").stat().st_size > 0
-    for fmt, marker in (("md", "## sphere-2"), ("html", "<table"), ("csv", "task,rank")):
+    for fmt, marker in (("md", "## sphere-2"), ("html", "<table"),
+                        ("csv", "task,objective_options,budget,rank")):
         res = subprocess.run([*cmd, "leaderboard", str(out), "--format", fmt],
                              capture_output=True, text=True, timeout=60)
         assert res.returncode == 0 and marker in res.stdout

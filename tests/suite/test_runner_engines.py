@@ -16,10 +16,11 @@ from suite.runner import RunSpec, run_sweep
 from suite.runner.store import open_results, results_path
 
 # columns that are the run's numbers (times and ids are not)
-RUN_COLUMNS = ("task, optimizer, options, seed, budget, status, error, stop_reason, dim, "
-               "episodes, iterations, best_return, final_return, solved_at, best_theta")
-ITER_COLUMNS = ("iteration, episodes, best_return, mean_return, best_so_far, solved_at, "
-                "mean_norm, sigma, entropy")
+RUN_COLUMNS = ("task, optimizer, options, objective_options, seed, budget, status, error, "
+               "stop_reason, dim, episodes, iterations, best_return, final_return, best_error, "
+               "solved_at, best_theta")
+ITER_COLUMNS = ("iteration, episodes, best_return, mean_return, best_so_far, error, "
+                "error_so_far, mean_norm, sigma, entropy")
 
 
 def numbers(out_dir) -> tuple[list, list]:
@@ -32,8 +33,12 @@ def numbers(out_dir) -> tuple[list, list]:
         f"SELECT r.task, r.optimizer, r.options, r.seed, r.budget, {icols} "
         "FROM iterations i JOIN runs r ON r.id = i.run_id "
         "ORDER BY r.task, r.optimizer, r.options, r.seed, r.budget, i.iteration").fetchall()
+    hits = db.execute(
+        "SELECT r.task, r.optimizer, r.options, r.seed, r.budget, h.target, h.episodes "
+        "FROM target_hits h JOIN runs r ON r.id = h.run_id "
+        "ORDER BY r.task, r.optimizer, r.options, r.seed, r.budget, h.target").fetchall()
     db.close()
-    return runs, iters
+    return runs, iters + hits
 
 
 SPECS = [
@@ -48,10 +53,8 @@ SPECS = [
 
 def test_local_and_ray_engines_give_bitwise_equal_results(tmp_path):
     pytest.importorskip("ray")
-    local = run_sweep(SPECS, tmp_path / "local", engine="local", workers=2, progress=False,
-                      plots=False)
-    ray_ = run_sweep(SPECS, tmp_path / "ray", engine="ray", workers=2, progress=False,
-                     plots=False)
+    local = run_sweep(SPECS, tmp_path / "local", engine="local", workers=2, progress=False)
+    ray_ = run_sweep(SPECS, tmp_path / "ray", engine="ray", workers=2, progress=False)
     assert local.finished == ray_.finished == len(SPECS) and not local.failed
     a, b = numbers(tmp_path / "local"), numbers(tmp_path / "ray")
     assert len(a[0]) == len(SPECS) and len(a[1]) > 50
@@ -116,5 +119,5 @@ def test_killed_sweep_resumes_without_loss_or_duplicates(tmp_path):
     assert uninterrupted.returncode == 0, err
 
     runs, iters = numbers(killed)
-    assert len(runs) == total and all(r[5] == "finished" for r in runs)
+    assert len(runs) == total and all(r[6] == "finished" for r in runs)
     assert (runs, iters) == numbers(clean)  # nothing lost, nothing duplicated, same numbers

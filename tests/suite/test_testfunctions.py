@@ -80,7 +80,8 @@ def test_evaluate_flags_points_below_the_target_from_noise_free_values():
 
     obj = make_test_function("rosenbrock-4-noisy", seed=0)
     X = np.vstack([np.ones(4), np.ones(4) + 1e-3, np.zeros(4)])
-    returns, solved = obj.evaluate(X)
+    returns, errors, solved = (lambda e: (e.returns, e.errors, e.solved))(obj.evaluate(X))
     assert solved.tolist() == [True, False, False]
+    np.testing.assert_array_equal(errors, obj.f(X))  # f* = 0: the error is the noise-free f
     assert obj.f(X)[0] < TARGET_F <= obj.f(X)[1]
     assert returns.shape == (3,) and not np.array_equal(returns, -obj.f(X))  # noise added
