@@ -23,7 +23,26 @@ name           defaults
 ``noise``      noise_prior_count 2 (:mod:`more.kf`; measurements docs/more-tuning.md)
 ``cmaes``      population_size N (cmaes.CMA default)
 ``random``     samples N
+``bobyqa``     nlopt's BOBYQA (Powell 2009), one point per ask, initial step sigma,
+               restarts from the best point when nlopt finishes (max_restarts unlimited),
+               no bounds (lower/upper optional); :mod:`more.bobyqa`
+``ngopt``      nevergrad's NGOpt portfolio, samples 1 per ask, budget: the run's budget
+               where the caller gives it (``make_optimizer(budget=...)``), else 1000 d;
+               optional extra ``reach-bench[nevergrad]``; :mod:`more.ngopt`
 =============  ==========================================================================
+
+Besides these names, ``make_optimizer`` takes plug-ins (``docs/plugins.md``): a
+``"module:factory"`` string, or the name of an entry point of the group
+``reach_bench.optimizers`` (:data:`ENTRY_POINT_GROUP`) of an installed distribution.
+The factory is called as ``factory(dim=..., mean=..., sigma=..., seed=..., **options)``
+(or it is an :class:`OptimizerSpec`); its option names come from its signature, their
+types from its annotations, and what it returns must keep the optimiser contract
+(:func:`check_contract`, applied to the built-ins too).  A built-in name wins over an
+entry point of the same name.
+
+Options are checked before anything is built (:func:`check_optimizer`): unknown names
+(with close matches), ``dim``/``mean``/``sigma``/``seed`` given as options (they are
+make_optimizer's own arguments) and values of the wrong type (:data:`OPTION_TYPES`).
 
 The entropy bound (``gamma``, ``step_ref``, ``max_boost``; :meth:`more.core.MORE.entropy_bound`)
 is ``beta = H(q) - boost (1 - gamma) (H(q) - H0)``: the thesis's relative schedule
@@ -56,8 +75,14 @@ with more-rls's former epsilon 0.5 (for 0.3 see :data:`DEFAULT_RLS_EPSILON`):
 
 from __future__ import annotations
 
+import difflib
+import importlib
+import importlib.metadata
+import importlib.util
+import inspect
 import math
-from collections.abc import Callable
+import typing
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any, Protocol
 
@@ -65,11 +90,13 @@ import numpy as np
 
 from more._validate import check_options, integer, unknown_name
 from more.blr import BLR
+from more.bobyqa import BOBYQA
 from more.cma import CMAES
 from more.core import MORE, default_samples
 from more.features import n_features
 from more.kf import KF, AdaptiveNoiseKF
 from more.ls import LS
+from more.ngopt import NGOpt
 from more.random_search import RandomSearch
 from more.rls import RLS
 
@@ -128,16 +155,56 @@ _KF_OPTIONS = ("drift", "kl_noise", "noise_var", "prior_var", "whiten", "normali
 SURROGATE_OPTIONS["kf"] = (*_KF_OPTIONS, "reward_transform", "reward_clip")
 SURROGATE_OPTIONS["kf-noise"] = (*SURROGATE_OPTIONS["kf"], "noise_forgetting", "noise_prior_count")
 
+OPTION_TYPES: dict[str, str] = {
+    # MORE (more.core.MORE)
+    "samples": "int?", "pool_size": "int?", "epsilon": "float", "gamma": "float?",
+    "entropy_loss": "float?", "step_ref": "float?", "max_boost": "float", "min_std": "float?",
+    "warm_start": "int?", "tol_std": "float?", "max_failures": "int",
+    # surrogates (more.rls, more.ls, more.blr, more.kf)
+    "drift": "float", "noise_var": "float", "prior_var": "float", "age_weight": "float",
+    "use_pool": "bool", "carry_state": "bool", "whiten": "bool", "normalize": "bool",
+    "reward_transform": "str", "reward_clip": "float", "ridge": "float",
+    "projection_dim": "int?", "n_projections": "int", "prior_precision": "float",
+    "kl_noise": "float", "noise_forgetting": "float", "noise_prior_count": "float",
+    # cmaes, bobyqa, ngopt
+    "population_size": "int?", "lower": "bounds?", "upper": "bounds?",
+    "max_restarts": "int?", "budget": "int?",
+}  # fmt: skip
+"""The type of every built-in option: ``int``, ``float``, ``bool``, ``str`` or ``bounds`` (a
+number or a list of numbers); ``?`` also allows None.  An int is a float; an integral float
+is an int (as :func:`more._validate.integer` takes it); a bool is neither."""
+
+RESERVED_OPTIONS = {
+    "dim": "the objective's dimension",
+    "mean": "the objective's initial_mean",
+    "sigma": "the objective's initial_sigma",
+    "seed": "the run's seed",
+}
+"""make_optimizer's own arguments, and where a run takes them from: never options."""
+
+ENTRY_POINT_GROUP = "reach_bench.optimizers"
+"""The entry-point group of installed plug-in optimisers (``importlib.metadata``)."""
+
 
 @dataclass(frozen=True)
 class OptimizerSpec:
-    """A registered optimiser: its factory, its option names and its dimension-scaled defaults."""
+    """A registered optimiser: its factory, its option names and its dimension-scaled defaults.
+
+    ``options`` None: any option name (a plug-in factory that takes ``**kwargs``);
+    ``types``: option -> kind as in :data:`OPTION_TYPES` (None: that table; options not
+    listed are not checked);
+    ``requires``: the module an optional extra provides (``ngopt``: nevergrad), for
+    :func:`is_available`; ``takes_budget``: ``build`` gets the run's budget as ``budget``.
+    """
 
     name: str
     description: str
-    options: tuple[str, ...]
+    options: tuple[str, ...] | None
     defaults: Callable[[int], dict[str, Any]]
     build: Callable[..., Optimizer]
+    types: Mapping[str, str] | None = None
+    requires: str | None = None
+    takes_budget: bool = False
 
 
 def _more_builder(kind: str) -> Callable[..., Optimizer]:
@@ -341,7 +408,248 @@ OPTIMIZERS: dict[str, OptimizerSpec] = {
         lambda d: {"samples": default_samples(d)},
         RandomSearch,
     ),
+    "bobyqa": OptimizerSpec(
+        "bobyqa",
+        "BOBYQA (Powell 2009, nlopt): model-based trust region, one point per ask",
+        ("lower", "upper", "max_restarts"),
+        lambda d: {},
+        BOBYQA,
+    ),
+    "ngopt": OptimizerSpec(
+        "ngopt",
+        "nevergrad's NGOpt portfolio (optional extra reach-bench[nevergrad])",
+        ("budget", "samples"),
+        lambda d: {"samples": 1},
+        NGOpt,
+        requires="nevergrad",
+        takes_budget=True,
+    ),
 }
+
+
+# -- option types -------------------------------------------------------------------------
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(
+        value, (bool, np.bool_)
+    )
+
+
+_KINDS: dict[str, tuple[Callable[[Any], bool], str]] = {
+    "int": (
+        lambda v: _is_number(v) and float(v).is_integer(),
+        "an integer",
+    ),
+    "float": (_is_number, "a number"),
+    "bool": (lambda v: isinstance(v, (bool, np.bool_)), "a bool (true or false)"),
+    "str": (lambda v: isinstance(v, str), "a string"),
+    "bounds": (
+        lambda v: _is_number(v)
+        or (isinstance(v, (list, tuple, np.ndarray)) and all(_is_number(x) for x in v)),
+        "a number or a list of numbers",
+    ),
+}
+
+
+def check_option_type(owner: str, key: str, value: Any, kind: str) -> None:
+    """Refuse ``value`` unless it is of ``kind`` (see :data:`OPTION_TYPES`)."""
+    base, nullable = kind.rstrip("?"), kind.endswith("?")
+    if nullable and value is None:
+        return
+    accepts, expected = _KINDS[base]
+    if not accepts(value):
+        raise ValueError(
+            f"option {key!r} of {owner}: expected {expected}{' or None' if nullable else ''}, "
+            f"got {value!r} ({type(value).__name__})"
+        )
+
+
+# -- plug-ins -----------------------------------------------------------------------------
+_FACTORY_ARGS = ("dim", "mean", "sigma", "seed")
+
+
+def _kind_of(hint: Any) -> str | None:
+    """The :data:`OPTION_TYPES` kind of a simple annotation (int, float, bool, str, X | None)."""
+    args = typing.get_args(hint)
+    nullable = type(None) in args
+    if nullable:
+        rest = [a for a in args if a is not type(None)]
+        if len(rest) != 1:
+            return None
+        hint = rest[0]
+    kind = {int: "int", float: "float", bool: "bool", str: "str"}.get(hint)
+    return None if kind is None else kind + ("?" if nullable else "")
+
+
+def spec_from_factory(name: str, factory: Any) -> OptimizerSpec:
+    """An :class:`OptimizerSpec` for a plug-in: an OptimizerSpec as it is, or a factory.
+
+    The factory's keyword parameters other than ``dim``, ``mean``, ``sigma``, ``seed``
+    and ``budget`` are its options (any name where it takes ``**kwargs``); their
+    annotations, where simple, give their types.
+    """
+    if isinstance(factory, OptimizerSpec):
+        return factory
+    if not callable(factory):
+        raise ValueError(
+            f"optimiser {name!r}: expected a factory (a callable or an OptimizerSpec), "
+            f"got {type(factory).__name__}"
+        )
+    try:
+        params = inspect.signature(factory).parameters
+    except (TypeError, ValueError):  # a builtin without a signature: take it on trust
+        params = {}
+    var_kw = any(p.kind is p.VAR_KEYWORD for p in params.values())
+    if params and not var_kw:
+        missing = [a for a in _FACTORY_ARGS if a not in params]
+        if missing:
+            raise ValueError(
+                f"optimiser {name!r}: expected a factory that takes the keywords dim, mean, "
+                f"sigma and seed, got one without {', '.join(missing)} "
+                f"(parameters: {', '.join(params)})"
+            )
+    keyword = (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)
+    options = tuple(
+        k for k, p in params.items()
+        if p.kind in keyword and k not in _FACTORY_ARGS and k != "budget"
+    )  # fmt: skip
+    try:
+        hints = typing.get_type_hints(factory.__init__ if inspect.isclass(factory) else factory)
+    except Exception:  # noqa: BLE001 - unresolvable annotations: leave the types unchecked
+        hints = {}
+    types = {k: kind for k in options if (kind := _kind_of(hints.get(k))) is not None}
+    doc = inspect.getdoc(factory) or ""
+
+    def build(dim: int, mean: Any, sigma: float, seed: Any, **opts: Any) -> Optimizer:
+        return factory(dim=dim, mean=mean, sigma=sigma, seed=seed, **opts)
+
+    return OptimizerSpec(
+        name,
+        doc.splitlines()[0] if doc else f"plug-in {name}",
+        None if var_kw or not params else options,
+        lambda d: {},
+        build,
+        types=types,
+        takes_budget="budget" in params,
+    )
+
+
+def _load_factory(name: str) -> Any:
+    """The object ``module:attr[.attr...]`` names; a bad one is one ValueError line."""
+    module_name, _, attr = name.partition(":")
+    if not module_name or not attr or ":" in attr:
+        raise ValueError(
+            f"optimiser {name!r}: expected 'module:factory' (e.g. 'mypkg.opt:make'), got {name!r}"
+        )
+    try:
+        obj = importlib.import_module(module_name)
+    except ModuleNotFoundError as exc:
+        raise ValueError(
+            f"optimiser {name!r}: cannot import module {module_name!r} ({exc}; is its folder "
+            f"on PYTHONPATH?)"
+        ) from exc
+    except Exception as exc:  # noqa: BLE001 - the plug-in's own import error, as one line
+        raise ValueError(
+            f"optimiser {name!r}: importing module {module_name!r} failed: "
+            f"{type(exc).__name__}: {exc}"
+        ) from exc
+    for part in attr.split("."):
+        if not hasattr(obj, part):
+            public = [a for a in dir(obj) if not a.startswith("_")]
+            close = difflib.get_close_matches(part, public, n=3, cutoff=0.5)
+            hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
+            raise ValueError(
+                f"optimiser {name!r}: {getattr(obj, '__name__', module_name)!r} has no "
+                f"attribute {part!r}{hint}"
+            )
+        obj = getattr(obj, part)
+    return obj
+
+
+def plugin_entry_points() -> dict[str, importlib.metadata.EntryPoint]:
+    """Installed plug-ins: the entry points of :data:`ENTRY_POINT_GROUP` by name."""
+    eps = importlib.metadata.entry_points(group=ENTRY_POINT_GROUP)
+    return {ep.name: ep for ep in eps if ep.name not in OPTIMIZERS}
+
+
+def optimizer_names() -> list[str]:
+    """Every name :func:`make_optimizer` knows: the built-ins, then installed plug-ins."""
+    return [*OPTIMIZERS, *sorted(plugin_entry_points())]
+
+
+def is_available(name: str) -> bool:
+    """Whether a built-in optimiser's optional dependency is installed (``ngopt``)."""
+    spec = OPTIMIZERS[name]
+    if spec.requires is None:
+        return True
+    return importlib.util.find_spec(spec.requires) is not None
+
+
+def resolve(name: str) -> OptimizerSpec:
+    """The spec of a built-in, a ``module:factory`` plug-in or an entry point ``name``."""
+    if not isinstance(name, str):
+        raise ValueError(f"optimiser: expected a name, got {name!r} ({type(name).__name__})")
+    if name in OPTIMIZERS:
+        return OPTIMIZERS[name]
+    if ":" in name:
+        return spec_from_factory(name, _load_factory(name))
+    eps = plugin_entry_points()
+    if name in eps:
+        try:
+            factory = eps[name].load()
+        except Exception as exc:  # noqa: BLE001 - the plug-in's import error, as one line
+            raise ValueError(
+                f"optimiser {name!r}: loading entry point {eps[name].value!r} of "
+                f"{ENTRY_POINT_GROUP!r} failed: {type(exc).__name__}: {exc}"
+            ) from exc
+        return spec_from_factory(name, factory)
+    raise unknown_name("optimiser", name, [*OPTIMIZERS, *eps])
+
+
+def check_optimizer(name: str, options: Mapping[str, Any] | None = None) -> OptimizerSpec:
+    """Validate an optimiser name and its options without building it; return its spec."""
+    spec = resolve(name)
+    options = {} if options is None else options
+    if not isinstance(options, Mapping):
+        raise ValueError(
+            f"options of {name}: expected a table of options, got {options!r} "
+            f"({type(options).__name__})"
+        )
+    for key in options:
+        if key in RESERVED_OPTIONS:
+            raise ValueError(
+                f"option {key!r} of {name}: expected an option of the optimiser, got "
+                f"make_optimizer's own argument {key!r} (a run takes it from "
+                f"{RESERVED_OPTIONS[key]})"
+            )
+    if spec.options is not None:
+        check_options(name, options, spec.options)
+    types = OPTION_TYPES if spec.types is None else spec.types
+    for key, value in options.items():
+        if key in types:
+            check_option_type(name, key, value, types[key])
+    return spec
+
+
+def check_contract(name: str, opt: Any, dim: int) -> None:
+    """Refuse an object that does not keep the optimiser contract (:class:`Optimizer`)."""
+    missing = [a for a in ("ask", "tell", "stop") if not callable(getattr(opt, a, None))]
+    shapes = {}
+    for attr in ("mean", "cov"):
+        try:
+            shapes[attr] = np.shape(getattr(opt, attr))
+        except AttributeError:
+            missing.append(attr)
+    if missing:
+        raise ValueError(
+            f"optimiser {name!r}: expected an object with ask, tell, stop, mean and cov, got "
+            f"{type(opt).__name__} without {', '.join(missing)}"
+        )
+    want = {"mean": (dim,), "cov": (dim, dim)}
+    for attr, shape in shapes.items():
+        if shape != want[attr]:
+            raise ValueError(
+                f"optimiser {name!r}: expected {attr} of shape {want[attr]}, got {shape}"
+            )
 
 
 def make_optimizer(
@@ -351,13 +659,38 @@ def make_optimizer(
     mean: np.ndarray | None = None,
     sigma: float = 1.0,
     seed: int | None = None,
-    **options: Any,
+    budget: int | None = None,
+    options: Mapping[str, Any] | None = None,
+    **more_options: Any,
 ) -> Optimizer:
-    """Build the optimiser ``name`` with its defaults for ``dim``, overridden by ``options``."""
-    spec = OPTIMIZERS.get(name)
-    if spec is None:
-        raise unknown_name("optimiser", name, OPTIMIZERS)
+    """Build the optimiser ``name`` with its defaults for ``dim``, overridden by the options.
+
+    Args:
+        name: a built-in (:data:`OPTIMIZERS`), ``"module:factory"`` or an entry point of
+            :data:`ENTRY_POINT_GROUP`.
+        dim, mean, sigma, seed: the search space, initial distribution and seed.
+        budget: the run's evaluations, for optimisers that plan by it (``ngopt``; factories
+            with a ``budget`` parameter); an explicit ``budget`` option wins; others ignore it.
+        options: the optimiser's options as a table (what a configuration file gives: a
+            ``sigma`` or ``seed`` in it is refused with a clear error, not a TypeError).
+        more_options: more options as keywords (merged with ``options``).
+    """
+    opts = {**(options or {}), **more_options}
+    spec = check_optimizer(name, opts)
     dim = integer(dim, "dim")
-    check_options(name, options, spec.options)
-    opts = {**spec.defaults(dim), **options}
-    return spec.build(dim, mean, sigma, seed, **opts)
+    if spec.takes_budget and budget is not None and "budget" not in opts:
+        opts["budget"] = integer(budget, "budget")
+    opts = {**spec.defaults(dim), **opts}
+    try:
+        opt = spec.build(dim, mean, sigma, seed, **opts)
+    except ValueError:
+        raise
+    except Exception as exc:
+        if name in OPTIMIZERS:
+            raise
+        # a plug-in's own failure, as one line (the chained exception keeps the traceback)
+        raise ValueError(
+            f"optimiser {name!r}: its factory failed: {type(exc).__name__}: {exc}"
+        ) from exc
+    check_contract(name, opt, dim)
+    return opt

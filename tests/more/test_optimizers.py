@@ -4,6 +4,11 @@ import numpy as np
 import pytest
 
 from more import OPTIMIZERS, make_optimizer
+from more.registry import is_available
+
+# every built-in whose optional extra is installed (ngopt needs nevergrad)
+AVAILABLE = sorted(n for n in OPTIMIZERS if is_available(n))
+DETERMINISTIC = {"bobyqa"}  # the same run for every seed on a noise-free objective
 
 
 def sphere(X):
@@ -29,7 +34,8 @@ def minimise(name, f, dim, mean, sigma, budget, seed=0, **options):
 
 def test_registry_names():
     assert set(OPTIMIZERS) == {
-        "more-rls", "more-ls", "more-blr", "more-kf", "more-kf-noise", "cmaes", "random"
+        "more-rls", "more-ls", "more-blr", "more-kf", "more-kf-noise", "cmaes", "random",
+        "bobyqa", "ngopt",
     }  # fmt: skip
 
 
@@ -70,7 +76,7 @@ def test_other_surrogates_make_progress_on_sphere(name):
     assert value < 1e-3
 
 
-@pytest.mark.parametrize("name", sorted(OPTIMIZERS))
+@pytest.mark.parametrize("name", AVAILABLE)
 def test_same_seed_same_run(name):
     def run(seed):
         opt = make_optimizer(name, dim=4, mean=np.ones(4), sigma=0.5, seed=seed)
@@ -84,10 +90,11 @@ def test_same_seed_same_run(name):
     a, b, c = run(3), run(3), run(4)
     for x, y in zip(a, b, strict=True):
         assert np.array_equal(x, y)
-    assert not np.array_equal(a[0], c[0])
+    if name not in DETERMINISTIC:
+        assert not np.array_equal(a[0], c[0])
 
 
-@pytest.mark.parametrize("name", sorted(OPTIMIZERS))
+@pytest.mark.parametrize("name", AVAILABLE)
 def test_contract_shapes_and_copies(name):
     opt = make_optimizer(name, dim=3, mean=np.zeros(3), sigma=1.0, seed=0)
     X = opt.ask()
@@ -123,14 +130,14 @@ def test_unknown_option_suggests_close_names():
         make_optimizer("cmaes", dim=3, ridge=0.1)
 
 
-@pytest.mark.parametrize("name", sorted(OPTIMIZERS))
+@pytest.mark.parametrize("name", AVAILABLE)
 @pytest.mark.parametrize("sigma", [-1.0, 0.0, float("nan"), float("inf")])
 def test_non_positive_sigma(name, sigma):
     with pytest.raises(ValueError, match=r"sigma: expected a positive finite number, got"):
         make_optimizer(name, dim=3, sigma=sigma)
 
 
-@pytest.mark.parametrize("name", sorted(OPTIMIZERS))
+@pytest.mark.parametrize("name", AVAILABLE)
 def test_dimension_mismatch(name):
     with pytest.raises(ValueError, match=r"mean: expected shape \(3,\), got \(4,\)"):
         make_optimizer(name, dim=3, mean=np.zeros(4))
@@ -143,15 +150,15 @@ def test_dimension_mismatch(name):
         opt.tell(X, np.zeros(n - 1))
 
 
-@pytest.mark.parametrize("name", sorted(OPTIMIZERS))
+@pytest.mark.parametrize("name", AVAILABLE)
 @pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
 def test_non_finite_returns(name, bad):
     opt = make_optimizer(name, dim=3, seed=0)
     X = opt.ask()
     y = np.zeros(len(X))
-    y[1] = bad
+    y[-1] = bad
     with pytest.raises(
-        ValueError, match=r"returns: expected finite values, got .* at index \(1,\)"
+        ValueError, match=rf"returns: expected finite values, got .* at index \({len(X) - 1},\)"
     ):
         opt.tell(X, y)
 

@@ -1,0 +1,263 @@
+"""BOBYQA (Powell 2009) from nlopt, bridged to the ask/tell contract.
+
+M. J. D. Powell, "The BOBYQA algorithm for bound constrained optimization without
+derivatives", Cambridge NA Report NA2009/06 (2009): a trust-region method that fits a
+quadratic model to ``2 dim + 1`` interpolation points and takes one new point per
+iteration.  nlopt (``nlopt.LN_BOBYQA``) runs the algorithm in its own loop and calls the
+objective; here that loop runs in a worker thread that stops at every call, hands the
+point to :meth:`BOBYQA.ask` through a queue and waits for :meth:`BOBYQA.tell`'s value.
+So one ask is one point, shape ``(1, dim)``, and the sequence of points is exactly the
+one a direct ``nlopt`` run on the same function would evaluate
+(``tests/more/test_bobyqa.py`` holds the two together).
+
+Conventions of the bridge:
+
+* maximisation: nlopt minimises ``-return``;
+* the initial step (nlopt's ``rhobeg``) is ``sigma``; no stopping tolerances are set, so
+  nlopt runs until its trust region cannot shrink further (``ROUNDOFF_LIMITED``);
+* restarts: when nlopt finishes, a fresh nlopt run starts from the best point of the
+  finished run with the initial step ``sigma`` again, so that a run can spend its whole
+  budget (on a noisy objective or a second basin the restart may still improve); after
+  ``max_restarts`` restarts (default unlimited) :meth:`BOBYQA.stop` gives nlopt's reason;
+* ``bounds``: none by default (nlopt's BOBYQA accepts an unbounded problem);
+  ``lower``/``upper`` (a number or one per coordinate) make it bound-constrained;
+* ``mean`` is the best point of the current nlopt run, which is BOBYQA's trust-region
+  centre (its ``xopt``: the interpolation point with the least value);
+* ``cov`` is ``step^2 I``: nlopt does not expose the trust-region radius, so ``step``
+  is the root mean square distance of the current run's last ``2 dim + 1`` points
+  (the size of BOBYQA's interpolation set) from the centre, a measure that follows the
+  radius; ``sigma`` before the first value comes back;
+* ``seed`` is accepted for the contract and unused: BOBYQA is deterministic, so on a
+  noise-free objective every seed gives the same run.
+"""
+
+from __future__ import annotations
+
+import math
+import queue
+import threading
+import weakref
+from collections import deque
+from typing import Any
+
+import nlopt
+import numpy as np
+
+from more._validate import finite_array, integer, positive
+
+_RESULTS = {
+    nlopt.SUCCESS: "SUCCESS",
+    nlopt.STOPVAL_REACHED: "STOPVAL_REACHED",
+    nlopt.FTOL_REACHED: "FTOL_REACHED",
+    nlopt.XTOL_REACHED: "XTOL_REACHED",
+    nlopt.MAXEVAL_REACHED: "MAXEVAL_REACHED",
+    nlopt.MAXTIME_REACHED: "MAXTIME_REACHED",
+}
+
+
+class _Closed(Exception):
+    """Raised inside the nlopt callback to end a run that nobody will tell again."""
+
+
+class _NloptRun:
+    """One ``nlopt.opt.optimize`` call in a daemon thread that pauses at every evaluation.
+
+    The thread puts ``("point", x)`` on ``points`` and waits for a value on ``values``;
+    when nlopt returns it puts ``("done", reason)`` (or ``("error", text)``) and ends.
+    """
+
+    def __init__(self, opt: nlopt.opt, x0: np.ndarray) -> None:
+        self.points: queue.Queue = queue.Queue()
+        self.values: queue.Queue = queue.Queue()
+        opt.set_min_objective(self._objective)
+        self._thread = threading.Thread(
+            target=self._main, args=(opt, x0), name="bobyqa-nlopt", daemon=True
+        )
+        self._thread.start()
+
+    def _objective(self, x: np.ndarray, grad: np.ndarray) -> float:
+        self.points.put(("point", np.array(x, dtype=np.float64)))
+        value = self.values.get()
+        if value is None:
+            raise _Closed
+        return value
+
+    def _main(self, opt: nlopt.opt, x0: np.ndarray) -> None:
+        try:
+            opt.optimize(x0)
+            message = ("done", _RESULTS.get(opt.last_optimize_result(), "SUCCESS"))
+        except nlopt.RoundoffLimited:
+            message = ("done", "ROUNDOFF_LIMITED")
+        except _Closed:
+            return
+        except Exception as exc:  # noqa: BLE001 - reported by stop(), not lost in a thread
+            message = ("error", f"{type(exc).__name__}: {exc}")
+        self.points.put(message)
+
+    def close(self) -> None:
+        """End the thread if it waits for a value (idempotent)."""
+        if self._thread.is_alive():
+            self.values.put(None)
+
+
+def _bounds(value: Any, name: str, dim: int, default: float) -> np.ndarray:
+    """``value`` (None, a number or ``dim`` numbers; +-inf allowed) as a ``(dim,)`` array."""
+    if value is None:
+        return np.full(dim, default)
+    try:
+        arr = np.asarray(value, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name}: expected a number or {dim} numbers, got {value!r}") from exc
+    if arr.ndim == 0:
+        arr = np.full(dim, float(arr))
+    if arr.shape != (dim,) or np.any(np.isnan(arr)):
+        raise ValueError(f"{name}: expected a number or {dim} numbers (no NaN), got {value!r}")
+    return arr
+
+
+def recent_spread(points: deque, centre: np.ndarray, default: float) -> float:
+    """Root mean square distance of ``points`` from ``centre`` (``default`` below two)."""
+    if len(points) < 2:
+        return default
+    X = np.asarray(points)
+    return float(math.sqrt(np.mean(np.sum((X - centre) ** 2, axis=1))))
+
+
+class BOBYQA:
+    """nlopt's BOBYQA as an ask/tell optimiser (maximises ``returns``; see the module doc)."""
+
+    def __init__(
+        self,
+        dim: int,
+        mean: np.ndarray | None = None,
+        sigma: float = 1.0,
+        seed: int | None = None,
+        *,
+        lower: float | list[float] | None = None,
+        upper: float | list[float] | None = None,
+        max_restarts: int | None = None,
+    ) -> None:
+        self.dim = integer(dim, "dim")
+        x0 = np.zeros(self.dim) if mean is None else finite_array(mean, "mean", (self.dim,))
+        self.sigma = positive(sigma, "sigma")
+        self.seed = seed  # unused: BOBYQA is deterministic
+        self.lower = _bounds(lower, "lower", self.dim, -math.inf)
+        self.upper = _bounds(upper, "upper", self.dim, math.inf)
+        if np.any(self.lower >= self.upper):
+            i = int(np.argmax(self.lower >= self.upper))
+            raise ValueError(
+                f"lower, upper: expected lower < upper in every coordinate, got "
+                f"{self.lower[i]} >= {self.upper[i]} at index {i}"
+            )
+        if np.any((x0 < self.lower) | (x0 > self.upper)):
+            i = int(np.argmax((x0 < self.lower) | (x0 > self.upper)))
+            raise ValueError(
+                f"mean: expected a point inside the bounds, got {x0[i]} at index {i} "
+                f"outside [{self.lower[i]}, {self.upper[i]}]"
+            )
+        self.max_restarts = (
+            None if max_restarts is None else integer(max_restarts, "max_restarts", 0)
+        )
+        self.restarts = 0
+        self.evaluations = 0
+        self.best_return = -math.inf
+        self.best_x: np.ndarray | None = None
+        self.last_result: str | None = None  # nlopt's reason of the last finished run
+        self._stop: str | None = None
+        self._centre = x0.copy()
+        self._centre_return = -math.inf
+        self._recent: deque = deque(maxlen=2 * self.dim + 1)
+        self._pending: np.ndarray | None = None
+        self._run: _NloptRun | None = None
+        self._holder: list[_NloptRun | None] = [None]  # what the finaliser closes
+        weakref.finalize(self, _close_holder, self._holder)
+        self._start(x0)
+
+    # -- the contract ----------------------------------------------------------------------
+    @property
+    def mean(self) -> np.ndarray:
+        return self._centre.copy()
+
+    @property
+    def step(self) -> float:
+        """The current step size (see the module doc: spread of the recent points)."""
+        return recent_spread(self._recent, self._centre, self.sigma)
+
+    @property
+    def cov(self) -> np.ndarray:
+        return self.step**2 * np.eye(self.dim)
+
+    def ask(self) -> np.ndarray:
+        """The next point nlopt wants, shape ``(1, dim)`` (the same one until it is told)."""
+        if self._pending is None:
+            raise RuntimeError(f"bobyqa: nothing to ask, the search has stopped ({self._stop})")
+        return self._pending[None].copy()
+
+    def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
+        """The return of the asked point; nlopt then computes its next point."""
+        X = finite_array(X, "X", (1, self.dim))
+        returns = finite_array(returns, "returns", (1,))
+        if self._pending is None:
+            raise RuntimeError(f"bobyqa: nothing was asked, the search has stopped ({self._stop})")
+        if not np.array_equal(X[0], self._pending):
+            raise ValueError(
+                "X: expected the point of the last ask() (BOBYQA evaluates only its own "
+                f"points), got {X[0].tolist()}"
+            )
+        y = float(returns[0])
+        x = self._pending
+        self._pending = None
+        self.evaluations += 1
+        if y > self.best_return:
+            self.best_return, self.best_x = y, x.copy()
+        if y > self._centre_return:  # BOBYQA's xopt moves on strict improvement only
+            self._centre, self._centre_return = x.copy(), y
+        self._recent.append(x.copy())
+        self._run.values.put(-y)
+        self._advance()
+
+    def stop(self) -> str | None:
+        return self._stop
+
+    def close(self) -> None:
+        """End the worker thread now (also done when the optimiser is collected)."""
+        _close_holder(self._holder)
+
+    # -- the bridge ------------------------------------------------------------------------
+    def _start(self, x0: np.ndarray) -> None:
+        opt = nlopt.opt(nlopt.LN_BOBYQA, self.dim)
+        if np.any(np.isfinite(self.lower)):
+            opt.set_lower_bounds(self.lower)
+        if np.any(np.isfinite(self.upper)):
+            opt.set_upper_bounds(self.upper)
+        opt.set_initial_step(self.sigma)
+        self._centre, self._centre_return = x0.copy(), -math.inf
+        self._recent.clear()
+        self._run = _NloptRun(opt, x0.copy())
+        self._holder[0] = self._run
+        self._advance()
+
+    def _advance(self) -> None:
+        """Wait for nlopt's next point; restart or stop when its run has finished."""
+        kind, payload = self._run.points.get()
+        if kind == "point":
+            self._pending = payload
+            return
+        if kind == "error":
+            self._stop = f"failed: nlopt BOBYQA raised {payload}"
+            return
+        self.last_result = payload
+        if self.max_restarts is not None and self.restarts >= self.max_restarts:
+            self._stop = (
+                f"converged: nlopt BOBYQA finished ({payload}) after {self.restarts} "
+                f"restart(s), max_restarts={self.max_restarts}"
+            )
+            return
+        self.restarts += 1
+        self._start(self._centre.copy())
+
+
+def _close_holder(holder: list[_NloptRun | None]) -> None:
+    if holder[0] is not None:
+        holder[0].close()
+        holder[0] = None
