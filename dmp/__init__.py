@@ -3,7 +3,7 @@
 Plain numpy/scipy; knows nothing about MuJoCo or the suite. See :class:`DMP`.
 
 >>> from dmp import arm_dmp
->>> d = arm_dmp()                    # 5 joints x 5 basis, 2 s, 200 steps, g = start
+>>> d = arm_dmp(start=[1.57, 0, 0, 0, 0], dt=0.01, n_steps=200)  # 5 x 5 basis, g = start
 >>> d.n_params
 25
 >>> d.rollout(d.zeros()).pos.shape   # steps 1..200
@@ -11,7 +11,6 @@ Plain numpy/scipy; knows nothing about MuJoCo or the suite. See :class:`DMP`.
 """
 
 from dmp.core import (
-    ARM_START,
     DEFAULT_ALPHA_X,
     DEFAULT_ALPHA_Z,
     DEFAULT_WEIGHT_SCALE,
@@ -21,7 +20,6 @@ from dmp.core import (
 )
 
 __all__ = [
-    "ARM_START",
     "DEFAULT_ALPHA_X",
     "DEFAULT_ALPHA_Z",
     "DEFAULT_WEIGHT_SCALE",

@@ -36,7 +36,6 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import expm
 
 __all__ = [
-    "ARM_START",
     "DEFAULT_ALPHA_X",
     "DEFAULT_ALPHA_Z",
     "DEFAULT_WEIGHT_SCALE",
@@ -68,9 +67,6 @@ DEFAULT_ALPHA_X: float = 1.0
 #: its peak; a weight of 1 on a single basis function makes a bump of 0.17-0.42 rad.
 DEFAULT_WEIGHT_SCALE: float = DEFAULT_ALPHA_Z * DEFAULT_ALPHA_Z / 4.0
 
-#: Start posture of the suite's 5-link planar arm: first link pointing along +y.
-ARM_START: NDArray[np.float64] = np.array([np.pi / 2, 0.0, 0.0, 0.0, 0.0])
-ARM_START.setflags(write=False)
 
 
 def _shape(a: NDArray) -> str:
@@ -516,11 +512,16 @@ class DMP:
         return np.concatenate([W.reshape(-1), offsets])
 
 
-def arm_dmp(learn_goal: bool = False, **kwargs: object) -> DMP:
-    """The suite's DMP: 5 joints x 5 basis functions, 2 s in 200 steps, start
-    :data:`ARM_START`, goal = start (25 parameters), or +5 goal offsets with
-    ``learn_goal=True`` (30 parameters). ``kwargs`` override any other :class:`DMP` argument.
+def arm_dmp(start: ArrayLike, dt: float, n_steps: int, learn_goal: bool = False,
+            **kwargs: object) -> DMP:
+    """The suite's DMP: one joint per entry of ``start``, 5 basis functions each, ``n_steps``
+    steps of ``dt``, goal = start (25 parameters for 5 joints), or + one goal offset per joint
+    with ``learn_goal=True``. The arm's posture and timing are the task's
+    (``suite.tasks.spec.ReachingSpec``), passed in, not known here. ``kwargs`` override any
+    other :class:`DMP` argument.
     """
-    opts: dict[str, object] = dict(n_joints=5, n_basis=5, duration=2.0, dt=0.01, start=ARM_START)
+    start = np.asarray(start, dtype=np.float64)
+    opts: dict[str, object] = dict(n_joints=start.size, n_basis=5, duration=n_steps * dt,
+                                   dt=dt, start=start)
     opts.update(kwargs)
     return DMP(learn_goal=learn_goal, **opts)  # type: ignore[arg-type]

@@ -11,6 +11,8 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 __version__ = "0.1.0"
 
 
+# ``load`` and ``objective`` import their packages when called: ``import suite.errors`` (which
+# ``renders`` does before it settles the GL backend) must not import MuJoCo.
 def load(name: str, seed: int | None = None):
     """The dm_control environment of reaching task ``name`` (see :mod:`suite.tasks`)."""
     from suite import tasks

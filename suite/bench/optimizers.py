@@ -23,7 +23,11 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 
 from more import OPTIMIZERS, make_optimizer
+from suite.errors import ReachError
 from suite.objectives.testfunctions import make_test_function
+from suite.runner.config import MAX_BUDGET, MAX_SEED
+from suite.runner.driver import iterate
+from suite.runner.spec import derive_seeds
 
 THRESHOLDS = (1.0, 1e-2, 1e-4, 1e-8)
 DEFAULT_BUDGET = {8: 15_000, 15: 25_000}
@@ -34,63 +38,59 @@ def _budget(dim: int, budget: int | None) -> int:
 
 
 def run_one(task: tuple[str, str, int, int]) -> dict:
-    """One run: evaluations to each threshold (mean and best sample), time per iteration."""
+    """One run: evaluations to each threshold (mean and best sample), time per iteration.
+
+    The run is the runner's: :func:`suite.runner.driver.iterate`, with the optimiser seeded
+    by ``derive_seeds(seed)`` exactly as ``reach run --seeds`` seeds it, so seed ``s`` here
+    is the optimiser stream of seed ``s`` in a sweep.
+    """
     opt_name, fn_name, seed, budget = task
     obj = make_test_function(fn_name)
+    _, optimizer_seed = derive_seeds(seed)
     opt = make_optimizer(
-        opt_name, dim=obj.dim, mean=obj.initial_mean, sigma=obj.initial_sigma, seed=seed
+        opt_name, dim=obj.dim, mean=obj.initial_mean, sigma=obj.initial_sigma,
+        seed=optimizer_seed,
     )
     hits_mean: dict[float, int] = {}
-    best_hit: int | None = None
-    evals, iters, opt_time, best = 0, 0, 0.0, math.inf
-    while evals < budget:
-        t0 = time.perf_counter()
-        X = opt.ask()
-        opt_time += time.perf_counter() - t0
-        f = obj.f(X)
-        evals += len(X)
-        best = min(best, float(f.min()))
-        t0 = time.perf_counter()
-        opt.tell(X, -f)
-        opt_time += time.perf_counter() - t0
-        iters += 1
-        f_mean = float(obj.f(opt.mean[None])[0])
+    loop = iterate(opt, obj, budget)
+    for record in loop:
+        f_mean = float(obj.f(np.asarray(opt.mean)[None])[0])  # not counted as an evaluation
         for th in THRESHOLDS:
             if f_mean < th and th not in hits_mean:
-                hits_mean[th] = evals
-        if best_hit is None and best < THRESHOLDS[-1]:
-            best_hit = evals
-        if (THRESHOLDS[-1] in hits_mean and best_hit is not None) or opt.stop():
+                hits_mean[th] = record.episodes
+        if THRESHOLDS[-1] in hits_mean and loop.solved_at is not None:
             break
     return {
         "optimizer": opt_name,
         "function": fn_name,
         "seed": seed,
         "hits": hits_mean,
-        "best_hit": best_hit,
-        "ms_per_iter": 1e3 * opt_time / max(iters, 1),
-        "evals": evals,
+        "best_hit": loop.solved_at,
+        "ms_per_iter": 1e3 * loop.time_optimizer / max(loop.iterations, 1),
+        "evals": loop.episodes,
     }
 
 
+WARM_UP_ITERATIONS = 5
+
+
 def time_one(task: tuple[str, int, int]) -> float:
-    """Milliseconds per ask+tell over ``iterations`` iterations on Rosenbrock-``dim``."""
+    """Milliseconds per ask+tell(+stop) after the warm-up (first fits, caches), over
+    ``iterations`` iterations on Rosenbrock-``dim``."""
     opt_name, dim, iterations = task
     obj = make_test_function(f"rosenbrock-{dim}")
-    opt = make_optimizer(opt_name, dim=dim, mean=obj.initial_mean, sigma=obj.initial_sigma, seed=0)
-    total, n = 0.0, 0
-    for i in range(iterations):
-        t0 = time.perf_counter()
-        X = opt.ask()
-        t1 = time.perf_counter()
-        y = obj(X)
-        t2 = time.perf_counter()
-        opt.tell(X, y)
-        t3 = time.perf_counter()
-        if i >= 5:  # skip warm-up (first fits, caches)
-            total += (t1 - t0) + (t3 - t2)
-            n += 1
-    return 1e3 * total / max(n, 1)
+    opt = make_optimizer(opt_name, dim=dim, mean=obj.initial_mean, sigma=obj.initial_sigma,
+                         seed=derive_seeds(0)[1])
+    loop = iterate(opt, obj, MAX_BUDGET)
+    start, counted = 0.0, 0
+    for record in loop:
+        if record.iteration + 1 == WARM_UP_ITERATIONS:
+            start = loop.time_optimizer
+        elif record.iteration + 1 > WARM_UP_ITERATIONS:
+            counted += 1
+        if record.iteration + 1 >= iterations:
+            break
+    return 1e3 * (loop.time_optimizer - start) / max(counted, 1)
 
 
 def _median_iqr(values: list[float]) -> str:
@@ -165,6 +165,22 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     return p.parse_args(argv)
 
 
+def _check_bounds(args: argparse.Namespace, dims: list[int]) -> None:
+    """One-line errors for numbers outside what the benchmark can run."""
+    checks = [
+        ("--seeds", args.seeds, 1, 10_000),
+        ("--first-seed", args.first_seed, 0, MAX_SEED - args.seeds),
+        ("--time-iterations", args.time_iterations, WARM_UP_ITERATIONS + 1, 100_000),
+        ("--workers", args.workers, 1, os.cpu_count() or 1),
+    ]
+    if args.budget is not None:
+        checks.append(("--budget", args.budget, 1, MAX_BUDGET))
+    checks += [("--dims", d, 2, 1000) for d in dims]
+    for flag, value, lo, hi in checks:
+        if not lo <= value <= hi:
+            raise ReachError(f"{flag}: expected an integer in {lo}..{hi}, got {value}")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the benchmark and print markdown tables; returns the exit code."""
     args = parse_args(argv)
@@ -172,18 +188,19 @@ def main(argv: list[str] | None = None) -> int:
         dims = _csv(args.dims, int)
         tdims = _csv(args.time_dims, int)
     except ValueError as exc:
-        raise ValueError(f"--dims/--time-dims: expected comma-separated integers ({exc})") from exc
+        raise ReachError(f"--dims/--time-dims: expected comma-separated integers ({exc})") from exc
     optimizers = _csv(args.optimizers, str)
     for name in optimizers:
         make_optimizer(name, dim=2)  # validates names (ValueError with close matches)
-    if args.seeds < 1:
-        raise ValueError(f"--seeds: expected an integer >= 1, got {args.seeds}")
+    _check_bounds(args, dims + tdims)
     tasks = [
         (o, f"rosenbrock-{d}", s, _budget(d, args.budget))
         for d in dims
         for o in optimizers
         for s in range(args.first_seed, args.first_seed + args.seeds)
     ]
+    print(f"seeds {args.first_seed}-{args.first_seed + args.seeds - 1}: optimiser streams as in "
+          "`reach run --seeds` (derive_seeds), so a run here repeats that sweep's run")
     t0 = time.perf_counter()
     # Workers are spawned with single-threaded BLAS: the optimisers' matrices are small
     # (D = 351 at d = 25), where OpenBLAS threads cost more than they bring, and the

@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import argparse
 
+from suite import tasks
+from suite.objectives import testfunctions
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
@@ -12,12 +15,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def task_table(include_test_functions: bool = False) -> str:
-    from suite import tasks
-
     rows = [(name, spec.description) for name, spec in tasks.TASKS.items()]
     if include_test_functions:
-        from suite.objectives import testfunctions
-
         rows += [(f"{name}-D", desc) for name, desc in testfunctions.describe().items()]
     width = max(len(name) for name, _ in rows)
     lines = [f"{'task'.ljust(width)}  description", f"{'-' * width}  {'-' * 11}"]

@@ -12,16 +12,15 @@ from __future__ import annotations
 
 import difflib
 
+from suite import tasks
 from suite.errors import ReachError
+from suite.objectives import testfunctions
 from suite.objectives.episode import Episode
 from suite.objectives.reaching import UNSTABLE_RETURN, ReachingObjective
 
 
 def objective_names() -> list[str]:
     """Names accepted by :func:`objective` (test functions as ``<function>-<dim>[-noisy]``)."""
-    from suite import tasks
-    from suite.objectives import testfunctions
-
     return list(tasks.TASKS) + [f"{n}-<dim>[-noisy]" for n in testfunctions.FUNCTIONS]
 
 
@@ -34,9 +33,6 @@ def objective(name: str, seed: int | None = None, **options):
         seed: seeds the noise of noisy objectives.
         options: task options (``nthread``, ``learn_goal``, ``start``); test functions take none.
     """
-    from suite import tasks
-    from suite.objectives import testfunctions
-
     if name in tasks.TASKS:
         return ReachingObjective(name, seed=seed, **options)
     base = name.split("-")[0] if isinstance(name, str) else ""

@@ -51,7 +51,7 @@ from suite.objectives.episode import Episode
 from suite.objectives.evaluation import Evaluation
 from suite.objectives.targets import TargetLadder, ladder
 from suite.tasks import get_spec, scene
-from suite.tasks.spec import CONTROL_TIMESTEP, EPISODE_STEPS, step_terms, waypoint_errors
+from suite.tasks.spec import step_terms, waypoint_errors
 
 MAX_JOINT_SPEED = 1e3  # rad/s; PD-tracked movements of this arm stay below ~20 rad/s
 UNSTABLE_RETURN = -1e8  # return of an episode whose physics diverged
@@ -119,12 +119,13 @@ class ReachingObjective:
         self.nthread = int(nthread) if nthread is not None else (os.cpu_count() or 1)
         if self.nthread < 1:
             raise ReachError(f"nthread: expected a positive integer, got {nthread!r}")
-        self.dmp = dmp.arm_dmp(learn_goal=bool(learn_goal))
+        self.dmp = dmp.arm_dmp(start=self.spec.start_posture, dt=self.spec.control_timestep,
+                               n_steps=self.spec.episode_steps, learn_goal=bool(learn_goal))
         self._offset, self._gain = self.dmp.linear_map()  # pos = offset + gain @ theta
         self.model = scene.build_model(self.spec)
         self._data = [mujoco.MjData(self.model) for _ in range(self.nthread)]
         start_data = mujoco.MjData(self.model)
-        scene.start_state(self.model, start_data)
+        scene.start_state(self.model, start_data, self.spec.start_posture)
         self._initial_state = np.empty(
             mujoco.mj_stateSize(self.model, mujoco.mjtState.mjSTATE_FULLPHYSICS)
         )
@@ -238,7 +239,7 @@ class ReachingObjective:
             pass
 
     def _simulate(self, thetas: np.ndarray) -> Simulation:
-        B, T = thetas.shape[0], EPISODE_STEPS
+        B, T = thetas.shape[0], self.spec.episode_steps
         controls = self.controls(thetas)
         if self.noisy:
             controls = controls + self._rng.normal(0.0, self.spec.action_noise_std, controls.shape)
@@ -268,7 +269,7 @@ class ReachingObjective:
         steps = np.arange(1, T + 1)
         executed = steps[None, :] <= first[:, None]
         prev_qvel = np.concatenate([np.zeros((B, 1, qvel.shape[2])), qvel[:, :-1]], axis=1)
-        acceleration = (qvel - prev_qvel) / CONTROL_TIMESTEP
+        acceleration = (qvel - prev_qvel) / self.spec.control_timestep
         with np.errstate(invalid="ignore", over="ignore"):
             terms = step_terms(
                 self.spec,

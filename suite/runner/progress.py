@@ -11,6 +11,8 @@ import sys
 import time
 from typing import TextIO
 
+from tqdm import tqdm
+
 from suite.runner.records import RunSummary
 
 
@@ -47,8 +49,6 @@ class Progress:
         self._free: list[int] = []
         self._sweep_bar = None
         if self.enabled and self.terminal:
-            from tqdm import tqdm
-
             self._tqdm = tqdm
             self._sweep_bar = tqdm(total=total, initial=skipped, desc="sweep", unit="run",
                                    position=0, file=self.stream, dynamic_ncols=True)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import mujoco
 
-from suite.tasks.spec import START_POSTURE, ReachingSpec
+from suite.tasks.spec import ReachingSpec
 
 ARM_JOINTS = tuple(f"joint{i}" for i in range(1, 6))
 TIP_SITE = "tip"
@@ -35,6 +35,7 @@ def _compiled_spec(task: ReachingSpec) -> mujoco.MjSpec:
         _edit(spec, f"target{k}", {"pos": [wp.target[0], wp.target[1], 0.0]})
     for name, attrs in task.scene_edits.items():
         _edit(spec, name, attrs)
+    spec.option.timestep = task.control_timestep  # one physics step per control step
     return spec
 
 
@@ -47,15 +48,16 @@ def build_model(task: ReachingSpec) -> mujoco.MjModel:
     return _compiled_spec(task).compile()
 
 
-def start_state(model: mujoco.MjModel, data: mujoco.MjData) -> None:
+def start_state(model: mujoco.MjModel, data: mujoco.MjData,
+                posture: tuple[float, ...]) -> None:
     """Put ``data`` at the start posture, at rest, with the actuators holding it.
 
     The scene's keyframe "start" holds the same posture for viewers; the exact value
-    comes from :data:`~suite.tasks.spec.START_POSTURE`.
+    comes from the task's ``start_posture``.
     """
     mujoco.mj_resetData(model, data)
-    data.qpos[:] = START_POSTURE
-    data.ctrl[:] = START_POSTURE
+    data.qpos[:] = posture
+    data.ctrl[:] = posture
     mujoco.mj_forward(model, data)
 
 

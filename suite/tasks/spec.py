@@ -55,6 +55,9 @@ class ReachingSpec:
     contact_sensors: tuple[str, ...]  # names of the "found" contact sensors that end an episode
     action_noise_std: float = 0.0  # std (rad) of Gaussian noise added to every control
     success_tolerance: float = 0.01  # metres: tip within this of every waypoint = solved
+    control_timestep: float = CONTROL_TIMESTEP  # seconds per control step = physics step
+    episode_steps: int = EPISODE_STEPS  # control steps per episode
+    start_posture: tuple[float, ...] = START_POSTURE  # joint angles at rest at step 0
     scene_edits: dict = field(default_factory=dict)  # element name -> attributes to set
 
     @property

@@ -106,7 +106,7 @@ class ReachingTask(base.Task):
 
     # -- episode -------------------------------------------------------------------------
     def initialize_episode(self, physics: ArmPhysics) -> None:
-        scene.start_state(physics.model.ptr, physics.data.ptr)
+        scene.start_state(physics.model.ptr, physics.data.ptr, self.spec.start_posture)
         self._contact_adr = scene.contact_sensor_slices(
             physics.model.ptr, self.spec.contact_sensors
         )

@@ -10,10 +10,17 @@ import numpy as np
 import pytest
 
 import dmp
-from dmp import ARM_START, DMP, arm_dmp
+from dmp import DMP
+from suite.tasks.spec import CONTROL_TIMESTEP, EPISODE_STEPS, START_POSTURE
 
-T = 200
-DT = 0.01
+T = EPISODE_STEPS
+DT = CONTROL_TIMESTEP
+ARM_START = np.asarray(START_POSTURE)
+
+
+def arm_dmp(**kwargs) -> DMP:
+    """The suite's DMP of the 5-link arm (start posture and timing of the tasks' spec)."""
+    return dmp.arm_dmp(start=ARM_START, dt=DT, n_steps=T, **kwargs)
 
 
 def min_jerk(start: np.ndarray, end: np.ndarray, n: int = T, duration: float = 2.0):
@@ -272,7 +279,7 @@ def test_bad_demo_refused() -> None:
 def test_no_mujoco_or_suite_import() -> None:
     root = Path(dmp.__file__).resolve().parent.parent
     code = (
-        "import sys, dmp; d = dmp.arm_dmp(); d.rollout(d.zeros()); "
+        "import sys, dmp; d = dmp.arm_dmp([1.5, 0, 0, 0, 0], 0.01, 200); d.rollout(d.zeros()); "
         "bad = [m for m in ('mujoco', 'dm_control', 'suite') if m in sys.modules]; "
         "assert not bad, bad"
     )

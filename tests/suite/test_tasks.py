@@ -135,7 +135,7 @@ def test_tracking_of_a_smooth_movement():
     s = np.arange(1, EPISODE_STEPS + 1) / EPISODE_STEPS
     profile = 10 * s**3 - 15 * s**4 + 6 * s**5
     for delta in ([-1, 0.5, -0.5, 0.5, -0.5], [-1.5, 1, 1, -1, 1]):
-        scene.start_state(model, data)
+        scene.start_state(model, data, tasks.get_spec("viapoint").start_posture)
         desired = START + profile[:, None] * np.asarray(delta)
         errors = []
         for target in desired:
