@@ -10,20 +10,25 @@ time, the longest (by a rough estimate) first; streamed iteration records are st
 they come (one transaction per batch), the rest and the run's summary in one transaction
 when it ends. Since a run's numbers
 depend only on its spec, a killed and restarted sweep ends with exactly the numbers of an
-uninterrupted one. ``DIR/leaderboard.md`` is rewritten after every run; plots at the end.
+uninterrupted one. The folder's manifest (:mod:`suite.runner.manifest`) must match the
+sweep: a folder holding another configuration is refused, never merged. After every
+stored run ``on_run_stored(store)`` is called (the CLI rewrites the leaderboard there:
+the runner knows nothing of reports).
 """
 
 from __future__ import annotations
 
-import platform
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from importlib import metadata
 from pathlib import Path
 from typing import TextIO
 
 from suite.errors import ReachError
+from suite.objectives.targets import is_reaching_task
 from suite.runner.engines import make_engine
 from suite.runner.execute import build_objective, first_iteration_size
+from suite.runner.lock import lock_folder
+from suite.runner.manifest import Manifest, check_compatible, versions
 from suite.runner.progress import Progress
 from suite.runner.spec import RunSpec
 from suite.runner.store import ResultsStore, RunKey, open_results
@@ -37,23 +42,8 @@ _OPTIMIZER_COST = {"more-rls": 3.0, "more-ls": 3.0, "more-blr": 3.0}
 
 def estimated_cost(spec: RunSpec) -> float:
     """A rough cost of ``spec`` used to start long runs first (shorter tail of a sweep)."""
-    from suite.objectives.targets import is_reaching_task
-
     per_episode = _EPISODE_COST[is_reaching_task(spec.task)]
     return spec.budget * per_episode * _OPTIMIZER_COST.get(spec.optimizer, 1.0)
-
-
-def versions() -> dict[str, str]:
-    """Versions of the suite and of the libraries that decide a run's numbers."""
-    import suite
-
-    out = {"suite": suite.__version__, "python": platform.python_version()}
-    for dist in ("mujoco", "dm-control", "cmaes", "numpy", "scipy", "nlopt"):
-        try:
-            out[dist] = metadata.version(dist)
-        except metadata.PackageNotFoundError:
-            out[dist] = "missing"
-    return out
 
 
 def check_runs(specs: list[RunSpec]) -> None:
@@ -64,11 +54,12 @@ def check_runs(specs: list[RunSpec]) -> None:
     sizes: dict[tuple, int] = {}
     try:
         for spec in specs:
-            if spec.task not in objectives:
-                objectives[spec.task] = build_objective(spec.task, 0)
-            k = (spec.task, spec.optimizer, spec.key.options)
+            okey = (spec.task, spec.key.objective_options)
+            if okey not in objectives:
+                objectives[okey] = build_objective(spec.task, 0, spec.objective_options)
+            k = (*okey, spec.optimizer, spec.key.options)
             if k not in sizes:
-                sizes[k] = first_iteration_size(spec, objectives[spec.task])
+                sizes[k] = first_iteration_size(spec, objectives[okey])
             if spec.budget < sizes[k]:
                 raise ReachError(
                     f"budget: {spec.budget} episodes is smaller than one iteration of "
@@ -100,7 +91,8 @@ def run_sweep(
     address: str | None = None,
     progress: bool = True,
     stream: TextIO | None = None,
-    plots: bool = True,
+    manifest: Manifest | None = None,
+    on_run_stored: Callable[[ResultsStore], None] | None = None,
 ) -> SweepReport:
     """Execute ``specs`` into ``out_dir/results.sqlite``, skipping finished runs.
 
@@ -111,34 +103,45 @@ def run_sweep(
         workers: runs at a time (default: CPU count, or the Ray cluster's CPUs).
         address: Ray cluster address (``--engine ray``).
         progress: report progress on ``stream`` (default stderr).
-        plots: write ``out_dir/plots/*.png`` at the end.
+        manifest: what the sweep is (default: an unnamed configuration of ``specs``); the
+            folder's stored manifest must match it.
+        on_run_stored: called with the store after each run is stored.
     """
     check_runs(specs)
     out_dir = Path(out_dir)
-    store = open_results(out_dir, create=True)
+    manifest = manifest or Manifest.of("unnamed", "", specs)
+    lock = lock_folder(out_dir)  # one writer per folder, held for the whole sweep
     try:
+        store = open_results(out_dir, create=True)
+    except BaseException:
+        lock.release()
+        raise
+    try:
+        check_compatible(store.manifest(), manifest, str(out_dir))
+        if not store.manifest():
+            store.write_manifest(manifest.as_dict())
         finished = store.finished_keys()
         todo = [s for s in specs if s.key not in finished]
         report = SweepReport(out_dir, len(specs), skipped=len(specs) - len(todo))
         bars = Progress(len(specs), report.skipped, stream=stream, enabled=progress)
         try:
             if todo:
-                _execute(todo, store, engine, workers, address, bars, report)
+                _execute(todo, store, engine, workers, address, bars, report, on_run_stored)
         finally:
             bars.close()
-        _write_outputs(store, out_dir, plots, bars)
     finally:
         store.close()
+        lock.release()
     return report
 
 
-def _execute(todo, store: ResultsStore, engine_name, workers, address, bars, report) -> None:
-    from suite.report.leaderboard import write_leaderboard
-
+def _execute(todo, store: ResultsStore, engine_name, workers, address, bars, report,
+             on_run_stored) -> None:
     stamp = versions()
     engine = make_engine(engine_name, workers, address)
     flying: dict[int, list] = {}  # token (run id) -> [spec, records written]
     pending = sorted(todo, key=estimated_cost, reverse=True)  # stable: ties keep their order
+    interrupted: KeyboardInterrupt | None = None  # set by the first SIGINT / SIGTERM
     try:
         while pending or flying:
             while pending and len(flying) < engine.slots:
@@ -147,7 +150,15 @@ def _execute(todo, store: ResultsStore, engine_name, workers, address, bars, rep
                 engine.submit(spec, token)
                 flying[token] = [spec, 0]
                 bars.started(token, spec.label(), spec.budget)
-            batches, results = engine.poll(POLL_SECONDS)
+            try:
+                batches, results = engine.poll(POLL_SECONDS)
+            except KeyboardInterrupt as exc:  # the first one keeps the runs in flight
+                if interrupted is not None or not flying:
+                    raise
+                interrupted, pending = exc, []
+                bars.note(f"interrupted: storing the {len(flying)} runs in flight as they end "
+                          "(interrupt again to stop now)")
+                continue
             for token, records in batches:
                 run = flying.get(token)
                 if run is None or not records:
@@ -157,26 +168,18 @@ def _execute(todo, store: ResultsStore, engine_name, workers, address, bars, rep
                 bars.advance(token, records[-1].episodes)
             for token, result in results:
                 spec, written = flying.pop(token)
+                if interrupted is not None and result.summary.status != "finished":
+                    continue  # lost to the interrupt (a worker killed with it): rerun on resume
                 store.finish_run(token, result.summary, result.records[written:])
                 if result.summary.status == "finished":
                     report.finished += 1
                 else:
                     report.failed.append(spec.key)
                 bars.finished(token, result.summary)
-                write_leaderboard(store, Path(store.path).parent)
+                if on_run_stored is not None:
+                    on_run_stored(store)
             bars.tick()
+        if interrupted is not None:
+            raise interrupted
     finally:
         engine.close()
-
-
-def _write_outputs(store: ResultsStore, out_dir: Path, plots: bool, bars: Progress) -> None:
-    from suite.report.leaderboard import write_leaderboard
-
-    path = write_leaderboard(store, out_dir)
-    bars.note(f"leaderboard: {path}")
-    if plots:
-        from suite.report.plots import write_plots
-
-        for p in write_plots(store, out_dir / "plots"):
-            bars.note(f"plot: {p}")
-
