@@ -23,6 +23,9 @@ from pathlib import Path
 
 import numpy as np
 
+MAX_FRAMES = 100_000
+MAX_SIDE = 4096  # pixels per side of the off-screen frame
+
 
 def _raw_fps(model, qpos: np.ndarray, width: int, height: int, shadows: bool) -> float:
     from renders.gl import import_mujoco
@@ -101,17 +104,30 @@ def measure(frames: int = 100, width: int = 640, height: int = 480, repeats: int
         obj.close()
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Print the rendering benchmark; returns the exit code."""
+def _size(text: str) -> tuple[int, int]:
     from renders.results import parse_size
 
-    parser = argparse.ArgumentParser(prog="reach bench rendering",
-                                     description=__doc__.split("\n")[0])
-    parser.add_argument("--frames", type=int, default=100, help="frames per loop (default 100)")
-    parser.add_argument("--size", type=parse_size, default=(640, 480), metavar="WxH",
-                        help="frame size (default 640x480)")
-    parser.add_argument("--repeats", type=int, default=3, help="repeats, best kept (default 3)")
+    try:
+        return parse_size(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Print the rendering benchmark; returns the exit code."""
+    from suite.errors import OneLineArgumentParser, bounded_int, int_in
+
+    parser = OneLineArgumentParser(prog="reach bench rendering",
+                                   description=__doc__.split("\n")[0])
+    parser.add_argument("--frames", type=int_in("--frames", 1, MAX_FRAMES), default=100,
+                        help=f"frames per loop (default 100, at most {MAX_FRAMES})")
+    parser.add_argument("--size", type=_size, default=(640, 480), metavar="WxH",
+                        help=f"frame size (default 640x480, sides 1 to {MAX_SIDE})")
+    parser.add_argument("--repeats", type=int_in("--repeats", 1, 100), default=3,
+                        help="repeats, best kept (default 3)")
     args = parser.parse_args(argv)
+    for side in args.size:
+        bounded_int(side, f"--size {args.size[0]}x{args.size[1]}: a side", 1, MAX_SIDE)
     r = measure(args.frames, *args.size, repeats=args.repeats)
     print(f"rendering at {r['size']}, {r['frames']} frames of a via-point episode, best of "
           f"{args.repeats}")
@@ -122,6 +138,3 @@ def main(argv: list[str] | None = None) -> int:
     print(f"  overlay PNG of a {r['overlay_steps']}-step episode: {r['overlay_s']:.2f} s")
     return 0
 
-
-if __name__ == "__main__":
-    raise SystemExit(main())

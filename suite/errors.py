@@ -6,6 +6,7 @@ what was expected and what came; the CLI turns these into one line and exit code
 
 from __future__ import annotations
 
+import argparse
 import difflib
 from collections.abc import Iterable
 
@@ -96,3 +97,47 @@ def positive(value, name: str) -> float:
     if not np.isfinite(x) or x <= 0:
         raise ReachError(f"{name}: expected a positive finite number, got {value!r}")
     return x
+
+
+def bounded_int(value, name: str, low: int, high: int) -> int:
+    """Return ``value`` as an int in ``[low, high]``.
+
+    Refused: booleans, numbers with a fractional part, text that is not an integer, and
+    values outside the range (a count of zero or a size past any sensible machine would
+    otherwise crash or exhaust memory far from where it was given).
+    """
+    if isinstance(value, bool | np.bool_):
+        raise ReachError(f"{name}: expected an integer in [{low}, {high}], got {value!r}")
+    try:
+        number = int(str(value).strip()) if isinstance(value, str) else int(value)
+        exact = isinstance(value, str) or number == value
+    except (TypeError, ValueError, OverflowError):
+        exact = False
+    if not exact:
+        raise ReachError(f"{name}: expected an integer in [{low}, {high}], got {value!r}")
+    if not low <= number <= high:
+        raise ReachError(f"{name}: expected an integer in [{low}, {high}], got {number}")
+    return number
+
+
+def int_in(name: str, low: int, high: int):
+    """An argparse ``type=`` that accepts integers in ``[low, high]`` (see :func:`bounded_int`)."""
+
+    def parse(text: str) -> int:
+        try:
+            return bounded_int(text, name, low, high)
+        except ReachError:  # argparse names the argument itself
+            raise argparse.ArgumentTypeError(
+                f"expected an integer in [{low}, {high}], got {text!r}"
+            ) from None
+
+    parse.__name__ = f"integer in [{low}, {high}]"
+    return parse
+
+
+class OneLineArgumentParser(argparse.ArgumentParser):
+    """An ``ArgumentParser`` whose errors raise :class:`ReachError` (one line, exit 2 in the CLI)
+    instead of printing the usage and exiting."""
+
+    def error(self, message: str):  # noqa: D102 - argparse API
+        raise ReachError(f"{self.prog}: {message}")

@@ -24,6 +24,7 @@ import numpy as np
 from mujoco import rollout
 
 import suite
+from suite.errors import OneLineArgumentParser, int_in
 from suite.objectives.reaching import ReachingObjective
 from suite.tasks.spec import EPISODE_STEPS
 
@@ -104,14 +105,26 @@ def format_table(task: str, nthread: int, rows) -> str:
     return "\n".join(lines)
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="reach bench throughput", description=__doc__)
+MAX_BATCH = 16384  # about 75 KiB of rollout output per episode: 1.2 GiB at this size
+MAX_THREADS = 256
+
+
+def parse_args(argv: list[str] | None) -> argparse.Namespace:
+    """The benchmark's arguments; counts out of their bounds are one-line errors."""
+    parser = OneLineArgumentParser(prog="reach bench throughput", description=__doc__)
     parser.add_argument("--task", default="viapoint")
-    parser.add_argument("--batch", type=int, nargs="+", default=[64, 256, 1024])
-    parser.add_argument("--threads", type=int, default=os.cpu_count() or 1)
-    parser.add_argument("--repeats", type=int, default=9)
-    parser.add_argument("--dm-episodes", type=int, default=20)
-    args = parser.parse_args(argv)
+    parser.add_argument("--batch", type=int_in("--batch", 1, MAX_BATCH), nargs="+",
+                        default=[64, 256, 1024], help=f"batch sizes (1 to {MAX_BATCH})")
+    parser.add_argument("--threads", type=int_in("--threads", 1, MAX_THREADS),
+                        default=os.cpu_count() or 1, help="rollout threads")
+    parser.add_argument("--repeats", type=int_in("--repeats", 1, 1000), default=9)
+    parser.add_argument("--dm-episodes", type=int_in("--dm-episodes", 1, 10000), default=20,
+                        help="episodes of the dm_control loop (at most the batch)")
+    return parser.parse_args(argv)
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
     suite.tasks.get_spec(args.task)  # clear error for unknown names
     rows = measure(args.task, args.batch, args.threads, args.repeats, args.dm_episodes)
     print(format_table(args.task, args.threads, rows))

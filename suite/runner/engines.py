@@ -9,23 +9,44 @@ a queue (batches of :data:`~suite.runner.execute.FLUSH_SECONDS`) and return the 
 ``engine.submit(spec, token)`` starts a run; ``engine.poll(timeout)`` returns
 ``(batches, results)``: streamed ``(token, records)`` batches and ``(token, RunResult)``
 of the runs that ended.
+
+Processes end with their driver. Local workers ask the kernel for SIGKILL when their
+parent dies (``prctl(PR_SET_PDEATHSIG)``; a watchdog thread on ``os.getppid()`` where
+that is missing) and ignore SIGINT, so a Ctrl-C in the terminal reaches the driver only
+and the driver decides what happens to the runs in flight. ``close()`` with runs still in
+flight (an aborted sweep) kills the workers instead of waiting for them. The Ray
+processes that the driver starts (a local instance) are recorded by a small reaper
+process that kills whatever of them is left once the driver is gone, however it ended.
+:func:`interrupt_on_sigterm` makes SIGTERM of the driver raise :class:`SweepInterrupted`
+(a ``KeyboardInterrupt``), so it is handled like Ctrl-C.
+
+Workers are capped by the CPUs this process may use and by the available memory
+(:data:`WORKER_MEMORY_BYTES` each), with a one-line warning; ``--engine ray --address``
+is checked with a TCP connection of :data:`CONNECT_TIMEOUT_SECONDS` before Ray is asked.
 """
 
 from __future__ import annotations
 
 import concurrent.futures as cf
+import ctypes
 import multiprocessing as mp
 import os
 import queue as queue_module
+import signal
+import socket
+import subprocess
+import sys
+import threading
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import Any, Protocol
+from typing import Any, Protocol, TextIO
+from urllib.parse import urlsplit
 
 from suite.errors import ReachError
 from suite.runner.execute import RunResult, execute_run
+from suite.runner.records import RunSummary
 from suite.runner.spec import RunSpec
-from suite.runner.store import RunSummary
 
 # one BLAS / OpenMP thread per worker: N workers use N cores
 SINGLE_THREAD_ENV = {
@@ -34,6 +55,98 @@ SINGLE_THREAD_ENV = {
 }
 
 Batch = tuple[Any, list]
+
+WORKER_MEMORY_BYTES = 256 * 2**20  # resident size of one worker (MuJoCo, numpy, optimiser)
+CONNECT_TIMEOUT_SECONDS = 10.0  # --address: how long to wait for the cluster to answer
+_PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+
+# -- process lifecycle -----------------------------------------------------------------------
+class SweepInterrupted(KeyboardInterrupt):
+    """The driver got SIGINT or SIGTERM (``signum``); handled like Ctrl-C."""
+
+    def __init__(self, signum: int = signal.SIGINT) -> None:
+        super().__init__(signal.Signals(signum).name)
+        self.signum = int(signum)
+
+
+@contextmanager
+def interrupt_on_sigterm() -> Iterator[None]:
+    """Within the block, SIGTERM raises :class:`SweepInterrupted` in the main thread."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def _raise(signum: int, frame: Any) -> None:
+        raise SweepInterrupted(signum)
+
+    previous = signal.signal(signal.SIGTERM, _raise)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+def _die_with_parent(parent: int) -> None:
+    """Make this process end when ``parent`` does: the kernel's death signal, else a watchdog."""
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        ok = libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0
+    except (OSError, AttributeError):  # not Linux
+        ok = False
+    if os.getppid() != parent:  # the parent died before the death signal was armed
+        os._exit(1)
+    if not ok:
+        def _watch() -> None:
+            while os.getppid() == parent:
+                time.sleep(0.5)
+            os._exit(1)
+
+        threading.Thread(target=_watch, name="parent-watchdog", daemon=True).start()
+
+
+def usable_cpus() -> int:
+    """CPUs this process may run on (its affinity mask), at least 1."""
+    try:
+        return max(len(os.sched_getaffinity(0)), 1)
+    except AttributeError:
+        return os.cpu_count() or 1
+
+
+def available_memory() -> int | None:
+    """Bytes of memory available to new processes (MemAvailable), None if unknown."""
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def cap_workers(requested: int | None, stream: TextIO | None = None) -> int:
+    """``requested`` local workers (default: the usable CPUs), capped by CPUs and memory.
+
+    More processes than cores only share them, and each costs about
+    :data:`WORKER_MEMORY_BYTES`; a cap is reported as one line on ``stream`` (stderr).
+    """
+    cpus = usable_cpus()
+    memory = available_memory()
+    by_memory = cpus if memory is None else max(memory // WORKER_MEMORY_BYTES, 1)
+    cap = max(min(cpus, by_memory), 1)
+    if requested is None:
+        return cap
+    if requested > cap:
+        free = "unknown" if memory is None else f"{memory / 2**30:.1f} GiB"
+        print(f"reach: warning: --workers {requested} capped to {cap} ({cpus} CPUs, {free} "
+              f"memory available, about {WORKER_MEMORY_BYTES // 2**20} MiB per worker)",
+              file=stream or sys.stderr)
+        return cap
+    return requested
 
 
 class Engine(Protocol):
@@ -70,8 +183,11 @@ def _environment(values: dict[str, str]) -> Iterator[None]:
 _SINK: Any = None
 
 
-def _init_worker(sink: Any) -> None:
+def _init_worker(sink: Any, parent: int) -> None:
+    """In each worker: end with the driver, leave Ctrl-C to it, keep the record queue."""
     global _SINK
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _die_with_parent(parent)
     _SINK = sink
 
 
@@ -92,13 +208,13 @@ class LocalEngine:
     """Runs in a :class:`concurrent.futures.ProcessPoolExecutor` of ``workers`` processes.
 
     The processes are started with the ``spawn`` context (no state inherited from the
-    driver) and one BLAS thread each.
+    driver) and one BLAS thread each; ``workers`` is capped by :func:`cap_workers`.
     """
 
     def __init__(self, workers: int | None = None, context: str = "spawn") -> None:
-        self.slots = int(workers or os.cpu_count() or 1)
-        if self.slots < 1:
+        if workers is not None and int(workers) < 1:
             raise ReachError(f"--workers: expected a positive integer, got {workers!r}")
+        self.slots = cap_workers(None if workers is None else int(workers))
         self._ctx = mp.get_context(context)
         self._queue = self._ctx.Queue()
         self._pool: cf.ProcessPoolExecutor | None = None
@@ -108,7 +224,7 @@ class LocalEngine:
         if self._pool is None:
             self._pool = cf.ProcessPoolExecutor(
                 max_workers=self.slots, mp_context=self._ctx, initializer=_init_worker,
-                initargs=(self._queue,),
+                initargs=(self._queue, os.getpid()),
             )
         return self._pool
 
@@ -138,15 +254,125 @@ class LocalEngine:
             self._pool = None
         return batches, results
 
+    def _kill_workers(self) -> None:
+        """SIGKILL the pool's processes: the runs in flight are abandoned (left unfinished)."""
+        processes = getattr(self._pool, "_processes", None) or {}  # CPython's pid -> Process
+        for process in list(processes.values()):
+            try:
+                process.kill()
+            except (OSError, ValueError):  # already gone
+                pass
+
     def close(self) -> None:
+        """Shut the pool down; with runs still in flight (an abort) kill the workers first."""
         if self._pool is not None:
+            if any(not f.done() for f in self._futures):
+                self._kill_workers()
             self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
+        self._futures.clear()
         self._queue.close()
-        self._queue.join_thread()
+        self._queue.cancel_join_thread()  # records of killed runs are not waited for
 
 
 # -- Ray -----------------------------------------------------------------------------------
+_REAPER = r"""
+import os, signal, sys
+def stat(pid):
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().rsplit(")", 1)[1].split()
+    except (OSError, IndexError):
+        return None
+roots = [a.split(":") for a in sys.argv[1:]]
+sys.stdin.buffer.read()  # returns at EOF: the driver closed the pipe or died
+tree = {}
+for name in os.listdir("/proc"):
+    fields = stat(name) if name.isdigit() else None
+    if fields:
+        tree.setdefault(int(fields[1]), []).append(int(name))
+todo = [int(p) for p, start in roots if (stat(p) or [None] * 20)[19] == start]
+victims = []
+while todo:
+    pid = todo.pop()
+    victims.append(pid)
+    todo.extend(tree.get(pid, []))
+for pid in victims:
+    try:
+        os.kill(pid, signal.SIGKILL)
+    except OSError:
+        pass
+"""
+
+
+def _children(pid: int) -> dict[int, str]:
+    """Direct children of ``pid`` with their start times (from /proc; empty elsewhere)."""
+    out: dict[int, str] = {}
+    try:
+        names = os.listdir("/proc")
+    except OSError:
+        return out
+    for name in names:
+        if not name.isdigit():
+            continue
+        try:
+            with open(f"/proc/{name}/stat") as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+        except (OSError, IndexError):
+            continue
+        if int(fields[1]) == pid:
+            out[int(name)] = fields[19]
+    return out
+
+
+def _start_reaper(roots: dict[int, str]) -> subprocess.Popen | None:
+    """A process that kills the trees of ``roots`` once our end of its pipe closes.
+
+    It outlives the driver (a SIGKILL of the driver closes the pipe too), so a local Ray
+    instance never outlives the sweep that started it.
+    """
+    if not roots:
+        return None
+    args = [f"{pid}:{start}" for pid, start in roots.items()]
+    return subprocess.Popen([sys.executable, "-c", _REAPER, *args], stdin=subprocess.PIPE,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+
+
+def _address_endpoint(address: str) -> tuple[str, int] | None:
+    """(host, port) of a Ray address to probe, None for ``auto``/``local``."""
+    if address in ("auto", "local"):
+        return None
+    if "://" in address:
+        parts = urlsplit(address)
+        try:
+            port = parts.port or 10001
+        except ValueError:
+            port = -1
+        host = parts.hostname
+    else:
+        host, _, text = address.rpartition(":")
+        port = int(text) if text.isdigit() else -1
+    if not host or not 0 < port < 65536:
+        raise ReachError(f"--address: expected HOST:PORT or ray://HOST:PORT, got {address!r}")
+    return host, port
+
+
+def check_address(address: str, timeout: float = CONNECT_TIMEOUT_SECONDS) -> None:
+    """Refuse, within ``timeout`` seconds, a Ray address where nothing accepts connections."""
+    endpoint = _address_endpoint(address)
+    if endpoint is None:
+        return
+    try:
+        socket.create_connection(endpoint, timeout=timeout).close()
+    except OSError as exc:
+        reason = "timed out" if isinstance(exc, TimeoutError) else (exc.strerror or str(exc))
+        raise ReachError(
+            f"--address {address}: no Ray cluster answers at {endpoint[0]}:{endpoint[1]} "
+            f"({reason} after at most {timeout:g} s)"
+        ) from None
+
+
 def _ray_execute(spec: RunSpec, token: int, sink: Any) -> RunResult:
     os.environ.update(SINGLE_THREAD_ENV)
     return execute_run(spec, sink, token)
@@ -170,18 +396,25 @@ class RayEngine:
             ) from exc
         self._ray = ray
         self._empty = Empty
+        self._reaper: subprocess.Popen | None = None
         self._owns = not ray.is_initialized()
         if self._owns:
             kwargs: dict[str, Any] = {"include_dashboard": False, "log_to_driver": False,
                                       "runtime_env": {"env_vars": dict(SINGLE_THREAD_ENV)}}
             if address:
+                check_address(address)
                 kwargs["address"] = address
             else:
-                kwargs["num_cpus"] = int(workers or os.cpu_count() or 1)
+                workers = cap_workers(None if workers is None else int(workers))
+                kwargs["num_cpus"] = workers
+            before = _children(os.getpid())
             try:
                 ray.init(**kwargs)
             except (ConnectionError, RuntimeError, ValueError) as exc:
                 raise ReachError(f"--address {address}: cannot connect to Ray ({exc})") from exc
+            finally:
+                started = {p: t for p, t in _children(os.getpid()).items() if p not in before}
+                self._reaper = _start_reaper(started)
         cpus = int(ray.cluster_resources().get("CPU", 1))
         self.slots = int(workers) if workers else max(cpus, 1)
         self._remote = ray.remote(num_cpus=1, max_retries=0)(_ray_execute)
@@ -225,6 +458,13 @@ class RayEngine:
             pass
         if self._owns:
             self._ray.shutdown()
+        if self._reaper is not None:  # kills what shutdown left behind, then exits
+            self._reaper.stdin.close()
+            try:
+                self._reaper.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                self._reaper.kill()
+            self._reaper = None
 
 
 def make_engine(name: str, workers: int | None = None, address: str | None = None) -> Engine:
