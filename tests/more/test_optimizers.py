@@ -192,3 +192,32 @@ def test_more_defaults_use_the_robust_reward_transform():
         assert opt.surrogate.reward_clip == DEFAULT_REWARD_CLIP
     opt = make_optimizer("more-rls", dim=3, seed=0, reward_transform="standardize")
     assert opt.surrogate.reward_transform == "standardize"
+
+
+@pytest.mark.parametrize("key", ["sigma", "seed", "mean", "dim"])
+def test_own_arguments_given_as_options_are_refused(key):
+    with pytest.raises(
+        ValueError, match=rf"option '{key}' of cmaes: expected an option of the optimiser"
+    ):
+        make_optimizer("cmaes", dim=3, options={key: 1})
+
+
+@pytest.mark.parametrize(
+    ("name", "options", "message"),
+    [
+        ("more-rls", {"normalize": 3}, r"'normalize' of more-rls: expected a bool .*got 3 \(int\)"),
+        ("more-ls", {"ridge": "small"}, r"'ridge' of more-ls: expected a number, got 'small'"),
+        ("more-blr", {"n_projections": 1.5}, r"'n_projections' of more-blr: expected an integer"),
+        ("more-rls", {"reward_transform": 1}, r"'reward_transform' of more-rls: expected a string"),
+        ("cmaes", {"population_size": True}, r"'population_size' of cmaes: expected an integer or"),
+        ("more-rls", {"epsilon": None}, r"'epsilon' of more-rls: expected a number, got None"),
+    ],
+)
+def test_options_of_the_wrong_type_are_refused(name, options, message):
+    with pytest.raises(ValueError, match=message):
+        make_optimizer(name, dim=3, options=options)
+
+
+def test_options_of_the_right_type_pass():
+    opt = make_optimizer("more-rls", dim=3, options={"epsilon": 1, "normalize": False}, samples=4.0)
+    assert opt.ask().shape == (4, 3)
