@@ -74,7 +74,7 @@ def _budget(text: str | None) -> int | None:
         raise ReachError(
             f"--budget: expected a positive integer (episodes), got {text!r}"
         ) from None
-    return parse_budget(value)
+    return parse_budget(value, "--budget")
 
 
 def _check_out_dir(out: Path) -> None:
@@ -138,7 +138,7 @@ def run(args: argparse.Namespace) -> int:
         raise ReachError("--address: only with --engine ray")
     config = apply_overrides(
         config, tasks=_names(args.tasks), optimizers=_names(args.optimizers),
-        seeds=parse_seeds(args.seeds) if args.seeds is not None else None,
+        seeds=parse_seeds(args.seeds, "--seeds") if args.seeds is not None else None,
         budget=_budget(args.budget),
     )
     specs = config.runs()

@@ -93,7 +93,7 @@ class SweepConfig:
         return out
 
 
-def parse_seeds(value: Any, where: str = "--seeds") -> list[int]:
+def parse_seeds(value: Any, where: str = "seeds") -> list[int]:
     """Seeds from ``"0-9"``, ``"0,1,2"``, ``"0-4,7"``, an int or a list of ints."""
     expected = "seeds like '0-9', '0,1,2' or a list of integers >= 0"
     if isinstance(value, bool):
@@ -129,7 +129,7 @@ def parse_seeds(value: Any, where: str = "--seeds") -> list[int]:
     return sorted(dict.fromkeys(values))
 
 
-def parse_budget(value: Any, where: str = "--budget") -> int:
+def parse_budget(value: Any, where: str = "budget") -> int:
     """A budget of episodes: an integer in 1..MAX_BUDGET."""
     if isinstance(value, bool) or not isinstance(value, int) or not 1 <= value <= MAX_BUDGET:
         raise ReachError(

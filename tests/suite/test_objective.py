@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
-import suite
+from suite import tasks
 from suite.objectives import UNSTABLE_RETURN
 from suite.objectives.reaching import ReachingObjective
 from suite.tasks.spec import EPISODE_STEPS
@@ -18,8 +20,13 @@ def viapoint():
 
 
 def dm_control_return(task: str, controls: np.ndarray, seed=None) -> tuple[float, int]:
-    """The return of ``controls`` (T, 5) stepped through the dm_control Environment."""
-    env = suite.load(task, seed=seed)
+    """The return of ``controls`` (T, 5) stepped through the dm_control Environment.
+
+    The controls are sent as they are: for a noisy task they already carry the episode's
+    noise, so the environment adds none (its own stream differs from the objective's).
+    """
+    spec = dataclasses.replace(tasks.get_spec(task), action_noise_std=0.0)
+    env = tasks.make_environment(spec, seed=seed)
     ts = env.reset()
     total, steps = 0.0, 0
     for action in controls:
@@ -31,19 +38,20 @@ def dm_control_return(task: str, controls: np.ndarray, seed=None) -> tuple[float
     return total, steps
 
 
-@pytest.mark.parametrize("task", ["viapoint", "hole"])
+@pytest.mark.parametrize("task", sorted(tasks.TASKS))
 def test_batched_objective_equals_dm_control_step_path(task):
     with ReachingObjective(task, nthread=2) as obj:
         rng = np.random.default_rng(7)
         # small and large weights: some episodes collide, some do not (checked below)
         thetas = np.vstack([rng.normal(0.0, 0.5, (6, obj.dim)), rng.normal(0.0, 4.0, (6, obj.dim))])
         returns = obj(thetas)
-        controls = obj.controls(thetas)
         collisions = 0
         for b in range(len(thetas)):
-            expected, steps = dm_control_return(task, controls[b])
-            assert returns[b] == pytest.approx(expected, rel=1e-9)
-            episode = obj.episode(thetas[b])
+            episode = obj.episode(thetas[b])  # noisy tasks: fresh noise, in episode.controls
+            expected, steps = dm_control_return(task, episode.controls)
+            assert episode.episode_return == pytest.approx(expected, rel=1e-9)
+            if not obj.noisy:
+                assert returns[b] == episode.episode_return
             assert episode.n_steps == steps
             collisions += episode.collision_step is not None
         assert 0 < collisions < len(thetas)

@@ -131,7 +131,7 @@ def test_parse_seeds(text, seeds):
 
 @pytest.mark.parametrize("text", ["", "a-b", "3-1", "-1", "1.5"])
 def test_parse_seeds_refuses(text):
-    with pytest.raises(ReachError, match="--seeds"):
+    with pytest.raises(ReachError, match="^seeds: "):
         parse_seeds(text)
 
 

@@ -26,7 +26,7 @@ def run_constant(env, action):
     return total, steps, terms, ts
 
 
-@pytest.mark.parametrize("name", ["viapoint", "hole"])
+@pytest.mark.parametrize("name", sorted(tasks.TASKS))
 def test_mujoco_tip_equals_forward_kinematics(name):
     model = scene.build_model(tasks.get_spec(name))
     data = mujoco.MjData(model)
@@ -148,7 +148,7 @@ def test_tracking_of_a_smooth_movement():
         assert np.abs(data.qpos - desired[-1]).max() < 1e-3
 
 
-@pytest.mark.parametrize("name", ["viapoint", "hole"])
+@pytest.mark.parametrize("name", sorted(tasks.TASKS))
 def test_touched_elements_are_named_and_two_cameras(name):
     model = scene.build_model(tasks.get_spec(name))
     for i in range(1, 6):
