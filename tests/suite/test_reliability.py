@@ -8,6 +8,7 @@ Ray address where nothing listens.
 from __future__ import annotations
 
 import os
+import re
 import signal
 import socket
 import subprocess
@@ -143,7 +144,7 @@ def test_sigterm_is_one_line_exit_143_and_keeps_finished_runs(tmp_path):
     again = reach_run(config, out)
     _, err2 = again.communicate(timeout=180)
     assert again.returncode == 0, err2
-    finished_before = int(err2.split(" already finished")[0].split()[-1])
+    finished_before = int(re.search(r"runs: (\d+) already finished", err2).group(1))
     assert finished_before >= 1  # the runs in flight at SIGTERM were kept
 
 
