@@ -17,6 +17,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "run": ("suite.cli.run", "run a sweep of task x optimiser x seed"),
     "leaderboard": ("suite.cli.leaderboard", "print the leaderboard of a results folder"),
     "render": ("suite.cli.render", "render best episodes or a weight vector off-screen"),
+    "export": ("suite.cli.export", "export a results folder (IOHprofiler, CSV)"),
     "bench": ("suite.cli.bench", "speed and sample-efficiency benchmarks"),
 }
 

@@ -102,6 +102,7 @@ class RunLoop:
                 iteration=self.iterations, episodes=self.episodes,
                 best_return=float(returns.max()), mean_return=float(returns.mean()),
                 best_so_far=self.best_return, error=float(errors.min()),
+                error_episode=self.episodes - len(X) + int(np.argmin(errors)) + 1,
                 error_so_far=self.best_error, mean_norm=mean_norm, sigma=sigma,
                 entropy=entropy, wall_time=clock() - t_start,
             )

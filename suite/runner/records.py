@@ -72,6 +72,7 @@ class IterationRecord:
         mean_return: mean return of the iteration's episodes.
         best_so_far: best return of the run so far.
         error: smallest target error of the iteration (:mod:`suite.objectives.targets`).
+        error_episode: the 1-based episode of the run that had ``error``.
         error_so_far: smallest target error of the run so far (``inf`` while none counted).
         mean_norm: ``|mean|`` of the search distribution after the update.
         sigma: ``sqrt(trace(cov) / dim)`` after the update.
@@ -85,6 +86,7 @@ class IterationRecord:
     mean_return: float
     best_so_far: float
     error: float
+    error_episode: int
     error_so_far: float
     mean_norm: float
     sigma: float
