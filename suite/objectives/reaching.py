@@ -51,10 +51,7 @@ from suite.objectives.episode import Episode
 from suite.objectives.evaluation import Evaluation
 from suite.objectives.targets import TargetLadder, ladder
 from suite.tasks import get_spec, scene
-from suite.tasks.spec import step_terms, waypoint_errors
-
-MAX_JOINT_SPEED = 1e3  # rad/s; PD-tracked movements of this arm stay below ~20 rad/s
-UNSTABLE_RETURN = -1e8  # return of an episode whose physics diverged
+from suite.tasks.spec import MAX_JOINT_SPEED, UNSTABLE_RETURN, step_terms, waypoint_errors
 
 
 @dataclass(frozen=True)
@@ -260,14 +257,16 @@ class ReachingObjective:
         contact = np.zeros((B, T), dtype=bool)
         for adr in self._contacts:
             contact |= sensordata[:, 1:, adr] > 0
-        with np.errstate(invalid="ignore", over="ignore"):
-            unstable = ~finite | ~np.all(np.isfinite(state[:, :T]), axis=(1, 2))
-            unstable |= np.any(np.abs(qvel) > MAX_JOINT_SPEED, axis=(1, 2))
         # the first contact ends the episode: steps after it are not executed
         collided = contact.any(axis=1)
         first = np.where(collided, contact.argmax(axis=1) + 1, T)  # 1-based end step
         steps = np.arange(1, T + 1)
         executed = steps[None, :] <= first[:, None]
+        with np.errstate(invalid="ignore", over="ignore"):
+            # diverged at an executed step (as the step path sees it; later steps never run)
+            bad = ~np.all(np.isfinite(state[:, :T]), axis=2)
+            bad |= np.any(np.abs(qvel) > MAX_JOINT_SPEED, axis=2)
+            unstable = ~finite | np.any(bad & executed, axis=1)
         prev_qvel = np.concatenate([np.zeros((B, 1, qvel.shape[2])), qvel[:, :-1]], axis=1)
         acceleration = (qvel - prev_qvel) / self.spec.control_timestep
         with np.errstate(invalid="ignore", over="ignore"):

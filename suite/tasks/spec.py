@@ -31,6 +31,8 @@ MODELS_DIR = Path(__file__).resolve().parents[2] / "models"
 CONTROL_TIMESTEP = 0.01  # seconds per control step (issue 2)
 EPISODE_STEPS = 200  # control steps per episode: 2 s
 START_POSTURE = (np.pi / 2, 0.0, 0.0, 0.0, 0.0)  # q0: stretched arm along +y, tip (0, 5)
+MAX_JOINT_SPEED = 1e3  # rad/s beyond which an episode counts as diverged (tracking stays < 100)
+UNSTABLE_RETURN = -1e8  # return of an episode whose physics diverged (worse than any collision)
 
 
 @dataclass(frozen=True)

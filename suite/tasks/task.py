@@ -31,11 +31,14 @@ from dm_env import specs
 
 from suite.errors import ReachError
 from suite.tasks import scene
-from suite.tasks.spec import CONTROL_TIMESTEP, EPISODE_STEPS, ReachingSpec, step_terms
+from suite.tasks.spec import (
+    MAX_JOINT_SPEED,
+    UNSTABLE_RETURN,
+    ReachingSpec,
+    step_terms,
+)
 
 # the same numbers as suite.objectives.reaching (a test holds them equal)
-MAX_JOINT_SPEED = 1e3  # rad/s; PD-tracked movements of this arm stay below ~20 rad/s
-UNSTABLE_RETURN = -1e8  # return of an episode whose physics diverged
 
 _DIVERGENCE_WARNINGS = tuple(
     int(w) for w in (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQVEL,
@@ -93,7 +96,7 @@ class ReachingTask(base.Task):
         self._step = 0
         self._prev_qvel = np.zeros(5)
         self._collided = False
-        self._noise = np.zeros((EPISODE_STEPS, 5))
+        self._noise = np.zeros((spec.episode_steps, 5))
         self._contact_adr: list[int] | None = None
         self._return = 0.0  # sum of this episode's rewards so far
         self._unstable = False
@@ -118,7 +121,8 @@ class ReachingTask(base.Task):
         physics.diverged = False
         self.last_terms = {}
         if self.spec.action_noise_std > 0:
-            self._noise = self.random.normal(0.0, self.spec.action_noise_std, (EPISODE_STEPS, 5))
+            shape = (self.spec.episode_steps, 5)
+            self._noise = self.random.normal(0.0, self.spec.action_noise_std, shape)
         super().initialize_episode(physics)
 
     def action_spec(self, physics: ArmPhysics) -> specs.BoundedArray:
@@ -140,7 +144,7 @@ class ReachingTask(base.Task):
             )
         if not np.all(np.isfinite(action)):
             raise ReachError(f"action: expected finite joint positions, got {action.tolist()}")
-        physics.set_control(action + self._noise[min(self._step, EPISODE_STEPS - 1)])
+        physics.set_control(action + self._noise[min(self._step, self.spec.episode_steps - 1)])
         self._stepping = True
 
     def after_step(self, physics: ArmPhysics) -> None:
@@ -150,7 +154,7 @@ class ReachingTask(base.Task):
         self._stepping = False
         self._step += 1
         qvel = physics.joint_velocities()
-        acceleration = (qvel - self._prev_qvel) / CONTROL_TIMESTEP
+        acceleration = (qvel - self._prev_qvel) / self.spec.control_timestep
         self._prev_qvel = qvel
         if physics.unstable():
             self._end_unstable()
@@ -191,6 +195,6 @@ def make_environment(spec: ReachingSpec, seed: int | None = None) -> control.Env
     return control.Environment(
         physics,
         task,
-        time_limit=EPISODE_STEPS * CONTROL_TIMESTEP,
-        control_timestep=CONTROL_TIMESTEP,
+        time_limit=spec.episode_steps * spec.control_timestep,
+        control_timestep=spec.control_timestep,
     )
