@@ -72,6 +72,12 @@ def run(args: argparse.Namespace) -> int:
 
         paths = render_results(args.dir, task=args.task, optimizer=args.optimizer,
                                videos="all" if video else "none", renders_dir=args.out, **sizes)
+        if args.out is None:  # the folder's own renders: its report page links them
+            from suite.report.page import write_report_page
+            from suite.runner.store import open_results
+
+            with open_results(args.dir) as store:
+                paths.append(write_report_page(store, args.dir))
     for path in paths:
         print(path)
     return 0

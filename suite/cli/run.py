@@ -26,6 +26,7 @@ from pathlib import Path
 
 from suite.errors import ReachError
 from suite.report.leaderboard import write_leaderboard
+from suite.report.page import write_report_page
 from suite.report.plots import write_plots
 from suite.runner.config import apply_overrides, load_config, parse_budget, parse_seeds
 from suite.runner.engines import interrupt_on_sigterm
@@ -145,7 +146,10 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path("results") / config.name
     _check_out_dir(out)
     command = shlex.join(["reach", *(args.argv or [])])
-    manifest = Manifest.of(config.name, config.description, specs, command=command)
+    overridden = any(v is not None for v in (args.tasks, args.optimizers, args.seeds,
+                                             args.budget))
+    name = f"{config.name}, overridden on the command line" if overridden else config.name
+    manifest = Manifest.of(name, config.description, specs, command=command)
     try:
         with interrupt_on_sigterm():  # SIGTERM is handled like Ctrl-C
             report = run_sweep(specs, out, engine=args.engine, workers=args.workers or None,
@@ -159,4 +163,6 @@ def run(args: argparse.Namespace) -> int:
     write_outputs(out)
     if not args.no_render and args.videos is not None:
         render(out, args.videos)
+    with open_results(out) as store:
+        print(f"report page: {write_report_page(store, out)}", file=sys.stderr)
     return 1 if report.failed else 0
