@@ -20,6 +20,7 @@ import os
 import statistics
 import sys
 import time
+import warnings
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
@@ -32,6 +33,10 @@ from more import make_optimizer  # noqa: E402
 from suite.objectives.targets import is_reaching_task  # noqa: E402
 
 TARGET = 1e-8
+
+# nevergrad's meta-model line searches (scipy) overflow harmlessly, thousands of times a run
+warnings.filterwarnings("ignore", category=RuntimeWarning, module=r"scipy\.optimize")
+warnings.filterwarnings("ignore", category=RuntimeWarning, module=r"nevergrad")
 
 
 def solved_flags(obj, X: np.ndarray, reaching: bool) -> tuple[np.ndarray, np.ndarray]:
