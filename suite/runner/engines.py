@@ -142,7 +142,7 @@ def cap_workers(requested: int | None, stream: TextIO | None = None) -> int:
         return cap
     if requested > cap:
         free = "unknown" if memory is None else f"{memory / 2**30:.1f} GiB"
-        print(f"reach: warning: --workers {requested} capped to {cap} ({cpus} CPUs, {free} "
+        print(f"reach: warning: workers {requested} capped to {cap} ({cpus} CPUs, {free} "
               f"memory available, about {WORKER_MEMORY_BYTES // 2**20} MiB per worker)",
               file=stream or sys.stderr)
         return cap
@@ -213,7 +213,7 @@ class LocalEngine:
 
     def __init__(self, workers: int | None = None, context: str = "spawn") -> None:
         if workers is not None and int(workers) < 1:
-            raise ReachError(f"--workers: expected a positive integer, got {workers!r}")
+            raise ReachError(f"workers: expected a positive integer, got {workers!r}")
         self.slots = cap_workers(None if workers is None else int(workers))
         self._ctx = mp.get_context(context)
         self._queue = self._ctx.Queue()
@@ -354,7 +354,7 @@ def _address_endpoint(address: str) -> tuple[str, int] | None:
         host, _, text = address.rpartition(":")
         port = int(text) if text.isdigit() else -1
     if not host or not 0 < port < 65536:
-        raise ReachError(f"--address: expected HOST:PORT or ray://HOST:PORT, got {address!r}")
+        raise ReachError(f"address: expected HOST:PORT or ray://HOST:PORT, got {address!r}")
     return host, port
 
 
@@ -368,7 +368,7 @@ def check_address(address: str, timeout: float = CONNECT_TIMEOUT_SECONDS) -> Non
     except OSError as exc:
         reason = "timed out" if isinstance(exc, TimeoutError) else (exc.strerror or str(exc))
         raise ReachError(
-            f"--address {address}: no Ray cluster answers at {endpoint[0]}:{endpoint[1]} "
+            f"address {address}: no Ray cluster answers at {endpoint[0]}:{endpoint[1]} "
             f"({reason} after at most {timeout:g} s)"
         ) from None
 
@@ -392,7 +392,7 @@ class RayEngine:
             from ray.util.queue import Empty, Queue
         except ImportError as exc:
             raise ReachError(
-                "--engine ray: the ray package is not installed (pip install 'reach-bench[ray]')"
+                "engine ray: the ray package is not installed (pip install 'reach-bench[ray]')"
             ) from exc
         self._ray = ray
         self._empty = Empty
@@ -411,7 +411,7 @@ class RayEngine:
             try:
                 ray.init(**kwargs)
             except (ConnectionError, RuntimeError, ValueError) as exc:
-                raise ReachError(f"--address {address}: cannot connect to Ray ({exc})") from exc
+                raise ReachError(f"address {address}: cannot connect to Ray ({exc})") from exc
             finally:
                 started = {p: t for p, t in _children(os.getpid()).items() if p not in before}
                 self._reaper = _start_reaper(started)
@@ -470,10 +470,10 @@ class RayEngine:
 def make_engine(name: str, workers: int | None = None, address: str | None = None) -> Engine:
     """``local`` or ``ray``."""
     if workers is not None and (isinstance(workers, bool) or int(workers) < 1):
-        raise ReachError(f"--workers: expected a positive integer, got {workers!r}")
+        raise ReachError(f"workers: expected a positive integer, got {workers!r}")
     if name == "local":
         if address:
-            raise ReachError("--address: only for --engine ray")
+            raise ReachError("address: only for the ray engine")
         return LocalEngine(workers)
     if name == "ray":
         return RayEngine(workers, address)

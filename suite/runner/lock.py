@@ -43,7 +43,7 @@ class FolderLock:
             fd = os.open(self.path, os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o644)
         except OSError as exc:
             raise ReachError(
-                f"--out {self.folder}: cannot create the lock file {self.path} "
+                f"{self.folder}: cannot create the lock file {self.path} "
                 f"({exc.strerror or exc})"
             ) from exc
         try:
@@ -52,13 +52,13 @@ class FolderLock:
             pid = _holder(fd)
             os.close(fd)
             raise ReachError(
-                f"--out {self.folder}: another sweep (pid {pid}) is writing there; wait for "
+                f"{self.folder}: another sweep (pid {pid}) is writing there; wait for "
                 "it or choose another folder"
             ) from None
         except OSError as exc:
             os.close(fd)
             raise ReachError(
-                f"--out {self.folder}: cannot lock {self.path} ({exc.strerror or exc})"
+                f"{self.folder}: cannot lock {self.path} ({exc.strerror or exc})"
             ) from exc
         os.ftruncate(fd, 0)
         os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)

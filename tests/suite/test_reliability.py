@@ -154,7 +154,7 @@ def test_workers_are_capped_by_cpus_and_memory(capsys):
     capped = engines.cap_workers(1000)
     assert 1 <= capped <= engines.usable_cpus()
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and f"--workers 1000 capped to {capped}" in err[0]
+    assert len(err) == 1 and f"workers 1000 capped to {capped}" in err[0]
 
 
 def test_reach_run_with_1000_workers_warns_and_runs(tmp_path, capsys):
@@ -163,7 +163,7 @@ def test_reach_run_with_1000_workers_warns_and_runs(tmp_path, capsys):
                            "--out", str(tmp_path / "o")])
     err = capsys.readouterr().err
     assert code == 0, err
-    assert "--workers 1000 capped to" in err and "Traceback" not in err
+    assert "workers 1000 capped to" in err and "Traceback" not in err
 
 
 @pytest.mark.parametrize(
@@ -211,5 +211,5 @@ def test_ray_address_check_is_bounded_by_its_timeout():
     with pytest.raises(ReachError, match="no Ray cluster answers"):
         engines.check_address("ray://192.0.2.1:10001", timeout=0.5)
     for bad in ("nohost", "host:notaport", "ray://:0", "h:70000"):
-        with pytest.raises(ReachError, match="--address"):
+        with pytest.raises(ReachError, match="address"):
             engines.check_address(bad, timeout=0.5)

@@ -32,8 +32,8 @@ def _key(task="sphere-4", optimizer="cmaes", seed=0, budget=100, options=None,
 def _record(i: int, best: float, error: float = math.inf) -> IterationRecord:
     return IterationRecord(iteration=i, episodes=8 * (i + 1), best_return=best,
                            mean_return=best - 1, best_so_far=best, error=error,
-                           error_episode=8 * i + 1, error_so_far=error, mean_norm=1.0, sigma=0.5, entropy=-1.0,
-                           wall_time=0.01 * i)
+                           error_episode=8 * i + 1, error_so_far=error, mean_norm=1.0,
+                           sigma=0.5, entropy=-1.0, wall_time=0.01 * i)
 
 
 def _finish(store: ResultsStore, key: RunKey, best: float, theta: np.ndarray,
