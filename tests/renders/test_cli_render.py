@@ -46,7 +46,7 @@ def test_render_results_folder(tmp_path, solved_theta, collision_theta, capsys):
     renders = results / "renders"
     expected = [renders / f"viapoint_{o}{s}" for o in ("cmaes", "more-rls")
                 for s in ("_overlay.png", ".mp4", ".gif")] + [renders / "viapoint_sheet.png"]
-    assert [str(p) for p in expected] == out
+    assert [str(p) for p in expected] + [str(results / "index.html")] == out
     assert sorted(renders.iterdir()) == sorted(expected)
     # the best seed was rendered: the cmaes overlay is the solved movement, not the collision
     import imageio.v3 as iio

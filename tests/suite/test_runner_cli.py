@@ -76,6 +76,7 @@ def test_results_file_of_another_schema_version(capsys, tmp_path):
         assert f"schema version {SCHEMA_VERSION + 41}" in err and "results.sqlite" in err
 
 
+@pytest.mark.slow
 def test_run_then_leaderboard_in_every_format(tmp_path):
     out = tmp_path / "ok"
     cmd = [sys.executable, "-m", "suite.cli"]

@@ -51,6 +51,7 @@ SPECS = [
 ]
 
 
+@pytest.mark.slow
 def test_local_and_ray_engines_give_bitwise_equal_results(tmp_path):
     pytest.importorskip("ray")
     local = run_sweep(SPECS, tmp_path / "local", engine="local", workers=2, progress=False)
@@ -93,6 +94,7 @@ def _count(out, status) -> int:
         return 0
 
 
+@pytest.mark.slow
 def test_killed_sweep_resumes_without_loss_or_duplicates(tmp_path):
     config = tmp_path / "kill.toml"
     config.write_text(KILL_CONFIG)
