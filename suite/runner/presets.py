@@ -8,9 +8,11 @@ quick      the README's main job (minutes on 2 cores): viapoint and viapoint-noi
            variants, CMA-ES and random search; seeds 0-2
 thesis     the thesis's comparison at its scale: rosenbrock-15 (20,000 evaluations),
            rosenbrock-8 (10,000) and viapoint (10,000 episodes); seeds 0-9; the MORE
-           variants, CMA-ES and the model-based baselines users would pick (BOBYQA, NGOpt)
+           variants (with the pool-free Kalman more-kf), CMA-ES, random search and the
+           model-based baselines users would pick (BOBYQA, NGOpt)
 full       every reaching task (10,000 episodes), rosenbrock-8, its noisy variant
-           (10,000) and rosenbrock-15 (20,000), sphere-10 (2,000); seeds 0-9; as thesis
+           (10,000) and rosenbrock-15 (20,000), sphere-10 (2,000); seeds 0-9; as thesis,
+           plus more-kf-noise (learned measurement noise)
 =========  ==========================================================================
 
 Budgets come from measurement: each gives every reaching task a budget at which CMA-ES
@@ -32,6 +34,7 @@ from suite.errors import unknown_name
 from suite.runner.config import SweepConfig, parse_config
 
 BASELINES = ["more-rls", "more-ls", "more-blr", "cmaes", "random"]
+THESIS_FUTURE_WORK = ["more-kf"]  # the pool-free Kalman surrogate (thesis 6.2)
 MODEL_BASED = ["bobyqa", "ngopt"]
 
 PRESETS: dict[str, str] = {
@@ -55,7 +58,7 @@ budget = 5000
     "thesis": f"""
 description = "the thesis's comparison: Rosenbrock-15, Rosenbrock-8, via-point; 10 seeds"
 seeds = "0-9"
-optimizers = {BASELINES + MODEL_BASED!r}
+optimizers = {BASELINES + THESIS_FUTURE_WORK + MODEL_BASED!r}
 
 [[sweep]]
 tasks = ["rosenbrock-15"]
@@ -72,7 +75,7 @@ budget = 10000
     "full": f"""
 description = "every reaching task and the Rosenbrock family, 10 seeds (hours)"
 seeds = "0-9"
-optimizers = {BASELINES + MODEL_BASED!r}
+optimizers = {BASELINES + THESIS_FUTURE_WORK + ["more-kf-noise"] + MODEL_BASED!r}
 
 [[sweep]]
 tasks = ["viapoint", "hole", "viapoint-noisy"]
