@@ -30,6 +30,37 @@ needs the slow pace).  Every update still satisfies ``KL <= epsilon`` and
 ``H(pi) >= beta`` for the ``beta`` in ``last_update_info``.  This is in the spirit of,
 not a copy of, the evolution-path entropy schedule of Huettenrauch and Neumann (2024).
 
+``entropy_schedule="path"``: cumulative step-size adaptation (CSA, Hansen and
+Ostermeier 2001; Hansen 2016, "The CMA Evolution Strategy: A Tutorial", eq. 43-44)
+translated into an entropy target.  After every update the whitened mean step
+``z = L^-1 (mu' - mu)`` (``L`` the Cholesky factor of the distribution it started
+from) enters an evolution path in units of the KL trust region's radius
+``r = sqrt(2 epsilon)`` (the whitened mean step that alone uses up the KL bound):
+
+    p <- (1 - c) p + sqrt(c (2 - c)) z / r,        rho = |p|^2,
+
+and the bound is the thesis's relative schedule (boost 1) corrected by CSA's rule in
+its squared-norm form (Hansen 2016, footnote to eq. 44), times ``d`` because the entropy
+is ``d log sigma`` plus a constant:
+
+    beta = H(q) - (1 - gamma) (H(q) - H0) + d c / (2 damp) clip(rho - 1, -1, 1).
+
+``rho`` is 1 for uncorrelated steps at the trust region's edge; it grows to
+``(2 - c) / c`` when successive steps point the same way at the edge (the mean is
+pulled further than the KL bound lets it go: a valley, the stall of issue 10, where
+the bound then *forces* the entropy up) and falls to 0 when the mean stops moving
+relative to the spread (at an optimum: shrink faster than the thesis's pace, the job
+of the boost above).  ``c = path_c`` (default ``4 / (d + 7)``, CSA's ``c_sigma`` with
+``mu_eff = 2``) and ``damp = path_damp`` (default ``1 + c``, CSA's damping without its
+``mu_eff`` term).  The path starts at 0 (the first update shrinks at most ``d c /
+(2 damp)`` nats faster than the thesis's schedule).  ``step_ref`` / ``max_boost`` are
+ignored under this schedule.  Where ``beta > H(q)`` and the dual finds no update within
+the KL bound, the update is solved again with ``beta = H(q)`` (``last_update_info
+["beta_clipped"]``).  Abdolmaleki et al. (2017, "Deriving and improving CMA-ES with
+information geometric trust regions", GECCO) derive CMA-ES's mean and covariance
+updates from KL trust regions and keep an entropy control of MORE's kind; the
+path-driven entropy *target* here is the translation of CSA, not taken from that paper.
+
 Robust numerics:
 
 * Repair of the surrogate: the quadratic term is projected onto the negative definite
@@ -59,6 +90,9 @@ from more.features import Quadratic
 from more.pool import SamplePool
 from more.preprocessing import Whitening
 from more.surrogate import Surrogate
+
+ENTROPY_SCHEDULES = ("thesis", "path")
+"""``thesis``: relative bound and step boost; ``path``: CSA's evolution path (module doc)."""
 
 
 def default_samples(dim: int) -> int:
@@ -125,6 +159,9 @@ class MORE:
         warm_start: int | None = None,
         tol_std: float | None = None,
         max_failures: int = 30,
+        entropy_schedule: str = "thesis",
+        path_c: float | None = None,
+        path_damp: float | None = None,
     ) -> None:
         self.dim = integer(dim, "dim")
         self._mean = (
@@ -164,6 +201,16 @@ class MORE:
                 "entropy_loss: the entropy bound is either gamma's or entropy_loss's; "
                 f"got gamma={gamma!r} and entropy_loss={entropy_loss!r} (set one to None)"
             )
+        if entropy_schedule not in ENTROPY_SCHEDULES:
+            raise ValueError(
+                f"entropy_schedule: expected one of {', '.join(ENTROPY_SCHEDULES)}, "
+                f"got {entropy_schedule!r}"
+            )
+        self.entropy_schedule = entropy_schedule
+        c = 4.0 / (self.dim + 7.0) if path_c is None else in_unit_interval(path_c, "path_c")
+        self.path_c = c
+        self.path_damp = 1.0 + c if path_damp is None else positive(path_damp, "path_damp")
+        self.path = np.zeros(self.dim)  # evolution path of whitened mean steps / sqrt(2 eps)
         self.min_std = 1e-10 * self.sigma0 if min_std is None else positive(min_std, "min_std")
         self.warm_start = (
             self.samples if warm_start is None else integer(warm_start, "warm_start", 2)
@@ -220,7 +267,15 @@ class MORE:
             loss = self.entropy_loss
         else:
             loss = (1.0 - self.gamma) * (h_q - self.entropy_floor)
+        if self.entropy_schedule == "path":
+            return h_q - loss + self.path_correction
         return h_q - self.entropy_boost * loss
+
+    @property
+    def path_correction(self) -> float:
+        """``d c / (2 damp) clip(|p|^2 - 1, -1, 1)``: the ``path`` schedule's change of beta."""
+        rho = float(self.path @ self.path)
+        return self.dim * self.path_c / (2.0 * self.path_damp) * min(max(rho - 1.0, -1.0), 1.0)
 
     def ask(self) -> np.ndarray:
         """``samples`` candidates (``warm_start`` in the first iteration), (n, dim)."""
@@ -274,6 +329,10 @@ class MORE:
             info["beta"] = beta
             beta_z = beta - wh.log_det_W_inv  # entropy in whitened coordinates
         sol = solve_dual(lam, rho, self.epsilon, beta_z, self.eta, self.omega)
+        if not sol.feasible and beta is not None and beta > (h_q := gaussian_entropy(self._cov)):
+            # a forced entropy growth the KL bound cannot pay for: no growth this time
+            info.update(beta=h_q, beta_clipped=True)
+            sol = solve_dual(lam, rho, self.epsilon, h_q - wh.log_det_W_inv, self.eta, self.omega)
         info.update(
             eta=sol.eta,
             omega=sol.omega,
@@ -302,6 +361,8 @@ class MORE:
         step = np.linalg.solve(self._chol, mean - self._mean)  # whitened mean step
         s2 = float(step @ step)
         self.mean_step = s2 if self.mean_step is None else 0.8 * self.mean_step + 0.2 * s2
+        c = self.path_c
+        self.path = (1.0 - c) * self.path + math.sqrt(c * (2.0 - c) / (2.0 * self.epsilon)) * step
         self._mean, self._cov, self._chol = mean, cov, chol
         self.eta, self.omega = max(sol.eta, 1e-10), max(sol.omega, 1e-10)
         info.update(updated=True, reason="ok", entropy=sol.entropy + wh.log_det_W_inv)

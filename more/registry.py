@@ -125,6 +125,9 @@ MORE_OPTIONS = (
     "warm_start",
     "tol_std",
     "max_failures",
+    "entropy_schedule",
+    "path_c",
+    "path_damp",
 )
 SURROGATE_OPTIONS = {
     "rls": (
@@ -160,6 +163,7 @@ OPTION_TYPES: dict[str, str] = {
     "samples": "int?", "pool_size": "int?", "epsilon": "float", "gamma": "float?",
     "entropy_loss": "float?", "step_ref": "float?", "max_boost": "float", "min_std": "float?",
     "warm_start": "int?", "tol_std": "float?", "max_failures": "int",
+    "entropy_schedule": "str", "path_c": "float?", "path_damp": "float?",
     # surrogates (more.rls, more.ls, more.blr, more.kf)
     "drift": "float", "noise_var": "float", "prior_var": "float", "age_weight": "float",
     "use_pool": "bool", "carry_state": "bool", "whiten": "bool", "normalize": "bool",
