@@ -47,9 +47,12 @@ def build_objective(task: str, seed: int | None, options: dict[str, Any] | None 
 
 
 def build_optimizer(spec: RunSpec, obj: Any, seed: int | None) -> Any:
-    """The optimiser of ``spec`` for objective ``obj``."""
+    """The optimiser of ``spec`` for objective ``obj``; it learns the run's budget (NGOpt
+    chooses its algorithm by it), and the options go in as a table, so that a ``sigma`` or
+    ``seed`` among them is refused by the registry instead of clashing with the arguments."""
     return make_optimizer(spec.optimizer, dim=int(obj.dim), mean=np.asarray(obj.initial_mean),
-                          sigma=float(obj.initial_sigma), seed=seed, **spec.options)
+                          sigma=float(obj.initial_sigma), seed=seed, budget=spec.budget,
+                          options=spec.options)
 
 
 def first_iteration_size(spec: RunSpec, obj: Any) -> int:

@@ -20,7 +20,7 @@ import suite
 from suite.errors import ReachError
 from suite.runner.spec import RunSpec
 
-VERSIONED = ("mujoco", "dm-control", "cmaes", "numpy", "scipy", "nlopt")
+VERSIONED = ("mujoco", "dm-control", "cmaes", "numpy", "scipy", "nlopt", "nevergrad")
 
 
 def versions() -> dict[str, str]:

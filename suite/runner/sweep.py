@@ -37,7 +37,8 @@ POLL_SECONDS = 0.2
 
 # rough seconds per episode on one core, for scheduling only (longest runs first)
 _EPISODE_COST = {True: 1.5e-3, False: 5e-5}  # reaching task / test function
-_OPTIMIZER_COST = {"more-rls": 3.0, "more-ls": 3.0, "more-blr": 3.0}
+_OPTIMIZER_COST = {"more-rls": 3.0, "more-ls": 3.0, "more-blr": 3.0, "more-kf": 3.0,
+                   "more-kf-noise": 3.0, "ngopt": 20.0}
 
 
 def estimated_cost(spec: RunSpec) -> float:
