@@ -51,7 +51,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--config", metavar="FILE.toml", help="a sweep configuration file")
     parser.add_argument("--tasks", nargs="+", metavar="TASK",
                         help="tasks / test functions (space or comma separated)")
-    parser.add_argument("--optimizers", nargs="+", metavar="NAME", help="optimisers")
+    parser.add_argument("--optimizers", nargs="+", metavar="NAME",
+                        help="optimisers: built-in names (more-rls, cmaes, bobyqa, ...), "
+                        "module:factory plug-ins or installed reach_bench.optimizers entry points")
     parser.add_argument("--seeds", metavar="SEEDS", help="seeds: '0-9', '0,1,2', '0-4,7'")
     parser.add_argument("--budget", metavar="EPISODES", help="episodes per run (all tasks)")
     parser.add_argument("--engine", choices=("local", "ray"), default="local",

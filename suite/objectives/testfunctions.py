@@ -30,6 +30,7 @@ from suite.errors import ReachError, as_finite_array, unknown_name
 from suite.objectives.evaluation import Evaluation, TargetLadder
 
 NOISE_STD = 0.1
+MAX_DIM = 10_000  # a MORE surrogate at d = 100 already needs 0.5 GB (docs/bench-scaling.md)
 TARGET_F = 1e-8
 """A test function counts as solved by an evaluated point with noise-free ``f < TARGET_F``."""
 LADDER = TargetLadder("f - f*", "", tuple(10.0 ** -k for k in range(-1, 9)), TARGET_F)
@@ -91,8 +92,10 @@ class TestFunction:
         if function not in FUNCTIONS:
             raise unknown_name("test function", function, FUNCTIONS)
         fn, mean, sigma, min_dim = FUNCTIONS[function]
-        if isinstance(dim, bool) or not isinstance(dim, (int, np.integer)) or dim < min_dim:
-            raise ReachError(f"dim: expected an integer >= {min_dim} for {function}, got {dim!r}")
+        if (isinstance(dim, bool) or not isinstance(dim, (int, np.integer))
+                or not min_dim <= dim <= MAX_DIM):
+            raise ReachError(f"dim: expected an integer in {min_dim}..{MAX_DIM} for {function}, "
+                             f"got {dim!r}")
         self.function = function
         self.dim = int(dim)
         self.noisy = bool(noisy)

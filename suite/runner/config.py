@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from more import OPTIMIZERS
+from more.registry import is_available
 from suite.errors import ReachError
 from suite.runner.spec import RunSpec
 
@@ -209,7 +210,8 @@ def _optimizers(value: Any, source: str, key: str) -> list[OptimizerChoice]:
 
 
 def _all_optimizers() -> list[OptimizerChoice]:
-    return [OptimizerChoice(n) for n in OPTIMIZERS]
+    """Every built-in optimiser whose optional dependencies are installed."""
+    return [OptimizerChoice(n) for n in OPTIMIZERS if is_available(n)]
 
 
 def parse_config(data: dict[str, Any], name: str, source: str) -> SweepConfig:

@@ -2,7 +2,6 @@
 
 import gc
 import threading
-import time
 
 import nlopt
 import numpy as np
@@ -126,14 +125,14 @@ def test_bad_input():
 
 
 def test_worker_thread_ends_when_the_optimiser_is_dropped():
-    before = threading.active_count()
+    def nlopt_threads() -> list[threading.Thread]:
+        return [t for t in threading.enumerate() if t.name == "bobyqa-nlopt"]
+
+    before = set(nlopt_threads())  # other tests' optimisers may still be collected
     opt = BOBYQA(3)
     opt.ask()  # nlopt's thread now waits for a value
-    assert threading.active_count() == before + 1
+    (mine,) = set(nlopt_threads()) - before
     del opt
     gc.collect()
-    for _ in range(100):
-        if threading.active_count() == before:
-            break
-        time.sleep(0.01)
-    assert threading.active_count() == before
+    mine.join(timeout=5.0)
+    assert not mine.is_alive()

@@ -5,6 +5,8 @@ import pytest
 
 from more import OPTIMIZERS, make_optimizer
 from more.registry import is_available
+from suite.objectives.testfunctions import make_test_function
+from suite.runner.driver import iterate
 
 # every built-in whose optional extra is installed (ngopt needs nevergrad)
 AVAILABLE = sorted(n for n in OPTIMIZERS if is_available(n))
@@ -15,21 +17,16 @@ def sphere(X):
     return np.sum(X**2, axis=1)
 
 
-def rosenbrock(X):
-    return np.sum(100.0 * (X[:, 1:] - X[:, :-1] ** 2) ** 2 + (1 - X[:, :-1]) ** 2, axis=1)
-
-
-def minimise(name, f, dim, mean, sigma, budget, seed=0, **options):
-    """Run to ``f(mean) < 1e-8`` or the budget; return f(mean) and evaluations used."""
+def minimise(name, function, dim, mean, sigma, budget, seed=0, **options):
+    """Run through the suite's driver loop until f(mean) < 1e-8 or the budget; return
+    f(mean) and the evaluations used."""
+    obj = make_test_function(f"{function}-{dim}")
     opt = make_optimizer(name, dim=dim, mean=mean, sigma=sigma, seed=seed, **options)
-    evals = 0
-    while evals < budget and opt.stop() is None:
-        X = opt.ask()
-        opt.tell(X, -f(X))
-        evals += len(X)
-        if f(opt.mean[None])[0] < 1e-8:
+    loop = iterate(opt, obj, budget)
+    for _ in loop:
+        if obj.f(np.asarray(opt.mean)[None])[0] < 1e-8:
             break
-    return float(f(opt.mean[None])[0]), evals
+    return float(obj.f(np.asarray(opt.mean)[None])[0]), loop.episodes
 
 
 def test_registry_names():
@@ -41,38 +38,35 @@ def test_registry_names():
 
 @pytest.mark.parametrize("name", ["more-rls", "cmaes"])
 def test_solves_sphere(name):
-    value, _ = minimise(name, sphere, 5, np.ones(5), 1.0, 5000)
+    value, _ = minimise(name, "sphere", 5, np.ones(5), 1.0, 5000)
     assert value < 1e-8
 
 
 @pytest.mark.parametrize("name", ["more-rls", "cmaes"])
 def test_solves_rosenbrock_8(name):
     """f of the search distribution's mean reaches 1e-8 on 8-d Rosenbrock."""
-    value, _ = minimise(name, rosenbrock, 8, np.zeros(8), 1.0, 15000)
+    value, _ = minimise(name, "rosenbrock", 8, np.zeros(8), 1.0, 15000)
     assert value < 1e-8
 
 
 def test_more_rls_best_sample_solves_rosenbrock_8():
     """The evaluated samples (not only the mean) reach f < 1e-8 (the entropy boost)."""
     opt = make_optimizer("more-rls", dim=8, mean=np.zeros(8), sigma=1.0, seed=0)
-    evals, best = 0, np.inf
-    while evals < 15000 and opt.stop() is None and best >= 1e-8:
-        X = opt.ask()
-        f = rosenbrock(X)
-        opt.tell(X, -f)
-        evals += len(X)
-        best = min(best, float(f.min()))
-    assert best < 1e-8
+    loop = iterate(opt, make_test_function("rosenbrock-8"), 15000)
+    for _ in loop:
+        if loop.solved_at is not None:
+            break
+    assert loop.best_error < 1e-8
 
 
 def test_more_blr_defaults_solve_rosenbrock_8():
-    value, _ = minimise("more-blr", rosenbrock, 8, np.zeros(8), 1.0, 15000)
+    value, _ = minimise("more-blr", "rosenbrock", 8, np.zeros(8), 1.0, 15000)
     assert value < 1e-8
 
 
 @pytest.mark.parametrize("name", ["more-ls", "more-blr"])
 def test_other_surrogates_make_progress_on_sphere(name):
-    value, _ = minimise(name, sphere, 3, np.ones(3), 1.0, 3000)
+    value, _ = minimise(name, "sphere", 3, np.ones(3), 1.0, 3000)
     assert value < 1e-3
 
 

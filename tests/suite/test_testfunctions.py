@@ -71,7 +71,8 @@ def test_unknown_names():
         make_test_function("rosenbrok-15")
     with pytest.raises(ValueError, match=r"expected a name like 'rosenbrock-15'"):
         make_test_function("rosenbrock")
-    with pytest.raises(ValueError, match=r"dim: expected an integer >= 2 for rosenbrock, got 1"):
+    with pytest.raises(ValueError,
+                       match=r"dim: expected an integer in 2..10000 for rosenbrock, got 1"):
         make_test_function("rosenbrock-1")
 
 
