@@ -1,4 +1,5 @@
-"""Optimisers for episodic policy search: MORE with three surrogates, CMA-ES, random search.
+"""Optimisers for episodic policy search: MORE (BLR, LS, RLS, KF surrogates), CMA-ES,
+BOBYQA, NGOpt, random search, and plug-ins.
 
 A plain numpy/scipy/nlopt library (no MuJoCo, no suite).  Every optimiser maximises::
 
@@ -10,24 +11,38 @@ A plain numpy/scipy/nlopt library (no MuJoCo, no suite).  Every optimiser maximi
 """
 
 from more.blr import BLR
+from more.bobyqa import BOBYQA
 from more.cma import CMAES
 from more.core import MORE
 from more.features import Quadratic, n_features, quadratic_features
+from more.kf import KF, AdaptiveNoiseKF
 from more.ls import LS
+from more.ngopt import NGOpt
 from more.pool import SamplePool
 from more.preprocessing import RewardNormalizer, Whitening
 from more.random_search import RandomSearch
-from more.registry import OPTIMIZERS, Optimizer, OptimizerSpec, make_optimizer
+from more.registry import (
+    OPTIMIZERS,
+    Optimizer,
+    OptimizerSpec,
+    check_optimizer,
+    make_optimizer,
+    optimizer_names,
+)
 from more.rls import RLS
 from more.surrogate import Surrogate
 
 __all__ = [
     "BLR",
+    "BOBYQA",
     "CMAES",
+    "KF",
     "LS",
     "MORE",
+    "NGOpt",
     "OPTIMIZERS",
     "RLS",
+    "AdaptiveNoiseKF",
     "Optimizer",
     "OptimizerSpec",
     "Quadratic",
@@ -36,7 +51,9 @@ __all__ = [
     "SamplePool",
     "Surrogate",
     "Whitening",
+    "check_optimizer",
     "make_optimizer",
     "n_features",
+    "optimizer_names",
     "quadratic_features",
 ]

@@ -51,26 +51,12 @@ whitened steps ``s`` become small, i.e. when the search sits at an optimum and o
 entropy bound keeps the samples spread.  ``more-ls`` keeps the plain schedule
 (``step_ref`` None); it was not re-measured with the boost.
 
-Reward normalisation (``reward_transform="robust"``, ``reward_clip=5``; all three MORE
+Reward normalisation (``reward_transform="robust"``, ``reward_clip=5``; all MORE
 variants; :func:`_reward_defaults`, :class:`more.preprocessing.RewardNormalizer`): the
 pool's rewards more than 5 robust standard deviations below its median are compressed
 logarithmically, then standardised; ``reward_transform="standardize"`` restores the
-plain standardisation used before.  Old (standardize) vs new (robust, clip 5), measured
-with more-rls's former epsilon 0.5 (for 0.3 see :data:`DEFAULT_RLS_EPSILON`):
-
-* via-point (``reach run --tasks viapoint --seeds 0-2 --budget 3000``), median [IQR]
-  best return after 3000 episodes (cmaes -32.7 [-50.9, -24.3] for reference):
-  more-rls -645 [-686, -519] -> -46.2 [-56.1, -40.0]; more-ls -178 [-257, -138] ->
-  -12.9 [-20.6, -11.7]; more-blr -162 [-246, -114] -> -18.5 [-27.3, -16.6].  Final
-  return of the mean: more-rls -1.3e4 -> -311, more-ls -1.8e4 -> -66, more-blr -2308
-  -> -93.  No run reaches the 1 cm target (about -2) within 3000 episodes.
-* Rosenbrock, held-out seeds 100-109 (``reach bench optimizers --first-seed 100
-  --seeds 10``), median evaluations until mean / best sample < 1e-8: more-rls d=8
-  1574/1674 -> 1608/1734, d=15 5856/6180 -> 5852/6248; more-ls d=8 4725/7885 ->
-  4725/7935, d=15 11226/20178 -> 11262/20184; more-blr d=8 4130/4470 -> 4165/4745,
-  d=15 9606/10260 -> 9564/10644; 10/10 solved throughout.  The price is a few per
-  cent on the best sample (up to 6 % for more-blr at d=8); smaller clips cost more
-  there (:func:`_reward_defaults`).
+plain standardisation. The measurements behind every default here are in
+``docs/more-tuning.md`` ("Registry defaults").
 """
 
 from __future__ import annotations
@@ -254,34 +240,15 @@ def _reward_defaults() -> dict[str, Any]:
     Rewards more than 5 robust standard deviations (IQR / 1.349) below the pool's
     median are compressed logarithmically before the quadratic fit
     (:class:`more.preprocessing.RewardNormalizer`, thesis 2.6: "sharp bumps in reward
-    from penalties").  Measured (3000 episodes, seeds 0-2, own driver loop) on the
-    via-point task, median best return of more-rls: plain standardisation -513,
-    clip 1: -38, 2: -76, 3: -70, 5: -82 (rank transform -67); on Rosenbrock (tuning
-    seeds 0-9, evaluations until mean / best sample < 1e-8, d = 8 and 15): plain
-    1614/1712 and 5896/6220, clip 5 1610/1770 and 5900/6380, clip 3 1626/1854 and
-    5992/6772, clip 1 1814/2190 and 7188/9068, rank 2398/2998 (6/10 solved).  Clip 5
-    is the smallest clip that leaves Rosenbrock unchanged; see the module docstring
-    for the held-out numbers.
+    from penalties"); 5 is the smallest clip that left Rosenbrock unchanged
+    (``docs/more-tuning.md``).
     """
     return {"reward_transform": "robust", "reward_clip": DEFAULT_REWARD_CLIP}
 
 
 DEFAULT_RLS_EPSILON = 0.3
-"""KL bound of ``more-rls`` (0.5 before; the other variants keep 0.5).
-
-Measured with the via-point task (own driver loop, identical to ``reach run``; median
-[min, max] best return of seeds 0-2 after 1500 / 3000 episodes): epsilon 0.5 -752
-[-1154, -337] / -46.2 [-66.0, -33.8]; 0.3 -489 [-1074, -303] / -52.2 [-54.5, -41.4];
-0.2 -212 / -28.5.  Seeds 3-5: 0.5 -1.7e4 / -1.7e4 (two of three runs stall far from
-the targets), 0.3 -398 / -39.1, 0.25 -456 / -23.5.  Rosenbrock (held-out seeds 100-109,
-evaluations until mean / best sample < 1e-8): 0.5 1608/1734 and 5852/6248 (d = 8, 15),
-0.3 1630/1786 and 5944/6308 (10/10), 0.2 5098/5104 (6/10 solved) and 6508/6956 (9/10).
-0.3 is the smallest bound tried that keeps Rosenbrock within 3 %.  Not taken: more
-samples per iteration (``samples = d``: via-point -472 / -31.4, Rosenbrock 2984/3216
-and 10860/11528), other pool sizes (3 n, 2 n, 10 n: no better on via-point), ``drift``
-1e-3 and ``noise_var`` 0.3 (worse); for more-ls and more-blr epsilon 0.3 was worse on
-via-point (-867 / -43.1 and -728 / -24.7).
-"""
+"""KL bound of ``more-rls`` (the other variants keep 0.5): at 0.5 via-point runs stalled;
+0.3 is the smallest bound tried that kept Rosenbrock within 3 % (``docs/more-tuning.md``)."""
 
 
 def _rls_defaults(d: int) -> dict[str, Any]:
@@ -315,14 +282,10 @@ def _ls_defaults(d: int) -> dict[str, Any]:
 def _blr_defaults(d: int) -> dict[str, Any]:
     """Full-dimensional Bayesian regression (``projection_dim = d``, one projection).
 
-    The original MORE's projections to ``p = ceil(d / 3)`` dimensions
-    (:func:`more.blr.default_projection_dim`, still the :class:`~more.blr.BLR` class
-    default) average 30 models that each see a third of the coordinates; on Rosenbrock-8
-    and -15 that model steers the search into slow progress with the KL bound always
-    active, and no run reached ``f < 1e-8`` within the budgets (0/10).  With ``p = d`` a
-    "projection" is a random rotation and the fit is Bayesian ridge regression of the
-    full quadratic (prior precision 1e-3, noise variance 0.1), which converges (4/4
-    seeds at d = 8 and 2/2 at d = 15 in a check; see the benchmark).
+    The original MORE's projections to ``p = ceil(d / 3)`` (:func:`more.blr.default_projection_dim`,
+    still the :class:`~more.blr.BLR` class default) did not reach ``f < 1e-8`` on
+    Rosenbrock within the budgets; with ``p = d`` the fit is Bayesian ridge regression of
+    the full quadratic (``docs/more-tuning.md``).
     """
     n = default_samples(d)
     dp = n_features(d)
