@@ -79,11 +79,8 @@ def _finite_array(name: str, value: ArrayLike) -> NDArray[np.float64]:
     except (TypeError, ValueError) as exc:
         raise ValueError(f"{name}: expected an array of real numbers, got {value!r}") from exc
     if not np.all(np.isfinite(arr)):
-        bad = int(np.size(arr) - np.count_nonzero(np.isfinite(arr)))
-        raise ValueError(
-            f"{name}: expected finite values, got {bad} NaN/inf entr"
-            f"{'y' if bad == 1 else 'ies'} (NaN/inf refused)"
-        )
+        bad = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
+        raise ValueError(f"{name}: expected finite values, got {arr[bad]} at index {bad}")
     return arr
 
 

@@ -1,7 +1,11 @@
-"""Input validation shared by the whole project.
+"""Input validation of the suite (tasks, objectives, runner, report, CLI).
 
 Bad input raises :class:`ValueError` (or a subclass) whose message names the argument,
 what was expected and what came; the CLI turns these into one line and exit code 2.
+The stand-alone libraries ``more`` (``more/_validate.py``) and ``dmp`` (``dmp/core.py``)
+may not import the suite, so they keep their own copies of the array check, by design,
+with the same messages: ``NAME: expected shape (N, 25), got (3, 24)`` and ``NAME: expected
+finite values, got nan at index (0, 3)``; close matches come from :mod:`difflib` in all.
 """
 
 from __future__ import annotations
@@ -35,7 +39,9 @@ _KIND_NAMES = {"b": "booleans", "c": "complex numbers", "O": "Python objects", "
 
 
 def _shape_text(shape: tuple[int | None, ...]) -> str:
-    return "(" + ", ".join("N" if s is None else str(s) for s in shape) + ")"
+    """``(N, 25)``, ``(25,)``: as numpy prints shapes (the same text as ``more`` and ``dmp``)."""
+    dims = ", ".join("N" if s is None else str(s) for s in shape)
+    return f"({dims},)" if len(shape) == 1 else f"({dims})"
 
 
 def _as_real_array(value, name: str) -> np.ndarray:

@@ -230,8 +230,8 @@ def test_imitation_round_trip_and_layouts() -> None:
         (np.zeros((3, 24)), r"theta: expected shape \(B, 25\) or \(25,\), got \(3, 24\)"),
         (np.zeros(26), r"theta: expected shape \(B, 25\) or \(25,\), got \(26,\)"),
         (np.zeros((2, 3, 25)), r"theta: expected shape .* got \(2, 3, 25\)"),
-        (np.full(25, np.nan), r"theta: .*NaN/inf refused"),
-        (np.r_[np.zeros(24), np.inf], r"theta: .*1 NaN/inf entry"),
+        (np.full(25, np.nan), r"theta: expected finite values, got nan at index \(0,\)"),
+        (np.r_[np.zeros(24), np.inf], r"theta: expected finite values, got inf at index \(24,\)"),
         ("abc", r"theta: expected an array"),
     ],
 )
@@ -249,7 +249,7 @@ def test_bad_theta_refused(theta: object, pattern: str) -> None:
         ({"dt": float("nan")}, r"dt: expected a positive finite number"),
         ({"dt": 0.003}, r"duration/dt: expected a positive whole number of steps"),
         ({"start": [0.0, 0.0]}, r"start: expected shape \(5,\), got \(2,\)"),
-        ({"goal": [0.0, 0.0, np.inf, 0.0, 0.0]}, r"goal: .*NaN/inf refused"),
+        ({"goal": [0.0, 0.0, np.inf, 0.0, 0.0]}, r"goal: expected finite values, got inf"),
         ({"weight_scale": 0.0}, r"weight_scale: expected a positive finite number, got 0.0"),
         ({"learn_goal": "yes"}, r"learn_goal: expected a bool, got 'yes'"),
     ],
@@ -263,7 +263,7 @@ def test_bad_demo_refused() -> None:
     d = arm_dmp()
     with pytest.raises(ValueError, match=r"demo_pos: expected shape \(200, 5\) .* got \(199, 5\)"):
         d.imitate(np.zeros((199, 5)))
-    with pytest.raises(ValueError, match=r"demo_pos: .*NaN/inf refused"):
+    with pytest.raises(ValueError, match=r"demo_pos: expected finite values"):
         demo = min_jerk(ARM_START, np.zeros(5))
         demo[10, 2] = np.nan
         d.imitate(demo)

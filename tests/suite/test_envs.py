@@ -107,6 +107,6 @@ def test_noisy_step_env_is_reproducible_from_the_seed():
 def test_bad_action_is_one_clear_error():
     env = gym.make("reach/ViaPoint-DMP-v0")
     env.reset()
-    with pytest.raises(ValueError, match=r"action: expected shape \(25\), got \(3,\)"):
+    with pytest.raises(ValueError, match=r"action: expected shape \(25,\), got \(3,\)"):
         env.unwrapped.step(np.zeros(3))
     env.close()
