@@ -14,10 +14,6 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from suite.errors import ReachError
-from suite.report.page import write_report_page
-from suite.runner.store import open_results
-
 
 def _size(text: str) -> tuple[int, int]:
     try:
@@ -45,14 +41,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    # Imports sit here, after argument parsing: the suite's report and store load MuJoCo,
+    # which must not happen before check_backend() has vetted MUJOCO_GL (else a broken
+    # backend prints GL warnings before the one-line error).
+    from suite.errors import ReachError
+
     if args.theta is None and args.dir is None:
         raise ReachError("render: give a results folder DIR, or --task T --theta FILE.npy")
     if args.theta is not None and args.dir is not None:
         raise ReachError(f"render: give either DIR ({args.dir}) or --theta, not both")
     if args.theta is not None and args.task is None:
         raise ReachError("--theta: needs --task (the task the weights are for)")
-    # renders is imported here, not at the top: the GL backend must be checked before the
-    # modules that import MuJoCo's renderer load (a broken MUJOCO_GL is then one line)
     from renders.gl import check_backend
 
     check_backend()  # a GL backend that does not work is one line here, before any work
@@ -77,6 +76,9 @@ def run(args: argparse.Namespace) -> int:
         paths = render_results(args.dir, task=args.task, optimizer=args.optimizer,
                                videos="all" if video else "none", renders_dir=args.out, **sizes)
         if args.out is None:  # the folder's own renders: its report page links them
+            from suite.report.page import write_report_page
+            from suite.runner.store import open_results
+
             with open_results(args.dir) as store:
                 paths.append(write_report_page(store, args.dir))
     for path in paths:
