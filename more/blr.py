@@ -92,7 +92,8 @@ class BLR(Surrogate):
         Phi = np.stack([quadratic_features(Z @ Uk.T) for Uk in U])  # (K, n, Dp)
         Dp = Phi.shape[2]
         alpha, s2 = self.prior_precision, self.noise_var
-        A = np.einsum("kni,knj->kij", Phi, Phi) / s2 + alpha * np.eye(Dp)
+        # Phi^T Phi as a batched matmul (BLAS); np.einsum here ran ~10x slower at d = 25
+        A = np.matmul(Phi.transpose(0, 2, 1), Phi) / s2 + alpha * np.eye(Dp)
         L = np.linalg.cholesky(A)
         rhs = np.einsum("kni,n->ki", Phi, y) / s2
         b = np.linalg.solve(A, rhs[..., None])[..., 0]  # (K, Dp)
