@@ -17,6 +17,8 @@ name           defaults
                BLR: projection_dim d, n_projections 1, prior_precision 1e-3,
                noise_var 0.1 (see ``_blr_defaults`` for why not the original p = d/3),
                normalize (robust, clip 5)
+``more-blr-``  more-blr with the published surrogate: projection_dim ceil(d/3),
+``published``  n_projections 30 (evidence-weighted average; Abdolmaleki et al. 2015)
 ``more-kf``    as more-rls but pool_size n (the batch: every sample enters the filter
                once), KF: drift 1e-3, kl_noise 0.1 (prediction step), noise_var 1.0
 ``more-kf-``   more-kf, measurement noise learned (VB): noise_forgetting 0.99,
@@ -75,7 +77,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from more._validate import check_options, integer, unknown_name
-from more.blr import BLR
+from more.blr import BLR, default_projection_dim
 from more.bobyqa import BOBYQA
 from more.cma import CMAES
 from more.core import MORE, default_samples
@@ -301,6 +303,16 @@ def _blr_defaults(d: int) -> dict[str, Any]:
     }
 
 
+def _blr_published_defaults(d: int) -> dict[str, Any]:
+    """more-blr's schedule with the published surrogate: ``p = ceil(d / 3)`` dimensions in
+    30 random projections, weighted by their evidence (Abdolmaleki et al. 2015, sec. 3.3;
+    :class:`more.blr.BLR`'s class defaults). Kept beside more-blr so that a leaderboard can
+    show the published method and the departure; on Rosenbrock it did not reach
+    ``f < 1e-8`` within the budgets (``docs/more-tuning.md``)."""
+    return {**_blr_defaults(d), "projection_dim": default_projection_dim(d),
+            "n_projections": 30}
+
+
 def _kf_defaults(d: int, learn_noise: bool = False) -> dict[str, Any]:
     """``more-kf`` / ``more-kf-noise`` (:mod:`more.kf`): more-rls's schedule, no pool.
 
@@ -345,6 +357,14 @@ OPTIMIZERS: dict[str, OptimizerSpec] = {
         "original MORE: Bayesian regression in random projections",
         MORE_OPTIONS + SURROGATE_OPTIONS["blr"],
         _blr_defaults,
+        _more_builder("blr"),
+    ),
+    "more-blr-published": OptimizerSpec(
+        "more-blr-published",
+        "more-blr with the surrogate as published (Abdolmaleki et al. 2015): 30 random "
+        "projections to p = ceil(d/3), averaged by their evidence",
+        MORE_OPTIONS + SURROGATE_OPTIONS["blr"],
+        _blr_published_defaults,
         _more_builder("blr"),
     ),
     "more-kf": OptimizerSpec(

@@ -12,7 +12,7 @@ thesis     the thesis's comparison at its scale: rosenbrock-15 (20,000 evaluatio
            model-based baselines users would pick (BOBYQA, NGOpt)
 full       every reaching task (10,000 episodes), rosenbrock-8, its noisy variant
            (10,000) and rosenbrock-15 (20,000), sphere-10 (2,000); seeds 0-9; as thesis,
-           plus more-kf-noise (learned measurement noise)
+           plus more-kf-noise (learned measurement noise) and more-blr-published
 =========  ==========================================================================
 
 Budgets come from measurement: each gives every reaching task a budget at which CMA-ES
@@ -75,7 +75,8 @@ budget = 10000
     "full": f"""
 description = "every reaching task and the Rosenbrock family, 10 seeds (hours)"
 seeds = "0-9"
-optimizers = {BASELINES + THESIS_FUTURE_WORK + ["more-kf-noise"] + MODEL_BASED!r}
+optimizers = {BASELINES + ["more-blr-published"] + THESIS_FUTURE_WORK + ["more-kf-noise"]
+               + MODEL_BASED!r}
 
 [[sweep]]
 tasks = ["viapoint", "hole", "viapoint-noisy"]
