@@ -39,6 +39,15 @@ def finite_array(value: Any, name: str, shape: tuple[int | None, ...]) -> np.nda
     return arr
 
 
+def start_distribution(dim: Any, mean: Any, sigma: Any) -> tuple[int, np.ndarray, float]:
+    """The contract's first three arguments, checked: ``(dim, mean, sigma)`` with ``dim``
+    an integer >= 1, ``mean`` a finite ``(dim,)`` float64 array (zeros when None, a copy
+    otherwise) and ``sigma`` a positive finite float. Every optimiser starts with it."""
+    d = integer(dim, "dim")
+    m = np.zeros(d) if mean is None else finite_array(mean, "mean", (d,)).copy()
+    return d, m, positive(sigma, "sigma")
+
+
 def _finite_float(value: Any, name: str, *, strict: bool) -> float:
     """``value`` as a finite float above 0 (``strict``) or at least 0."""
     expected = "a positive finite number" if strict else "a finite number >= 0"

@@ -43,7 +43,7 @@ from typing import Any
 import nlopt
 import numpy as np
 
-from more._validate import finite_array, integer, positive
+from more._validate import finite_array, integer, start_distribution
 
 _RESULTS = {
     nlopt.SUCCESS: "SUCCESS",
@@ -137,9 +137,7 @@ class BOBYQA:
         upper: float | list[float] | None = None,
         max_restarts: int | None = None,
     ) -> None:
-        self.dim = integer(dim, "dim")
-        x0 = np.zeros(self.dim) if mean is None else finite_array(mean, "mean", (self.dim,))
-        self.sigma = positive(sigma, "sigma")
+        self.dim, x0, self.sigma = start_distribution(dim, mean, sigma)
         self.seed = seed  # unused: BOBYQA is deterministic
         self.lower = _bounds(lower, "lower", self.dim, -math.inf)
         self.upper = _bounds(upper, "upper", self.dim, math.inf)

@@ -13,7 +13,7 @@ import math
 import numpy as np
 from cmaes import CMA
 
-from more._validate import finite_array, integer, positive
+from more._validate import finite_array, integer, start_distribution
 from more.core import default_samples
 
 
@@ -29,9 +29,7 @@ class CMAES:
         *,
         population_size: int | None = None,
     ) -> None:
-        self.dim = integer(dim, "dim")
-        mean = np.zeros(self.dim) if mean is None else finite_array(mean, "mean", (self.dim,))
-        sigma = positive(sigma, "sigma")
+        self.dim, mean, sigma = start_distribution(dim, mean, sigma)
         self.population_size = (
             default_samples(self.dim)
             if population_size is None

@@ -84,7 +84,7 @@ from typing import Any
 
 import numpy as np
 
-from more._validate import finite_array, in_unit_interval, integer, positive
+from more._validate import finite_array, in_unit_interval, integer, positive, start_distribution
 from more.dual import solve_dual
 from more.features import Quadratic
 from more.pool import SamplePool
@@ -163,11 +163,7 @@ class MORE:
         path_c: float | None = None,
         path_damp: float | None = None,
     ) -> None:
-        self.dim = integer(dim, "dim")
-        self._mean = (
-            np.zeros(self.dim) if mean is None else finite_array(mean, "mean", (self.dim,)).copy()
-        )
-        self.sigma0 = positive(sigma, "sigma")
+        self.dim, self._mean, self.sigma0 = start_distribution(dim, mean, sigma)
         self._cov = self.sigma0**2 * np.eye(self.dim)
         self._chol = self.sigma0 * np.eye(self.dim)
         self.rng = np.random.default_rng(seed)

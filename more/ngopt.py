@@ -39,7 +39,7 @@ from typing import Any
 
 import numpy as np
 
-from more._validate import finite_array, integer, positive
+from more._validate import finite_array, integer, start_distribution
 from more.bobyqa import recent_spread
 
 INSTALL_HINT = "pip install reach-bench[nevergrad]"
@@ -83,9 +83,7 @@ class NGOpt:
         budget: int | None = None,
         samples: int = 1,
     ) -> None:
-        self.dim = integer(dim, "dim")
-        x0 = np.zeros(self.dim) if mean is None else finite_array(mean, "mean", (self.dim,))
-        self.sigma = positive(sigma, "sigma")
+        self.dim, x0, self.sigma = start_distribution(dim, mean, sigma)
         self.budget = 1000 * self.dim if budget is None else integer(budget, "budget")
         self.samples = integer(samples, "samples")
         ng = _import_nevergrad()

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from more._validate import finite_array, integer, positive
+from more._validate import finite_array, integer, start_distribution
 from more.core import default_samples
 
 
@@ -22,11 +22,7 @@ class RandomSearch:
         *,
         samples: int | None = None,
     ) -> None:
-        self.dim = integer(dim, "dim")
-        self._mean = (
-            np.zeros(self.dim) if mean is None else finite_array(mean, "mean", (self.dim,)).copy()
-        )
-        self.sigma = positive(sigma, "sigma")
+        self.dim, self._mean, self.sigma = start_distribution(dim, mean, sigma)
         self.samples = default_samples(self.dim) if samples is None else integer(samples, "samples")
         self.rng = np.random.default_rng(seed)
         self.evaluations = 0
