@@ -2,16 +2,10 @@
 
 from __future__ import annotations
 
-import re
 import tempfile
 from pathlib import Path
 
 from suite.errors import ReachError
-
-
-def safe_name(text: str) -> str:
-    """``text`` as a file-name part: runs of anything but letters, digits, ``.-_`` -> ``-``."""
-    return re.sub(r"[^A-Za-z0-9._-]+", "-", str(text)).strip("-") or "unnamed"
 
 
 def prepare_out_dir(path: str | Path, what: str = "output folder") -> Path:

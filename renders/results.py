@@ -15,11 +15,12 @@ import numpy as np
 import suite
 from renders.arm import ArmRenderer
 from renders.overlay import episode_title, render_overlay, save_overlay
-from renders.paths import prepare_out_dir, safe_name
+from renders.paths import prepare_out_dir
 from renders.sheet import SheetPanel, render_sheet
 from renders.video import save_video
 from suite.errors import ReachError, unknown_name
 from suite.objectives import ReachingObjective
+from suite.report.files import safe_name
 from suite.runner.store import best_per_task, open_results
 from suite.tasks import TASKS, get_spec
 

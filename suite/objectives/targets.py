@@ -24,8 +24,6 @@ optimisers that converge from those that merely get inside the headline target.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from suite import tasks
@@ -33,7 +31,6 @@ from suite.objectives import testfunctions
 from suite.objectives.evaluation import TargetLadder
 
 REACHING_LADDER = (0.3, 0.1, 0.03, 0.01, 0.003, 0.001)  # metres
-TEST_FUNCTION_LADDER = testfunctions.LADDER.targets  # 1e1 ... 1e-8
 
 
 def is_reaching_task(task: str) -> bool:
@@ -51,11 +48,6 @@ def ladder(task: str) -> TargetLadder:
     return testfunctions.LADDER
 
 
-def describe_target(task: str) -> str:
-    """One line saying what reaching the headline target of ``task`` means."""
-    return ladder(task).describe()
-
-
 def first_hits(errors: np.ndarray, ladder_: TargetLadder, offset: int = 0) -> list[int | None]:
     """1-based episode index of the first error at or below each target (None: never).
 
@@ -70,7 +62,3 @@ def first_hits(errors: np.ndarray, ladder_: TargetLadder, offset: int = 0) -> li
         out.append(offset + int(np.argmax(column)) + 1 if column.any() else None)
     return out
 
-
-def error_or_inf(value: float | None) -> float:
-    """A stored error (None for 'never finite') as a float."""
-    return math.inf if value is None else float(value)

@@ -22,11 +22,11 @@ from __future__ import annotations
 import csv
 import json
 import math
-import re
 from dataclasses import fields
 from pathlib import Path
 
 from suite.objectives.targets import ladder
+from suite.report.files import safe_name
 from suite.runner.records import IterationRecord, RunRow
 from suite.runner.store import KEY_FIELDS, ResultsStore
 
@@ -34,15 +34,8 @@ FORMATS = ("ioh", "csv")
 IOH_VERSION = "0.3.22"  # the ioh release whose Analyzer layout this follows
 
 
-def _safe(name: str) -> str:
-    return re.sub(r"[^A-Za-z0-9_.-]+", "_", name).strip("_")
-
-
 def _algorithm(row: RunRow) -> str:
-    opts = row.key.options_dict
-    if not opts:
-        return row.key.optimizer
-    return row.key.optimizer + "_" + "_".join(f"{k}-{v}" for k, v in sorted(opts.items()))
+    return safe_name(row.key.optimizer_label)
 
 
 def _function(row: RunRow, budgets: dict[tuple, set[int]]) -> str:
@@ -50,7 +43,7 @@ def _function(row: RunRow, budgets: dict[tuple, set[int]]) -> str:
     name = k.task + "".join(f"_{o}-{v}" for o, v in sorted(k.objective_options_dict.items()))
     if len(budgets[(k.task, k.objective_options)]) > 1:
         name += f"_budget{k.budget}"
-    return _safe(name)
+    return safe_name(name)
 
 
 def improvements(records: list[IterationRecord]) -> list[tuple[int, float]]:
@@ -81,7 +74,7 @@ def export_ioh(store: ResultsStore, out_dir: str | Path) -> list[Path]:
     written = []
     for (algorithm, function), runs in sorted(groups.items()):
         fid = function_ids[function]
-        folder = out_dir / _safe(algorithm)
+        folder = out_dir / algorithm
         dim = int(runs[0].summary.dim)
         data_rel = Path(f"data_f{fid}_{function}") / f"IOHprofiler_f{fid}_DIM{dim}.dat"
         (folder / data_rel.parent).mkdir(parents=True, exist_ok=True)

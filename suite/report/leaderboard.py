@@ -30,7 +30,7 @@ from suite.errors import unknown_name
 from suite.objectives.evaluation import TargetLadder
 from suite.objectives.targets import ladder
 from suite.report.performance import CONFIDENCE, art, art_interval, quartiles
-from suite.runner.records import RunRow
+from suite.runner.records import RunRow, options_label
 from suite.runner.store import ResultsStore, open_results
 
 FORMATS = ("md", "html", "csv")
@@ -54,10 +54,7 @@ class Entry:
     @property
     def label(self) -> str:
         """The optimiser's name with its non-default options."""
-        if not self.options:
-            return self.optimizer
-        opts = ", ".join(f"{k}={v}" for k, v in sorted(self.options.items()))
-        return f"{self.optimizer} ({opts})"
+        return options_label(self.optimizer, self.options)
 
 
 @dataclass(frozen=True)
@@ -120,9 +117,8 @@ def compute_leaderboard(store: ResultsStore) -> Leaderboard:
         if not row.finished or row.summary.best_return is None:
             left_out += 1
             continue
-        k = row.key
-        board = groups.setdefault((k.task, k.objective_options, k.budget), {})
-        board.setdefault((k.optimizer, k.options), []).append(row)
+        board = groups.setdefault(row.key.board, {})
+        board.setdefault((row.key.optimizer, row.key.options), []).append(row)
     boards = []
     for (task, objective_options, budget), entries in sorted(groups.items()):
         lad = ladder(task)

@@ -13,7 +13,6 @@
 
 from __future__ import annotations
 
-import re
 from pathlib import Path
 
 import matplotlib
@@ -23,21 +22,11 @@ import matplotlib.pyplot as plt  # noqa: E402 - the backend must be chosen first
 import numpy as np  # noqa: E402
 
 from suite.objectives.targets import ladder  # noqa: E402
+from suite.report.files import safe_name  # noqa: E402
 from suite.runner.records import RunRow  # noqa: E402
 from suite.runner.store import ResultsStore  # noqa: E402
 
 GRID_POINTS = 200
-
-
-def _safe(name: str) -> str:
-    return re.sub(r"[^A-Za-z0-9_.-]+", "_", name)
-
-
-def _label(row: RunRow) -> str:
-    opts = row.key.options_dict
-    if not opts:
-        return row.key.optimizer
-    return f"{row.key.optimizer} ({', '.join(f'{k}={v}' for k, v in sorted(opts.items()))})"
 
 
 def step_on_grid(episodes: np.ndarray, values: np.ndarray, grid: np.ndarray) -> np.ndarray:
@@ -50,8 +39,7 @@ def _boards(store: ResultsStore) -> dict[tuple, dict[str, list[RunRow]]]:
     """Finished runs by ``(task, objective options, budget)`` and optimiser label."""
     out: dict[tuple, dict[str, list[RunRow]]] = {}
     for row in store.runs(status="finished"):
-        k = (row.key.task, row.key.objective_options, row.key.budget)
-        out.setdefault(k, {}).setdefault(_label(row), []).append(row)
+        out.setdefault(row.key.board, {}).setdefault(row.key.optimizer_label, []).append(row)
     return out
 
 
@@ -59,7 +47,7 @@ def _board_name(key: tuple, keys: list[tuple]) -> str:
     task, objective_options, budget = key
     same_task = [k for k in keys if k[0] == task]
     name = task if objective_options == "{}" else f"{task}_{objective_options}"
-    return _safe(name if len(same_task) == 1 else f"{name}_budget{budget}")
+    return safe_name(name if len(same_task) == 1 else f"{name}_budget{budget}")
 
 
 def learning_curve(store: ResultsStore, key: tuple, groups: dict[str, list[RunRow]]):

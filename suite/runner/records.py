@@ -16,6 +16,13 @@ from typing import Any
 import numpy as np
 
 
+def options_label(optimizer: str, options: dict[str, Any]) -> str:
+    """``more-rls (epsilon=0.3)``: an optimiser's name with its non-default options."""
+    if not options:
+        return optimizer
+    return f"{optimizer} ({', '.join(f'{k}={v}' for k, v in sorted(options.items()))})"
+
+
 def canonical_options(options: dict[str, Any] | None) -> str:
     """The canonical JSON of options (sorted keys, no spaces): part of a run's key."""
     return json.dumps(options or {}, sort_keys=True, separators=(",", ":"))
@@ -48,6 +55,16 @@ class RunKey:
     @property
     def objective_options_dict(self) -> dict[str, Any]:
         return json.loads(self.objective_options)
+
+    @property
+    def board(self) -> tuple[str, str, int]:
+        """``(task, objective options, budget)``: runs compared on one leaderboard board."""
+        return self.task, self.objective_options, self.budget
+
+    @property
+    def optimizer_label(self) -> str:
+        """The optimiser with its non-default options (:func:`options_label`)."""
+        return options_label(self.optimizer, self.options_dict)
 
     def label(self) -> str:
         """``task[objective options]/optimizer[options]/seed N``, for progress and errors."""
@@ -160,4 +177,5 @@ class RunRow:
         return math.inf if e is None else float(e)
 
 
-__all__ = ["IterationRecord", "RunKey", "RunRow", "RunSummary", "canonical_options"]
+__all__ = ["IterationRecord", "RunKey", "RunRow", "RunSummary", "canonical_options",
+           "options_label"]

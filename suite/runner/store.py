@@ -314,8 +314,11 @@ class ResultsStore:
             tuple(filters.values()),
         ).fetchall()
         hits: dict[int, dict[float, int | None]] = {}
-        for h in self._db.execute("SELECT run_id, target, episodes FROM target_hits "
-                                  "ORDER BY run_id, target DESC"):
+        for h in self._db.execute(
+            "SELECT run_id, target, episodes FROM target_hits WHERE run_id IN "
+            f"(SELECT id FROM runs WHERE {where}) ORDER BY run_id, target DESC",
+            tuple(filters.values()),
+        ):
             hits.setdefault(h["run_id"], {})[float(h["target"])] = h["episodes"]
         return [self._row(r, hits.get(r["id"], {})) for r in rows]
 

@@ -5,34 +5,11 @@ import math
 import nlopt
 import numpy as np
 import pytest
+from test_dual_update import FixedModel, random_problem
 
 from more.core import MORE, gaussian_entropy, gaussian_kl
 from more.dual import Dual, solve_dual, solve_profile_dual
 from more.features import Quadratic
-from more.surrogate import Surrogate
-
-
-class FixedModel(Surrogate):
-    """A surrogate that returns a given quadratic whatever the pool holds."""
-
-    name = "fixed"
-
-    def __init__(self, model):
-        super().__init__()
-        self.model = model
-
-    def min_samples(self, dim):
-        return 1
-
-    def fit(self, pool, mean, cov):
-        return self.model
-
-
-def random_problem(rng, d, definite):
-    A = rng.standard_normal((d, d))
-    R = -(A @ A.T) - 0.01 * np.eye(d) if definite else 0.5 * (A + A.T)
-    scale = 10.0 ** rng.uniform(-2, 2)
-    return Quadratic(scale * R, scale * 3 * rng.standard_normal(d), 0.0)
 
 
 class FailingOpt(nlopt.opt):

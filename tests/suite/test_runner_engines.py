@@ -6,40 +6,13 @@ from __future__ import annotations
 import os
 import signal
 import sqlite3
-import subprocess
-import sys
 import time
 
 import pytest
+from test_lock import reach_run, stored_numbers
 
 from suite.runner import RunSpec, run_sweep
 from suite.runner.store import open_results, results_path
-
-# columns that are the run's numbers (times and ids are not)
-RUN_COLUMNS = ("task, optimizer, options, objective_options, seed, budget, status, error, "
-               "stop_reason, dim, episodes, iterations, best_return, final_return, best_error, "
-               "solved_at, best_theta")
-ITER_COLUMNS = ("iteration, episodes, best_return, mean_return, best_so_far, error, "
-                "error_so_far, mean_norm, sigma, entropy")
-
-
-def numbers(out_dir) -> tuple[list, list]:
-    """Every stored number of a results folder except times and row ids, in a fixed order."""
-    db = sqlite3.connect(results_path(out_dir))
-    runs = db.execute(f"SELECT {RUN_COLUMNS} FROM runs ORDER BY task, optimizer, options, seed, "
-                      "budget").fetchall()
-    icols = ", ".join("i." + c.strip() for c in ITER_COLUMNS.split(","))
-    iters = db.execute(
-        f"SELECT r.task, r.optimizer, r.options, r.seed, r.budget, {icols} "
-        "FROM iterations i JOIN runs r ON r.id = i.run_id "
-        "ORDER BY r.task, r.optimizer, r.options, r.seed, r.budget, i.iteration").fetchall()
-    hits = db.execute(
-        "SELECT r.task, r.optimizer, r.options, r.seed, r.budget, h.target, h.episodes "
-        "FROM target_hits h JOIN runs r ON r.id = h.run_id "
-        "ORDER BY r.task, r.optimizer, r.options, r.seed, r.budget, h.target").fetchall()
-    db.close()
-    return runs, iters + hits
-
 
 SPECS = [
     RunSpec("sphere-4", "cmaes", 0, 120),
@@ -57,9 +30,9 @@ def test_local_and_ray_engines_give_bitwise_equal_results(tmp_path):
     local = run_sweep(SPECS, tmp_path / "local", engine="local", workers=2, progress=False)
     ray_ = run_sweep(SPECS, tmp_path / "ray", engine="ray", workers=2, progress=False)
     assert local.finished == ray_.finished == len(SPECS) and not local.failed
-    a, b = numbers(tmp_path / "local"), numbers(tmp_path / "ray")
-    assert len(a[0]) == len(SPECS) and len(a[1]) > 50
-    assert a == b  # floats compared exactly, thetas as float64 bytes
+    a, b = stored_numbers(tmp_path / "local"), stored_numbers(tmp_path / "ray")
+    assert len(a["runs"]) == len(SPECS) and len(a["iterations"]) > 50
+    assert a == b  # floats compared exactly (repr), thetas as float64 bytes
     with open_results(tmp_path / "ray") as store:
         assert {r.versions["suite"] for r in store.runs()} == {__import__("suite").__version__}
 
@@ -74,14 +47,6 @@ budget = 1200
 tasks = ["sphere-4"]
 budget = 400
 """
-
-
-def _reach_run(config, out, workers=2) -> subprocess.Popen:
-    return subprocess.Popen(
-        [sys.executable, "-m", "suite.cli", "run", "--config", str(config), "--out", str(out),
-         "--workers", str(workers), "--no-render"],
-        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, start_new_session=True,
-    )
 
 
 def _count(out, status) -> int:
@@ -100,7 +65,7 @@ def test_killed_sweep_resumes_without_loss_or_duplicates(tmp_path):
     config.write_text(KILL_CONFIG)
     total = 2 * 2 * 4
     killed = tmp_path / "killed"
-    proc = _reach_run(config, killed)
+    proc = reach_run(config, killed)
     deadline = time.monotonic() + 120
     while _count(killed, "finished") < 3 and time.monotonic() < deadline:
         time.sleep(0.02)
@@ -110,16 +75,18 @@ def test_killed_sweep_resumes_without_loss_or_duplicates(tmp_path):
     assert 3 <= done_at_kill < total, "the kill should land in the middle of the sweep"
     assert running_at_kill >= 1
 
-    again = _reach_run(config, killed)
+    again = reach_run(config, killed)
     _, err = again.communicate(timeout=120)
     assert again.returncode == 0, err
     assert f"{done_at_kill} already finished" in err
 
     clean = tmp_path / "clean"
-    uninterrupted = _reach_run(config, clean)
+    uninterrupted = reach_run(config, clean)
     _, err = uninterrupted.communicate(timeout=120)
     assert uninterrupted.returncode == 0, err
 
-    runs, iters = numbers(killed)
-    assert len(runs) == total and all(r[6] == "finished" for r in runs)
-    assert (runs, iters) == numbers(clean)  # nothing lost, nothing duplicated, same numbers
+    with open_results(killed) as store:
+        rows = store.runs()
+    assert len(rows) == total and all(r.status == "finished" for r in rows)
+    # nothing lost, nothing duplicated, same numbers in every table
+    assert stored_numbers(killed) == stored_numbers(clean)
