@@ -124,13 +124,12 @@ def test_cli_argument_parsing_exits_0_or_2_without_traceback(tmp_path, capsys, m
         if argv[0] == "run":  # parsed and planned, then refused: the folder cannot exist
             argv = [*argv, "--out", str(blocker / "out")]
         if argv[0] == "bench" and argv[1] in ("throughput", "rendering"):
-            from suite.errors import bounded_int
-
             try:  # a valid count would start the real benchmark: keep to refused values
-                bounded_int(argv[3], "x", 1, 3)
-                argv = [*argv[:3], "0"]
+                runnable = int(argv[3]) >= 1
             except ValueError:
-                pass
+                runnable = False
+            if runnable:
+                argv = [*argv[:3], "0"]
         seen.append(argv)
         code = suite.cli.main(argv)
         err = capsys.readouterr().err
