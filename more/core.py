@@ -61,6 +61,11 @@ information geometric trust regions", GECCO) derive CMA-ES's mean and covariance
 updates from KL trust regions and keep an entropy control of MORE's kind; the
 path-driven entropy *target* here is the translation of CSA, not taken from that paper.
 
+``entropy_schedule="path-boost"``: the ``thesis`` bound with its boost plus only the
+growing half of the path term, ``beta = H(q) - boost loss + d c / (2 damp) clip(rho - 1,
+0, 1)``: the path may force the spread up in a valley but never shrinks it faster than the
+boost does.  A measured alternative (``docs/more-tuning.md``), not a default.
+
 Robust numerics:
 
 * Repair of the surrogate: the quadratic term is projected onto the negative definite
@@ -91,8 +96,9 @@ from more.pool import SamplePool
 from more.preprocessing import Whitening
 from more.surrogate import Surrogate
 
-ENTROPY_SCHEDULES = ("thesis", "path")
-"""``thesis``: relative bound and step boost; ``path``: CSA's evolution path (module doc)."""
+ENTROPY_SCHEDULES = ("thesis", "path", "path-boost")
+"""``thesis``: relative bound and step boost; ``path``: CSA's evolution path; ``path-boost``:
+the thesis's boosted bound plus only the growing half of the path term (module doc)."""
 
 
 def default_samples(dim: int) -> int:
@@ -265,6 +271,8 @@ class MORE:
             loss = (1.0 - self.gamma) * (h_q - self.entropy_floor)
         if self.entropy_schedule == "path":
             return h_q - loss + self.path_correction
+        if self.entropy_schedule == "path-boost":
+            return h_q - self.entropy_boost * loss + max(self.path_correction, 0.0)
         return h_q - self.entropy_boost * loss
 
     @property

@@ -6,7 +6,8 @@ in it. For each entry over its finished runs (:mod:`suite.report.performance`):
 
 * success at every target of the task's ladder (:mod:`suite.objectives.targets`) and the
   aRT there; the headline target (1 cm, or ``f - f* < 1e-8``) with its bootstrap
-  confidence interval;
+  confidence interval, and the stragglers there (runs that missed it or took more than 3x
+  the median run: stalls that the aRT averages away);
 * median [IQR] of the best error a run reached (``inf`` for a run with no collision-free
   episode) and of its best return.
 
@@ -29,7 +30,14 @@ from pathlib import Path
 from suite.errors import unknown_name
 from suite.objectives.evaluation import TargetLadder
 from suite.objectives.targets import ladder
-from suite.report.performance import CONFIDENCE, art, art_interval, quartiles
+from suite.report.performance import (
+    CONFIDENCE,
+    STRAGGLER_FACTOR,
+    art,
+    art_interval,
+    quartiles,
+    stragglers,
+)
 from suite.runner.records import RunRow, options_label
 from suite.runner.store import ResultsStore, open_results
 
@@ -48,6 +56,7 @@ class Entry:
     hits: tuple[int, ...]  # per target of the ladder: runs that reached it
     art: tuple[float, ...]  # per target: aRT (inf without a success)
     art_interval: tuple[float, float]  # at the headline target
+    stragglers: int  # at the headline target: runs unsolved or beyond 3x the median run
     best_error: tuple[float, float, float]  # median, 25 %, 75 %
     best_return: tuple[float, float, float]
 
@@ -92,6 +101,7 @@ def aggregate(optimizer: str, options: dict, runs: list[RunRow], lad: TargetLadd
         hits=tuple(sum(h is not None for h in hs) for hs in per_target),
         art=tuple(art(hs, spent) for hs in per_target),
         art_interval=art_interval(headline, spent),
+        stragglers=stragglers(headline),
         best_error=quartiles([r.best_error for r in runs]),
         best_return=quartiles([r.summary.best_return for r in runs]),
     )
@@ -155,9 +165,10 @@ def ranking_rows(board: Board) -> tuple[list[str], list[list[str]]]:
     lad, h = board.ladder, board.ladder.headline_index
     head = lad.label(lad.headline)
     header = ["rank", "optimizer", "runs", f"success ({head})", f"aRT ({head})",
-              f"{CONFIDENCE:.0%} CI of aRT", "best error median [IQR]", "best return median"]
+              f"{CONFIDENCE:.0%} CI of aRT", f"beyond {STRAGGLER_FACTOR:g}x median",
+              "best error median [IQR]", "best return median"]
     rows = [[str(e.rank), e.label, str(e.runs), f"{e.hits[h]}/{e.runs}", _num(e.art[h]),
-             _interval(e.art_interval),
+             _interval(e.art_interval), str(e.stragglers),
              f"{_err(e.best_error[0], lad)} [{_err(e.best_error[1], lad)}, "
              f"{_err(e.best_error[2], lad)}]", f"{e.best_return[0]:.4g}"]
             for e in board.entries]
@@ -249,7 +260,8 @@ def format_html(board: Leaderboard) -> str:
 
 CSV_COLUMNS = ("task", "objective_options", "budget", "rank", "optimizer", "options", "runs",
                "target", "headline", "successes", "aRT", "aRT_ci_low", "aRT_ci_high",
-               "best_error_median", "best_error_q1", "best_error_q3", "best_return_median")
+               "stragglers", "best_error_median", "best_error_q1", "best_error_q3",
+               "best_return_median")
 
 
 def format_csv(board: Leaderboard) -> str:
@@ -262,10 +274,11 @@ def format_csv(board: Leaderboard) -> str:
             for k, t in enumerate(b.ladder.targets):
                 headline = t == b.ladder.headline
                 ci = e.art_interval if headline else ("", "")
+                late = e.stragglers if headline else ""
                 w.writerow([b.task, json.dumps(b.objective_options, sort_keys=True), b.budget,
                             e.rank, e.optimizer, json.dumps(e.options, sort_keys=True), e.runs,
                             repr(t), int(headline), e.hits[k], repr(e.art[k]),
-                            *(repr(c) if c != "" else "" for c in ci),
+                            *(repr(c) if c != "" else "" for c in ci), late,
                             *map(repr, e.best_error), repr(e.best_return[0])])
     return buf.getvalue()
 

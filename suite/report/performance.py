@@ -13,6 +13,11 @@ successful one; its expectation is the aRT. One bootstrap replicate is the mean 
 simulated runs (the aRT of a resampled set of ``n`` runs), and the interval is the
 percentile interval of :data:`BOOTSTRAP_SAMPLES` replicates, drawn from a fixed seed so
 that a leaderboard is reproducible.
+
+Stragglers (the stall check of issue 10): runs that did not reach a target within
+:data:`STRAGGLER_FACTOR` times the median first hit of all runs, unsolved runs included
+(an unsolved run counts as ``inf``, as in :func:`quartiles`). A benchmark user reads it as
+"how often does a restart pay": aRT averages stalls away, this count shows them.
 """
 
 from __future__ import annotations
@@ -25,6 +30,7 @@ import numpy as np
 BOOTSTRAP_SAMPLES = 10_000
 CONFIDENCE = 0.95
 BOOTSTRAP_SEED = 0
+STRAGGLER_FACTOR = 3.0
 
 
 def art(hits: Sequence[int | None], spent: Sequence[int]) -> float:
@@ -73,6 +79,14 @@ def art_interval(
     return float(lo), float(hi)
 
 
+def stragglers(hits: Sequence[int | None], factor: float = STRAGGLER_FACTOR) -> int:
+    """Runs with no hit or a first hit later than ``factor`` times the median hit (module doc)."""
+    if not hits:
+        return 0
+    median = quartiles([math.inf if h is None else float(h) for h in hits])[0]
+    return sum(h is None or h > factor * median for h in hits)
+
+
 def quartiles(values: Sequence[float]) -> tuple[float, float, float]:
     """``(median, 25 %, 75 %)``; infinite values count as the largest (as in COCO's tables)."""
     arr = np.asarray(values, dtype=np.float64)
@@ -82,4 +96,5 @@ def quartiles(values: Sequence[float]) -> tuple[float, float, float]:
     return float(med), float(q1), float(q3)
 
 
-__all__ = ["BOOTSTRAP_SAMPLES", "CONFIDENCE", "art", "art_interval", "quartiles"]
+__all__ = ["BOOTSTRAP_SAMPLES", "CONFIDENCE", "STRAGGLER_FACTOR", "art", "art_interval",
+           "quartiles", "stragglers"]

@@ -8,10 +8,12 @@
 Each iteration: ``X = opt.ask()``; if ``X`` would take the run past its budget, stop
 *before* evaluating it (``stop_reason = "budget"``: a run spends at most ``budget``
 episodes, never a partial iteration); else ``obj.evaluate(X)`` (returns, target errors),
-``opt.tell(X, returns)`` and yield the record; stop when ``opt.stop()`` gives a reason or
-the budget is spent. The loop keeps what the run's summary needs: the best return and
-its parameter vector, the smallest target error, and the first episode reaching each
-target of the objective's ladder (:mod:`suite.objectives.targets`).
+``opt.tell(X, returns)`` and yield the record; stop when ``opt.stop()`` gives a reason, the
+budget is spent or, with ``stop_at_final_target``, every target of the ladder has been
+reached (``stop_reason = "final target"``; COCO's rule: past its hardest target a run
+adds nothing to the performance measures, only cost). The loop keeps what the run's
+summary needs: the best return and its parameter vector, the smallest target error, and
+the first episode reaching each target of the objective's ladder (:mod:`suite.objectives.targets`).
 """
 
 from __future__ import annotations
@@ -45,14 +47,16 @@ class RunLoop:
         best_return, best_theta: the best episode so far (``-inf`` / None before any).
         best_error: the smallest target error so far.
         hits: ``{target: first episode reaching it, or None}`` over ``ladder``.
-        stop_reason: ``"budget"`` or the optimiser's reason, once the loop ended.
+        stop_reason: ``"budget"``, ``"final target"`` or the optimiser's reason, once the
+            loop ended.
         time_evaluate, time_optimizer: seconds in the objective / in ask, tell and stop.
         final_return: mean return of the last iteration.
     """
 
     def __init__(self, optimizer: Any, objective: Any, budget: int,
                  ladder: TargetLadder | None = None,
-                 clock: Callable[[], float] = time.perf_counter) -> None:
+                 clock: Callable[[], float] = time.perf_counter,
+                 stop_at_final_target: bool = False) -> None:
         if isinstance(budget, bool) or not isinstance(budget, (int, np.integer)) or budget < 1:
             raise ValueError(f"budget: expected a positive integer (episodes), got {budget!r}")
         self.optimizer = optimizer
@@ -60,6 +64,7 @@ class RunLoop:
         self.budget = int(budget)
         self.ladder = ladder if ladder is not None else objective.ladder
         self.clock = clock
+        self.stop_at_final_target = bool(stop_at_final_target)
         self.episodes = 0
         self.iterations = 0
         self.best_return = -math.inf
@@ -107,6 +112,9 @@ class RunLoop:
                 entropy=entropy, wall_time=clock() - t_start,
             )
             self.iterations += 1
+            if self.stop_at_final_target and self.hits[self.ladder.targets[-1]] is not None:
+                self.stop_reason = "final target"
+                return
             t4 = clock()
             reason = opt.stop()
             self.time_optimizer += clock() - t4
@@ -131,10 +139,12 @@ class RunLoop:
 
 
 def iterate(optimizer: Any, objective: Any, budget: int,
-            ladder: TargetLadder | None = None) -> RunLoop:
+            ladder: TargetLadder | None = None, *,
+            stop_at_final_target: bool = False) -> RunLoop:
     """The run of ``optimizer`` on ``objective`` within ``budget`` episodes, as an iterable
     of :class:`~suite.runner.records.IterationRecord` (see :class:`RunLoop`)."""
-    return RunLoop(optimizer, objective, budget, ladder)
+    return RunLoop(optimizer, objective, budget, ladder,
+                   stop_at_final_target=stop_at_final_target)
 
 
 __all__ = ["RunLoop", "distribution_stats", "iterate"]

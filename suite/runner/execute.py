@@ -88,7 +88,8 @@ def execute_run(spec: RunSpec, sink: Any = None, token: Any = None) -> RunResult
     try:
         objective_seed, optimizer_seed = derive_seeds(spec.seed)
         obj = build_objective(spec.task, objective_seed, spec.objective_options)
-        loop = iterate(build_optimizer(spec, obj, optimizer_seed), obj, spec.budget)
+        loop = iterate(build_optimizer(spec, obj, optimizer_seed), obj, spec.budget,
+                       stop_at_final_target=True)
         for record in loop:
             result.records.append(record)
             pending.append(record)

@@ -116,6 +116,33 @@ def test_path_shrinks_faster_when_the_mean_stands_still():
     )
 
 
+@pytest.mark.parametrize("aligned", [True, False])
+def test_path_boost_adds_only_the_growing_half_of_the_path_term(aligned):
+    """``path-boost``: beta = H - boost loss + max(path term, 0) (module doc).
+
+    With a linear model the steps align, the path term turns positive and is added; with the
+    optimum at the mean the path vanishes, its term is -d c / (2 damp) and is dropped, so
+    beta is the thesis schedule's ``H - boost loss``.
+    """
+    d = 2
+    if aligned:
+        model = Quadratic(np.zeros((d, d)), np.full(d, 10.0), 0.0)
+    else:
+        model = Quadratic(-np.eye(d), np.zeros(d), 0.0)
+    opt = MORE(d, np.zeros(d), 1.0, seed=2, surrogate=FixedModel(model), samples=2,
+               gamma=0.99, min_std=1e-3, step_ref=0.1, entropy_schedule="path-boost")
+    for _ in range(25):
+        h = gaussian_entropy(opt.cov)
+        boost, term = opt.entropy_boost, opt.path_correction
+        X = opt.ask()
+        opt.tell(X, np.zeros(2))
+        info = opt.last_update_info
+        want = h - boost * 0.01 * (h - opt.entropy_floor) + max(term, 0.0)
+        if not info.get("beta_clipped"):
+            assert math.isclose(info["beta"], want, rel_tol=1e-12, abs_tol=1e-12)
+    assert (term > 0) == aligned
+
+
 def test_unknown_schedule_is_refused():
     with pytest.raises(ValueError, match=r"entropy_schedule: expected one of thesis, path"):
         MORE(2, surrogate=FixedModel(None), entropy_schedule="csa")

@@ -20,7 +20,7 @@ from suite.report.leaderboard import (
     rank_entries,
     write_leaderboard,
 )
-from suite.report.performance import art, art_interval
+from suite.report.performance import art, art_interval, stragglers
 from suite.runner import RunSpec, run_sweep
 from suite.runner.records import RunKey, RunSummary
 from suite.runner.store import open_results, results_path
@@ -55,6 +55,17 @@ def test_art_interval_mean_of_replicates_is_the_art():
     want = art(hits, spent)
     lo, hi = art_interval(hits, spent)
     assert lo < want < hi
+
+
+def test_stragglers_by_hand():
+    # median of (100, 120, 400) is 120: 400 > 360 is beyond 3x, 100 and 120 are not
+    assert stragglers([100, 400, 120]) == 1
+    # an unsolved run is always one; it also counts as inf in the median: (100, 300, inf) -> 300
+    assert stragglers([100, None, 300]) == 1
+    assert stragglers([100, 200, 301]) == 0  # median 200, 301 < 600
+    assert stragglers([None, None, 5]) == 2  # median inf: only the unsolved count
+    assert stragglers([]) == 0
+    assert stragglers([10, 31, 10], factor=3.0) == 1
 
 
 # -- ranking ----------------------------------------------------------------------------------

@@ -56,6 +56,29 @@ def test_run_stays_within_budget_and_records_are_consistent(spec, monkeypatch):
     assert streamed == result.records
 
 
+def test_a_run_stops_in_the_iteration_that_reaches_the_final_target():
+    """COCO's rule: the runner stops once the hardest target of the ladder is reached; the
+    plain loop (``stop_at_final_target`` off, as the benchmarks use it) goes on."""
+    from more import make_optimizer
+    from suite.runner.driver import iterate
+
+    spec = RunSpec("sphere-2", "cmaes", 0, 5000)
+    result = execute_run(spec)
+    s = result.summary
+    final = max(s.hits, key=lambda t: -t)  # the smallest target
+    assert s.stop_reason == "final target" and s.hits[final] is not None
+    assert s.episodes < spec.budget
+    # the target was reached in the last iteration, not before
+    last = result.records[-1]
+    assert last.error_so_far <= final < result.records[-2].error_so_far
+    obj = build_objective("sphere-2", 0)
+    opt = make_optimizer("cmaes", dim=2, mean=obj.initial_mean, sigma=obj.initial_sigma, seed=0)
+    loop = iterate(opt, obj, s.episodes + 200)
+    for _ in loop:
+        pass
+    assert loop.hits[final] is not None and loop.episodes > s.episodes
+
+
 def test_best_theta_reproduces_best_return_on_a_noise_free_objective():
     spec = RunSpec("rosenbrock-4", "cmaes", 3, 200)
     s = execute_run(spec).summary
