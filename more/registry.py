@@ -7,13 +7,13 @@ Default hyperparameters (``d`` = dimension, ``D = 1 + d + d(d+1)/2``,
 name           defaults
 =============  ==========================================================================
 ``more-rls``   samples n = max(4, ceil(d/2)), pool_size 5 n, epsilon 0.3,
-               gamma 1 - 0.0075/d, min_std 1e-10 sigma, step_ref 0.1, max_boost 30;
+               schedule (every MORE variant): entropy_schedule "path", path_damp 4,
+               gamma 1 - 0.015/d; min_std 1e-10 sigma;
                RLS: drift 1e-4, noise_var 1.0, prior_var 1.0, age_weight 0,
                use_pool True, carry_state True, whiten, normalize (robust, clip 5)
-``more-ls``    samples N, pool_size ceil(1.5 D), epsilon 0.5, gamma 1 - 0.0075/d;
+``more-ls``    samples N, pool_size ceil(1.5 D), epsilon 0.5, the schedule;
                LS: ridge 1e-6, whiten, normalize (robust, clip 5)
-``more-blr``   samples N, pool_size max(ceil(1.5 D), 10 N), epsilon 0.5,
-               gamma 1 - 0.0075/d, step_ref 0.1, max_boost 30;
+``more-blr``   samples N, pool_size max(ceil(1.5 D), 10 N), epsilon 0.5, the schedule;
                BLR: projection_dim d, n_projections 1, prior_precision 1e-3,
                noise_var 0.1 (see ``_blr_defaults`` for why not the original p = d/3),
                normalize (robust, clip 5)
@@ -46,12 +46,15 @@ Options are checked before anything is built (:func:`check_optimizer`): unknown 
 (with close matches), ``dim``/``mean``/``sigma``/``seed`` given as options (they are
 make_optimizer's own arguments) and values of the wrong type (:data:`OPTION_TYPES`).
 
-The entropy bound (``gamma``, ``step_ref``, ``max_boost``; :meth:`more.core.MORE.entropy_bound`)
-is ``beta = H(q) - boost (1 - gamma) (H(q) - H0)``: the thesis's relative schedule
-(2.4.1) times a boost ``clip(step_ref / s, 1, max_boost)`` that grows when the mean's
-whitened steps ``s`` become small, i.e. when the search sits at an optimum and only the
-entropy bound keeps the samples spread.  ``more-ls`` keeps the plain schedule
-(``step_ref`` None); it was not re-measured with the boost.
+The entropy schedule, the same for every MORE variant (:func:`schedule_defaults`), so that
+the surrogate is what differs between their rows: ``entropy_schedule="path"``
+(:mod:`more.core`): the thesis's relative bound ``beta = H(q) - (1 - gamma) (H(q) - H0)``
+(2.4.1) corrected by CSA's evolution-path rule written as an entropy target, which raises
+the bound while successive mean steps agree (a valley: the stall of the thesis schedule)
+and lowers it when the mean stands still (an optimum).  ``path_damp = 4`` and ``gamma = 1
+- 0.015 / d`` were chosen on tuning seeds and checked on others (``docs/more-tuning.md``);
+``entropy_schedule="thesis", gamma=1 - 0.0075/d, step_ref=0.1`` restores the former
+defaults of more-rls and more-blr (more-ls had no ``step_ref``).
 
 Reward normalisation (``reward_transform="robust"``, ``reward_clip=5``; all MORE
 variants; :func:`_reward_defaults`, :class:`more.preprocessing.RewardNormalizer`): the
@@ -214,17 +217,25 @@ def _more_builder(kind: str) -> Callable[..., Optimizer]:
 
 
 def default_gamma(d: int) -> float:
-    """Entropy-bound fraction ``gamma = 1 - 0.0075 / d``.
+    """Entropy-bound fraction ``gamma = 1 - 0.015 / d``.
 
-    Each update may remove ``(1 - gamma) (H(q) - H0)`` nats, so the per-dimension shrink
-    rate of the standard deviations does not grow with ``d`` while the number of
-    iterations a search needs does; ``gamma`` must approach 1 as ``d`` grows.
+    Each update may remove ``(1 - gamma) (H(q) - H0)`` nats before the path correction, so
+    the per-dimension shrink rate of the standard deviations does not grow with ``d`` while
+    the number of iterations a search needs does; ``gamma`` must approach 1 as ``d`` grows.
+    The pace is twice the former 0.0075 / d: the path term now stops the shrink in a valley,
+    which the faster pace alone did not (``docs/more-tuning.md``).
     """
-    return 1.0 - 0.0075 / d
+    return 1.0 - 0.015 / d
 
 
-DEFAULT_STEP_REF = 0.1
-"""Reference whitened mean step of the entropy-loss boost (:attr:`more.core.MORE.entropy_boost`)."""
+DEFAULT_PATH_DAMP = 4.0
+"""Damping of the path schedule's correction (:class:`more.core.MORE`'s ``path_damp``)."""
+
+
+def schedule_defaults(d: int) -> dict[str, Any]:
+    """The entropy schedule every MORE variant shares (module doc)."""
+    return {"entropy_schedule": "path", "path_damp": DEFAULT_PATH_DAMP,
+            "gamma": default_gamma(d)}
 
 
 def default_rls_samples(d: int) -> int:
@@ -259,8 +270,7 @@ def _rls_defaults(d: int) -> dict[str, Any]:
         "samples": n,
         "pool_size": 5 * n,
         "epsilon": DEFAULT_RLS_EPSILON,
-        "gamma": default_gamma(d),
-        "step_ref": DEFAULT_STEP_REF,
+        **schedule_defaults(d),
         "drift": 1e-4,
         "noise_var": 1.0,
         "prior_var": 1.0,
@@ -275,7 +285,7 @@ def _ls_defaults(d: int) -> dict[str, Any]:
         "samples": default_samples(d),
         "pool_size": math.ceil(1.5 * D),
         "epsilon": 0.5,
-        "gamma": default_gamma(d),
+        **schedule_defaults(d),
         "ridge": 1e-6,
         **_reward_defaults(),
     }
@@ -295,8 +305,7 @@ def _blr_defaults(d: int) -> dict[str, Any]:
         "samples": n,
         "pool_size": max(math.ceil(1.5 * dp), 10 * n),
         "epsilon": 0.5,
-        "gamma": default_gamma(d),
-        "step_ref": DEFAULT_STEP_REF,
+        **schedule_defaults(d),
         "projection_dim": d,
         "n_projections": 1,
         **_reward_defaults(),
@@ -324,8 +333,7 @@ def _kf_defaults(d: int, learn_noise: bool = False) -> dict[str, Any]:
         "samples": n,
         "pool_size": n,
         "epsilon": DEFAULT_RLS_EPSILON,
-        "gamma": default_gamma(d),
-        "step_ref": DEFAULT_STEP_REF,
+        **schedule_defaults(d),
         "drift": 1e-3,
         "kl_noise": 0.1,
         "noise_var": 1.0,

@@ -50,7 +50,8 @@ def test_solves_rosenbrock_8(name):
 
 
 def test_more_rls_best_sample_solves_rosenbrock_8():
-    """The evaluated samples (not only the mean) reach f < 1e-8 (the entropy boost)."""
+    """The evaluated samples (not only the mean) reach f < 1e-8: at the optimum the path
+    schedule shrinks the distribution faster than the thesis's pace."""
     opt = make_optimizer("more-rls", dim=8, mean=np.zeros(8), sigma=1.0, seed=0)
     loop = iterate(opt, make_test_function("rosenbrock-8"), 15000)
     for _ in loop:
@@ -186,6 +187,20 @@ def test_more_defaults_use_the_robust_reward_transform():
         assert opt.surrogate.reward_clip == DEFAULT_REWARD_CLIP
     opt = make_optimizer("more-rls", dim=3, seed=0, reward_transform="standardize")
     assert opt.surrogate.reward_transform == "standardize"
+
+
+def test_every_more_variant_shares_one_entropy_schedule():
+    """The surrogate is the only difference of schedule between the MORE rows (issue 10)."""
+    from more.registry import default_gamma, schedule_defaults
+
+    for d in (3, 8, 25):
+        want = schedule_defaults(d)
+        assert want["gamma"] == default_gamma(d) == 1.0 - 0.015 / d
+        for name in ("more-rls", "more-ls", "more-blr", "more-blr-published", "more-kf",
+                     "more-kf-noise"):
+            opt = make_optimizer(name, dim=d, seed=0)
+            assert opt.entropy_schedule == want["entropy_schedule"] == "path"
+            assert opt.path_damp == want["path_damp"] and opt.gamma == want["gamma"]
 
 
 @pytest.mark.parametrize("key", ["sigma", "seed", "mean", "dim"])
