@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import sys
 
-from more.core import gaussian_entropy
 from suite.errors import ReachError
 from suite.runner import RunSpec, derive_seeds
 from suite.runner.driver import iterate
@@ -26,7 +25,7 @@ def activity(task: str, optimizer: str, seed: int, budget: int) -> tuple[int, fl
     obj = build_objective(task, objective_seed)
     opt = build_optimizer(spec, obj, optimizer_seed)
     if not hasattr(opt, "last_update_info"):
-        raise SystemExit(f"bound_activity: {optimizer} is not a MORE variant")
+        raise ReachError(f"{optimizer} is not a MORE variant")
     updates = kl_bound = entropy_bound = 0
     for _ in iterate(opt, obj, budget, stop_at_final_target=True):
         info = opt.last_update_info
@@ -34,8 +33,8 @@ def activity(task: str, optimizer: str, seed: int, budget: int) -> tuple[int, fl
             continue
         updates += 1
         kl_bound += info["kl"] >= 0.99 * opt.epsilon
-        entropy_bound += info.get("beta") is not None and (
-            gaussian_entropy(opt.cov) <= info["beta"] + 1e-3)
+        # info["entropy"]: the new distribution's entropy, as the update recorded it
+        entropy_bound += info.get("beta") is not None and info["entropy"] <= info["beta"] + 1e-3
     if hasattr(obj, "close"):
         obj.close()
     return updates, kl_bound / max(updates, 1), entropy_bound / max(updates, 1)

@@ -65,7 +65,7 @@ def test_a_run_stops_in_the_iteration_that_reaches_the_final_target():
     spec = RunSpec("sphere-2", "cmaes", 0, 5000)
     result = execute_run(spec)
     s = result.summary
-    final = max(s.hits, key=lambda t: -t)  # the smallest target
+    final = min(s.hits)  # the hardest target of the ladder
     assert s.stop_reason == "final target" and s.hits[final] is not None
     assert s.episodes < spec.budget
     # the target was reached in the last iteration, not before
