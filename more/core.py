@@ -66,6 +66,22 @@ growing half of the path term, ``beta = H(q) - boost loss + d c / (2 damp) clip(
 0, 1)``: the path may force the spread up in a valley but never shrinks it faster than the
 boost does.  A measured alternative (``docs/more-tuning.md``), not a default.
 
+Restarts (IPOP, Auger and Hansen 2005, "A restart CMA evolution strategy with increasing
+population size", CEC): a run that has converged starts again from the initial
+distribution with ``restart_growth`` times the samples per iteration, the pool and the
+first batch (``max_restarts`` of them; None: until the budget ends).  The thesis's MORE
+converges to whichever optimum its first steps lead it into; on Rosenbrock (d >= 4) that is
+the local minimum near ``(-1, 1, ..., 1)`` in a few percent of the runs, where the
+distribution then shrinks to the resolution of the floating-point returns and no longer
+moves.  Converged means every standard deviation below ``tol_std``, or CMA-ES's TolFun
+(Hansen 2016, "The CMA Evolution Strategy: A Tutorial", appendix B.3): the range of the
+best returns of the last ``10 + ceil(30 d / n)`` iterations and of all returns of the
+latest batch below ``tol_fun`` (default 1e-12), here times ``max(1, |best return|)`` so
+that a return far from 0 is judged at its own floating-point resolution.  The surrogate
+forgets its carried state (:meth:`more.surrogate.Surrogate.reset`); the best sample and
+the counts of evaluations and iterations go on.  ``restarts`` counts the restarts done and
+``last_update_info["restart"]`` marks the update after which one began.
+
 Robust numerics:
 
 * Repair of the surrogate: the quadratic term is projected onto the negative definite
@@ -85,6 +101,7 @@ Robust numerics:
 from __future__ import annotations
 
 import math
+from collections import deque
 from typing import Any
 
 import numpy as np
@@ -142,8 +159,10 @@ class MORE:
     switches it off); ``min_std`` for ``H0`` (default ``1e-10 sigma``); ``warm_start``:
     samples drawn in the first iteration (default
     ``samples``); ``tol_std``: stop as converged when every standard deviation is below it
-    (default ``1e-13 sigma``); ``max_failures``: stop after this many failed updates in a
-    row.
+    (default ``1e-13 sigma``); ``tol_fun``: CMA-ES's TolFun on the returns (module
+    docstring); ``max_restarts`` / ``restart_growth``: IPOP restarts on convergence (module
+    docstring; ``max_restarts=0`` switches them off); ``max_failures``: stop after this
+    many failed updates in a row.
     """
 
     def __init__(
@@ -164,6 +183,9 @@ class MORE:
         min_std: float | None = None,
         warm_start: int | None = None,
         tol_std: float | None = None,
+        tol_fun: float = 1e-12,
+        max_restarts: int | None = None,
+        restart_growth: float = 2.0,
         max_failures: int = 30,
         entropy_schedule: str = "thesis",
         path_c: float | None = None,
@@ -218,8 +240,20 @@ class MORE:
             self.samples if warm_start is None else integer(warm_start, "warm_start", 2)
         )
         self.tol_std = 1e-13 * self.sigma0 if tol_std is None else positive(tol_std, "tol_std")
+        self.tol_fun = positive(tol_fun, "tol_fun")
+        self.max_restarts = (
+            None if max_restarts is None else integer(max_restarts, "max_restarts", 0)
+        )
+        self.restart_growth = positive(restart_growth, "restart_growth")
+        if self.restart_growth < 1.0:
+            raise ValueError(f"restart_growth: expected a number >= 1, got {restart_growth!r}")
         self.max_failures = integer(max_failures, "max_failures")
         self.pool = SamplePool(self.dim, max(self.pool_size, self.warm_start))
+        self.restarts = 0
+        self._start_mean = self._mean.copy()
+        self._first_batch = True  # the next ask draws warm_start candidates
+        self._last_returns: np.ndarray | None = None
+        self._best_history: deque[float] = deque(maxlen=self._history_length())
         self.iteration = 0
         self.evaluations = 0
         self.failures = 0
@@ -283,7 +317,7 @@ class MORE:
 
     def ask(self) -> np.ndarray:
         """``samples`` candidates (``warm_start`` in the first iteration), (n, dim)."""
-        n = self.warm_start if self.iteration == 0 else self.samples
+        n = self.warm_start if self._first_batch else self.samples
         Z = self.rng.standard_normal((n, self.dim))
         return self._mean + Z @ self._chol.T
 
@@ -299,8 +333,15 @@ class MORE:
         if returns[i] > self.best_return:
             self.best_return, self.best_x = float(returns[i]), X[i].copy()
         self.iteration += 1
+        self._first_batch = False
         info: dict[str, Any] = {"iteration": self.iteration, "updated": False}
         self.last_update_info = info
+        self._best_history.append(float(returns[i]))
+        self._last_returns = returns
+        self._fit_and_update(info)
+        self._restart_if_converged(info)
+
+    def _fit_and_update(self, info: dict[str, Any]) -> None:
         need = self.surrogate.min_samples(self.dim)
         if len(self.pool) < need:
             info["reason"] = f"pool has {len(self.pool)} samples, the surrogate needs {need}"
@@ -372,13 +413,59 @@ class MORE:
         info.update(updated=True, reason="ok", entropy=sol.entropy + wh.log_det_W_inv)
         self.failures = 0
 
+    def _history_length(self) -> int:
+        """``10 + ceil(30 d / n)`` iterations: TolFun's window (Hansen 2016, B.3)."""
+        return 10 + math.ceil(30 * self.dim / self.samples)
+
+    def converged(self) -> str | None:
+        """Why the search has converged (``tol_std`` or ``tol_fun``, module docstring), or None."""
+        std = np.sqrt(np.diag(self._cov))
+        if std.max() < self.tol_std:
+            return f"every standard deviation below tol_std={self.tol_std:g}"
+        history, returns = self._best_history, self._last_returns
+        if returns is None or len(history) < history.maxlen:
+            return None
+        scale = max(1.0, abs(self.best_return))
+        spread = max(max(history) - min(history), float(np.ptp(returns)))
+        if spread < self.tol_fun * scale:
+            return (
+                f"returns of the last {len(history)} iterations within "
+                f"tol_fun={self.tol_fun:g} x {scale:.3g}"
+            )
+        return None
+
+    def _restart_if_converged(self, info: dict[str, Any]) -> None:
+        """IPOP's restart (module docstring) once the search has converged."""
+        if self.max_restarts is not None and self.restarts >= self.max_restarts:
+            return
+        if not np.all(np.isfinite(self._cov)) or (reason := self.converged()) is None:
+            return
+        g = self.restart_growth
+        self.restarts += 1
+        info.update(restart=self.restarts, restart_reason=reason)
+        self.samples = math.ceil(self.samples * g)
+        self.pool_size = math.ceil(self.pool_size * g)
+        self.warm_start = math.ceil(self.warm_start * g)
+        self.pool = SamplePool(self.dim, max(self.pool_size, self.warm_start))
+        self.surrogate.reset()
+        self._mean = self._start_mean.copy()
+        self._cov = self.sigma0**2 * np.eye(self.dim)
+        self._chol = self.sigma0 * np.eye(self.dim)
+        self.path = np.zeros(self.dim)
+        self.mean_step = None
+        self.eta, self.omega = 1.0, 1.0
+        self.failures = 0
+        self._first_batch = True
+        self._last_returns = None
+        self._best_history = deque(maxlen=self._history_length())
+
     def stop(self) -> str | None:
-        """``"converged"``, ``"diverged"``, ``"failed"`` or None."""
+        """``"converged"`` (restarts used up), ``"diverged"``, ``"failed"`` or None."""
         std = np.sqrt(np.diag(self._cov))
         if not (np.all(np.isfinite(self._mean)) and np.all(np.isfinite(std))):
             return "diverged: non-finite search distribution"
-        if std.max() < self.tol_std:
-            return f"converged: every standard deviation below tol_std={self.tol_std:g}"
+        if (reason := self.converged()) is not None:
+            return f"converged: {reason}"
         if std.max() > 1e12 * self.sigma0:
             return "diverged: a standard deviation above 1e12 sigma"
         if self.failures >= self.max_failures:

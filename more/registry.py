@@ -8,7 +8,9 @@ name           defaults
 =============  ==========================================================================
 ``more-rls``   samples n = max(4, ceil(d/2)), pool_size 5 n, epsilon 0.3,
                schedule (every MORE variant): entropy_schedule "path", path_damp 4,
-               gamma 1 - 0.015/d; min_std 1e-10 sigma;
+               gamma 1 - 0.015/d; min_std 1e-10 sigma; IPOP restarts on convergence
+               (every MORE variant): tol_fun 1e-12, max_restarts unlimited,
+               restart_growth 2 (:mod:`more.core`);
                RLS: drift 1e-4, noise_var 1.0, prior_var 1.0, age_weight 0,
                use_pool True, carry_state True, whiten, normalize (robust, clip 5)
 ``more-ls``    samples N, pool_size ceil(1.5 D), epsilon 0.5, the schedule;
@@ -23,7 +25,8 @@ name           defaults
                once), KF: drift 1e-3, kl_noise 0.1 (prediction step), noise_var 1.0
 ``more-kf-``   more-kf, measurement noise learned (VB): noise_forgetting 0.99,
 ``noise``      noise_prior_count 2 (:mod:`more.kf`; measurements docs/more-tuning.md)
-``cmaes``      population_size N (cmaes.CMA default)
+``cmaes``      population_size N (cmaes.CMA default); IPOP restarts (max_restarts
+               unlimited, restart_growth 2; :mod:`more.cma`)
 ``random``     samples N
 ``bobyqa``     nlopt's BOBYQA (Powell 2009), one point per ask, initial step sigma,
                restarts from the best point when nlopt finishes (max_restarts unlimited),
@@ -115,6 +118,9 @@ MORE_OPTIONS = (
     "min_std",
     "warm_start",
     "tol_std",
+    "tol_fun",
+    "max_restarts",
+    "restart_growth",
     "max_failures",
     "entropy_schedule",
     "path_c",
@@ -153,7 +159,8 @@ OPTION_TYPES: dict[str, str] = {
     # MORE (more.core.MORE)
     "samples": "int?", "pool_size": "int?", "epsilon": "float", "gamma": "float?",
     "entropy_loss": "float?", "step_ref": "float?", "max_boost": "float", "min_std": "float?",
-    "warm_start": "int?", "tol_std": "float?", "max_failures": "int",
+    "warm_start": "int?", "tol_std": "float?", "tol_fun": "float", "restart_growth": "float",
+    "max_failures": "int",
     "entropy_schedule": "str", "path_c": "float?", "path_damp": "float?",
     # surrogates (more.rls, more.ls, more.blr, more.kf)
     "drift": "float", "noise_var": "float", "prior_var": "float", "age_weight": "float",
@@ -392,7 +399,7 @@ OPTIMIZERS: dict[str, OptimizerSpec] = {
     "cmaes": OptimizerSpec(
         "cmaes",
         "CMA-ES (cmaes.CMA)",
-        ("population_size",),
+        ("population_size", "max_restarts", "restart_growth"),
         lambda d: {"population_size": default_samples(d)},
         CMAES,
     ),

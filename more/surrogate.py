@@ -51,6 +51,11 @@ class Surrogate(ABC):
     def fit(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray) -> Quadratic:
         """Fit on ``pool`` given the current search distribution; original coordinates."""
 
+    def reset(self) -> None:
+        """Forget what earlier fits carried over (a restart of the search); a surrogate
+        fitted afresh on every call has nothing to forget."""
+        return
+
     def _preprocess(
         self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, Whitening, RewardNormalizer]:

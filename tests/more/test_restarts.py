@@ -1,0 +1,125 @@
+"""IPOP restarts of MORE on convergence (more.core, module docstring "Restarts")."""
+
+import math
+
+import numpy as np
+import pytest
+
+from more import make_optimizer
+from more.core import MORE
+from more.ls import LS
+from suite.objectives.testfunctions import make_test_function
+from suite.runner.driver import iterate
+from suite.runner.spec import derive_seeds
+
+
+def converge_on_sphere(**options) -> tuple[MORE, list[dict]]:
+    """MORE-LS maximising -|x - 3|^2 in 2-d from x = 0 until it restarts or stops."""
+    opt = MORE(2, np.zeros(2), 1.0, seed=0, surrogate=LS(), samples=6, pool_size=12,
+               epsilon=0.5, gamma=0.9, **options)
+    infos = []
+    for _ in range(3000):
+        X = opt.ask()
+        opt.tell(X, -np.sum((X - 3.0) ** 2, axis=1))
+        infos.append(opt.last_update_info)
+        if "restart" in opt.last_update_info or opt.stop():
+            break
+    return opt, infos
+
+
+def test_tol_fun_restart_resets_the_distribution_and_doubles_the_batch():
+    opt, infos = converge_on_sphere()
+    info = infos[-1]
+    assert info["restart"] == 1 == opt.restarts
+    assert info["restart_reason"].startswith("returns of the last")
+    # the search had found the optimum before it restarted
+    assert np.linalg.norm(opt.best_x - 3.0) < 1e-5
+    best = opt.best_return
+    # IPOP: the initial distribution again, twice the samples, pool and first batch
+    assert np.array_equal(opt.mean, np.zeros(2))
+    assert np.array_equal(opt.cov, np.eye(2))
+    assert (opt.samples, opt.pool_size, opt.warm_start) == (12, 24, 12)
+    assert len(opt.pool) == 0 and opt.stop() is None
+    X = opt.ask()
+    assert X.shape == (12, 2)  # the new first batch
+    opt.tell(X, -np.sum((X - 3.0) ** 2, axis=1))
+    assert opt.ask().shape == (12, 2)
+    assert opt.best_return == best  # the best sample survives the restart
+    assert opt.evaluations == sum(6 for _ in infos) + 12
+
+
+def test_tol_fun_window_is_cmaes_history_length():
+    """10 + ceil(30 d / n) iterations (Hansen 2016, appendix B.3): no restart before it."""
+    opt, infos = converge_on_sphere()
+    assert len(infos) >= 10 + math.ceil(30 * 2 / 6)
+
+
+def test_without_restarts_converged_stops():
+    opt, infos = converge_on_sphere(max_restarts=0)
+    assert all("restart" not in i for i in infos)
+    assert opt.stop().startswith("converged: returns of the last")
+    assert opt.restarts == 0
+
+
+def test_surrogate_forgets_its_carried_state_on_restart():
+    opt = make_optimizer("more-rls", dim=2, mean=np.zeros(2), sigma=1.0, seed=1,
+                         tol_fun=1e-3)
+    while opt.restarts == 0:
+        X = opt.ask()
+        opt.tell(X, -np.sum((X - 3.0) ** 2, axis=1))
+        assert opt.evaluations < 5000
+    assert opt.surrogate.m is None and opt.surrogate.P is None
+
+
+@pytest.mark.parametrize("bad, message", [
+    ({"restart_growth": 0.5}, r"restart_growth: expected a number >= 1, got 0.5"),
+    ({"max_restarts": -1}, r"max_restarts: expected an integer >= 0, got -1"),
+    ({"tol_fun": 0.0}, r"tol_fun: expected a positive finite number, got 0.0"),
+])
+def test_bad_restart_options(bad, message):
+    with pytest.raises(ValueError, match=message):
+        make_optimizer("more-rls", dim=3, **bad)
+
+
+def test_restart_leaves_the_rosenbrock_local_minimum():
+    """Rosenbrock-8, seed 15 of a sweep: more-rls converges to the local minimum near
+    (-1, 1, ..., 1) (f = 3.9859); the restart then finds the global one (f < 1e-8)."""
+    obj = make_test_function("rosenbrock-8")
+    _, seed = derive_seeds(15)
+
+    def run(**options):
+        opt = make_optimizer("more-rls", dim=8, mean=obj.initial_mean,
+                             sigma=obj.initial_sigma, seed=seed, **options)
+        loop = iterate(opt, obj, 15000, stop_at_final_target=True)
+        for _ in loop:
+            pass
+        return opt, loop
+
+    opt, loop = run(max_restarts=0)
+    assert opt.stop().startswith("converged")
+    assert abs(loop.best_error - 3.98589) < 1e-4
+    opt, loop = run()
+    assert opt.restarts == 1 and loop.best_error < 1e-8
+
+
+def test_cmaes_restarts_with_twice_the_population():
+    """IPOP-CMA-ES (more.cma): on convergence a new CMA from the initial distribution."""
+    opt = make_optimizer("cmaes", dim=2, mean=np.zeros(2), sigma=1.0, seed=0)
+    n0 = opt.population_size
+    while opt.restarts == 0:
+        X = opt.ask()
+        opt.tell(X, -np.sum((X - 3.0) ** 2, axis=1))
+        assert opt.evaluations < 20000
+    assert opt.stop() is None
+    assert opt.population_size == 2 * n0 and opt.ask().shape == (2 * n0, 2)
+    assert np.array_equal(opt.mean, np.zeros(2)) and np.allclose(opt.cov, np.eye(2))
+    assert np.linalg.norm(opt.best_x - 3.0) < 1e-5
+
+
+def test_cmaes_without_restarts_stops_converged():
+    opt = make_optimizer("cmaes", dim=2, mean=np.zeros(2), sigma=1.0, seed=0, max_restarts=0)
+    while not opt.stop():
+        X = opt.ask()
+        opt.tell(X, -np.sum((X - 3.0) ** 2, axis=1))
+        assert opt.evaluations < 20000
+    assert opt.stop() == "converged: cmaes.CMA.should_stop()" and opt.restarts == 0
