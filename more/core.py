@@ -162,7 +162,8 @@ class MORE:
     (default ``1e-13 sigma``); ``tol_fun``: CMA-ES's TolFun on the returns (module
     docstring); ``max_restarts`` / ``restart_growth``: IPOP restarts on convergence (module
     docstring; ``max_restarts=0`` switches them off); ``max_failures``: stop after this
-    many failed updates in a row.
+    many failed updates in a row; ``evaluate_mean``: the first candidate of every batch is
+    the mean itself (the policy one would deploy), the others are drawn as usual.
     """
 
     def __init__(
@@ -187,6 +188,7 @@ class MORE:
         max_restarts: int | None = None,
         restart_growth: float = 2.0,
         max_failures: int = 30,
+        evaluate_mean: bool = False,
         entropy_schedule: str = "thesis",
         path_c: float | None = None,
         path_damp: float | None = None,
@@ -248,6 +250,7 @@ class MORE:
         if self.restart_growth < 1.0:
             raise ValueError(f"restart_growth: expected a number >= 1, got {restart_growth!r}")
         self.max_failures = integer(max_failures, "max_failures")
+        self.evaluate_mean = bool(evaluate_mean)
         self.pool = SamplePool(self.dim, max(self.pool_size, self.warm_start))
         self.restarts = 0
         self._start_mean = self._mean.copy()
@@ -319,6 +322,8 @@ class MORE:
         """``samples`` candidates (``warm_start`` in the first iteration), (n, dim)."""
         n = self.warm_start if self._first_batch else self.samples
         Z = self.rng.standard_normal((n, self.dim))
+        if self.evaluate_mean:
+            Z[0] = 0.0  # the first candidate is the mean itself (class docstring)
         return self._mean + Z @ self._chol.T
 
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:

@@ -10,7 +10,7 @@ name           defaults
                schedule (every MORE variant): entropy_schedule "path", path_damp 4,
                gamma 1 - 0.015/d; min_std 1e-10 sigma; IPOP restarts on convergence
                (every MORE variant): tol_fun 1e-12, max_restarts unlimited,
-               restart_growth 2 (:mod:`more.core`);
+               restart_growth 1.5 (:mod:`more.core`);
                RLS: drift 1e-4, noise_var 1.0, prior_var 1.0, age_weight 0,
                use_pool True, carry_state True, whiten, normalize (robust, clip 5)
 ``more-ls``    samples N, pool_size ceil(1.5 D), epsilon 0.5, the schedule;
@@ -121,6 +121,7 @@ MORE_OPTIONS = (
     "tol_fun",
     "max_restarts",
     "restart_growth",
+    "evaluate_mean",
     "max_failures",
     "entropy_schedule",
     "path_c",
@@ -160,6 +161,7 @@ OPTION_TYPES: dict[str, str] = {
     "samples": "int?", "pool_size": "int?", "epsilon": "float", "gamma": "float?",
     "entropy_loss": "float?", "step_ref": "float?", "max_boost": "float", "min_std": "float?",
     "warm_start": "int?", "tol_std": "float?", "tol_fun": "float", "restart_growth": "float",
+    "evaluate_mean": "bool",
     "max_failures": "int",
     "entropy_schedule": "str", "path_c": "float?", "path_damp": "float?",
     # surrogates (more.rls, more.ls, more.blr, more.kf)
@@ -239,10 +241,17 @@ DEFAULT_PATH_DAMP = 4.0
 """Damping of the path schedule's correction (:class:`more.core.MORE`'s ``path_damp``)."""
 
 
+DEFAULT_RESTART_GROWTH = 1.5
+"""Batch growth of every MORE variant's IPOP restart (:class:`more.core.MORE`'s
+``restart_growth``).  IPOP (Auger and Hansen 2005) doubles the population; with 1.5 the
+restarted Rosenbrock runs on tuning seeds cost less and none went back to the local
+minimum, with 1 one did (``docs/more-tuning.md``)."""
+
+
 def schedule_defaults(d: int) -> dict[str, Any]:
-    """The entropy schedule every MORE variant shares (module doc)."""
+    """The entropy schedule and restart rule every MORE variant shares (module doc)."""
     return {"entropy_schedule": "path", "path_damp": DEFAULT_PATH_DAMP,
-            "gamma": default_gamma(d)}
+            "gamma": default_gamma(d), "restart_growth": DEFAULT_RESTART_GROWTH}
 
 
 def default_rls_samples(d: int) -> int:

@@ -201,6 +201,8 @@ def test_every_more_variant_shares_one_entropy_schedule():
             opt = make_optimizer(name, dim=d, seed=0)
             assert opt.entropy_schedule == want["entropy_schedule"] == "path"
             assert opt.path_damp == want["path_damp"] and opt.gamma == want["gamma"]
+            assert opt.restart_growth == want["restart_growth"] == 1.5
+            assert opt.tol_fun == 1e-12 and opt.max_restarts is None
 
 
 @pytest.mark.parametrize("key", ["sigma", "seed", "mean", "dim"])

@@ -123,3 +123,12 @@ def test_cmaes_without_restarts_stops_converged():
         opt.tell(X, -np.sum((X - 3.0) ** 2, axis=1))
         assert opt.evaluations < 20000
     assert opt.stop() == "converged: cmaes.CMA.should_stop()" and opt.restarts == 0
+
+
+def test_evaluate_mean_puts_the_mean_first_in_every_batch():
+    opt = make_optimizer("more-rls", dim=3, mean=np.ones(3), sigma=0.5, seed=0,
+                         evaluate_mean=True)
+    for _ in range(3):
+        X = opt.ask()
+        assert np.array_equal(X[0], opt.mean) and not np.allclose(X[1], opt.mean)
+        opt.tell(X, -np.sum(X**2, axis=1))
