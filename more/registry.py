@@ -10,7 +10,8 @@ name           defaults
                schedule (every MORE variant): entropy_schedule "path", path_damp 4,
                gamma 1 - 0.015/d; min_std 1e-10 sigma; IPOP restarts on convergence
                (every MORE variant): tol_fun 1e-12, max_restarts unlimited,
-               restart_growth 1.5 (:mod:`more.core`);
+               restart_growth 1.5 (:mod:`more.core`); evaluate_mean (every MORE
+               variant: the mean is the first candidate of each batch);
                RLS: drift 1e-4, noise_var 1.0, prior_var 1.0, age_weight 0,
                use_pool True, carry_state True, whiten, normalize (robust, clip 5)
 ``more-ls``    samples N, pool_size ceil(1.5 D), epsilon 0.5, the schedule;
@@ -249,9 +250,16 @@ minimum, with 1 one did (``docs/more-tuning.md``)."""
 
 
 def schedule_defaults(d: int) -> dict[str, Any]:
-    """The entropy schedule and restart rule every MORE variant shares (module doc)."""
+    """The entropy schedule, restart rule and sampling every MORE variant shares (module doc).
+
+    ``evaluate_mean``: the first candidate of every batch is the mean, the policy one would
+    deploy, so that the best evaluated sample is never worse than the search's own estimate
+    of the optimum by more than one update; its episode counts against the budget like any
+    other (``docs/more-tuning.md``).
+    """
     return {"entropy_schedule": "path", "path_damp": DEFAULT_PATH_DAMP,
-            "gamma": default_gamma(d), "restart_growth": DEFAULT_RESTART_GROWTH}
+            "gamma": default_gamma(d), "restart_growth": DEFAULT_RESTART_GROWTH,
+            "evaluate_mean": True}
 
 
 def default_rls_samples(d: int) -> int:
