@@ -80,7 +80,10 @@ latest batch below ``tol_fun`` (default 1e-12), here times ``max(1, |best return
 that a return far from 0 is judged at its own floating-point resolution.  The surrogate
 forgets its carried state (:meth:`more.surrogate.Surrogate.reset`); the best sample and
 the counts of evaluations and iterations go on.  ``restarts`` counts the restarts done and
-``last_update_info["restart"]`` marks the update after which one began.
+``last_update_info["restart"]`` marks the update after which one began.  Without
+restarts (``max_restarts=0``, or once they are used up) the run goes on until ``tol_std``
+or the budget, as the thesis's MORE does, so that ``max_restarts=0`` repeats the runs made
+before restarts existed.
 
 Robust numerics:
 
@@ -469,8 +472,8 @@ class MORE:
         std = np.sqrt(np.diag(self._cov))
         if not (np.all(np.isfinite(self._mean)) and np.all(np.isfinite(std))):
             return "diverged: non-finite search distribution"
-        if (reason := self.converged()) is not None:
-            return f"converged: {reason}"
+        if std.max() < self.tol_std:  # TolFun only triggers restarts (module docstring)
+            return f"converged: every standard deviation below tol_std={self.tol_std:g}"
         if std.max() > 1e12 * self.sigma0:
             return "diverged: a standard deviation above 1e12 sigma"
         if self.failures >= self.max_failures:

@@ -54,11 +54,13 @@ def test_tol_fun_window_is_cmaes_history_length():
     assert len(infos) >= 10 + math.ceil(30 * 2 / 6)
 
 
-def test_without_restarts_converged_stops():
-    opt, infos = converge_on_sphere(max_restarts=0)
-    assert all("restart" not in i for i in infos)
-    assert opt.stop().startswith("converged: returns of the last")
-    assert opt.restarts == 0
+def test_without_restarts_the_run_goes_on_to_tol_std():
+    """max_restarts=0 is the MORE of before restarts: TolFun does not stop it."""
+    opt, infos = converge_on_sphere(max_restarts=0, tol_std=1e-7)
+    assert all("restart" not in i for i in infos) and opt.restarts == 0
+    assert opt.converged().startswith("every standard deviation")
+    assert opt.stop() == "converged: every standard deviation below tol_std=1e-07"
+    assert len(infos) > 10 + math.ceil(30 * 2 / 6)
 
 
 def test_surrogate_forgets_its_carried_state_on_restart():
@@ -95,8 +97,8 @@ def test_restart_leaves_the_rosenbrock_local_minimum():
             pass
         return opt, loop
 
-    opt, loop = run(max_restarts=0)
-    assert opt.stop().startswith("converged")
+    opt, loop = run(max_restarts=0, tol_std=1e-6)
+    assert opt.stop().startswith("converged: every standard deviation")
     assert abs(loop.best_error - 3.98589) < 1e-4
     opt, loop = run()
     assert opt.restarts == 1 and loop.best_error < 1e-8
