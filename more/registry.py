@@ -11,7 +11,7 @@ name           defaults
                gamma 1 - 0.015/d; min_std 1e-10 sigma; IPOP restarts on convergence
                (every MORE variant): tol_fun 1e-12, max_restarts unlimited,
                restart_growth 1.5 (:mod:`more.core`); evaluate_mean (every MORE
-               variant: the mean is the first candidate of each batch);
+               variant but more-kf-noise: the mean is the first candidate of each batch);
                RLS: drift 1e-4, noise_var 1.0, prior_var 1.0, age_weight 0,
                use_pool True, carry_state True, whiten, normalize (robust, clip 5)
 ``more-ls``    samples N, pool_size ceil(1.5 D), epsilon 0.5, the schedule;
@@ -25,7 +25,8 @@ name           defaults
 ``more-kf``    as more-rls but pool_size n (the batch: every sample enters the filter
                once), KF: drift 1e-3, kl_noise 0.1 (prediction step), noise_var 1.0
 ``more-kf-``   more-kf, measurement noise learned (VB): noise_forgetting 0.99,
-``noise``      noise_prior_count 2 (:mod:`more.kf`; measurements docs/more-tuning.md)
+``noise``      noise_prior_count 2, evaluate_mean False (:mod:`more.kf`; measurements
+               docs/more-tuning.md)
 ``cmaes``      population_size N (cmaes.CMA default); IPOP restarts (max_restarts
                unlimited, restart_growth 2; :mod:`more.cma`)
 ``random``     samples N
@@ -350,7 +351,10 @@ def _kf_defaults(d: int, learn_noise: bool = False) -> dict[str, Any]:
     """``more-kf`` / ``more-kf-noise`` (:mod:`more.kf`): more-rls's schedule, no pool.
 
     The pool holds only the current batch (it supplies the reward normalisation; every
-    sample enters the filter once).  Measurements: ``docs/more-tuning.md``.
+    sample enters the filter once).  ``more-kf-noise``, the variant for noisy objectives,
+    does not evaluate the mean: a candidate at the mean informs only the model's constant,
+    and the learned-noise filter, which has no pool to make up for it, then failed on
+    viapoint-noisy far more often (``docs/more-tuning.md``).
     """
     n = default_rls_samples(d)
     opts = {
@@ -365,7 +369,7 @@ def _kf_defaults(d: int, learn_noise: bool = False) -> dict[str, Any]:
         **_reward_defaults(),
     }
     if learn_noise:
-        opts.update(noise_forgetting=0.99, noise_prior_count=2.0)
+        opts.update(noise_forgetting=0.99, noise_prior_count=2.0, evaluate_mean=False)
     return opts
 
 

@@ -203,7 +203,8 @@ def test_every_more_variant_shares_one_entropy_schedule():
             assert opt.path_damp == want["path_damp"] and opt.gamma == want["gamma"]
             assert opt.restart_growth == want["restart_growth"] == 1.5
             assert opt.tol_fun == 1e-12 and opt.max_restarts is None
-            assert opt.evaluate_mean is want["evaluate_mean"] is True
+            # the learned-noise variant keeps every candidate random (registry._kf_defaults)
+            assert opt.evaluate_mean is (name != "more-kf-noise") and want["evaluate_mean"]
 
 
 @pytest.mark.parametrize("key", ["sigma", "seed", "mean", "dim"])
