@@ -83,6 +83,19 @@ def in_unit_interval(value: Any, name: str, *, closed: bool = True) -> float:
     return x
 
 
+def at_least_one(value: Any, name: str) -> float:
+    """Return ``value`` as a finite float >= 1 (a growth or boost factor)."""
+    x = positive(value, name)
+    if x < 1.0:
+        raise ValueError(f"{name}: expected a number >= 1, got {value!r}")
+    return x
+
+
+def restart_limit(value: Any) -> int | None:
+    """``max_restarts``: None (until the budget ends) or an int >= 0."""
+    return None if value is None else integer(value, "max_restarts", 0)
+
+
 def integer(value: Any, name: str, minimum: int = 1) -> int:
     """Return ``value`` as an int >= ``minimum`` (bools and fractional numbers refused)."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)):

@@ -43,7 +43,7 @@ from typing import Any
 import nlopt
 import numpy as np
 
-from more._validate import finite_array, integer, start_distribution
+from more._validate import finite_array, restart_limit, start_distribution
 
 _RESULTS = {
     nlopt.SUCCESS: "SUCCESS",
@@ -153,9 +153,7 @@ class BOBYQA:
                 f"mean: expected a point inside the bounds, got {x0[i]} at index {i} "
                 f"outside [{self.lower[i]}, {self.upper[i]}]"
             )
-        self.max_restarts = (
-            None if max_restarts is None else integer(max_restarts, "max_restarts", 0)
-        )
+        self.max_restarts = restart_limit(max_restarts)
         self.restarts = 0
         self.evaluations = 0
         self.best_return = -math.inf

@@ -21,7 +21,7 @@ import math
 import numpy as np
 from cmaes import CMA
 
-from more._validate import finite_array, integer, positive, start_distribution
+from more._validate import at_least_one, finite_array, integer, restart_limit, start_distribution
 from more.core import default_samples
 
 
@@ -45,12 +45,8 @@ class CMAES:
             if population_size is None
             else integer(population_size, "population_size", 2)
         )
-        self.max_restarts = (
-            None if max_restarts is None else integer(max_restarts, "max_restarts", 0)
-        )
-        self.restart_growth = positive(restart_growth, "restart_growth")
-        if self.restart_growth < 1.0:
-            raise ValueError(f"restart_growth: expected a number >= 1, got {restart_growth!r}")
+        self.max_restarts = restart_limit(max_restarts)
+        self.restart_growth = at_least_one(restart_growth, "restart_growth")
         self.restarts = 0
         self.rng = np.random.default_rng(seed)
         self._cma = self._new_cma()

@@ -109,7 +109,15 @@ from typing import Any
 
 import numpy as np
 
-from more._validate import finite_array, in_unit_interval, integer, positive, start_distribution
+from more._validate import (
+    at_least_one,
+    finite_array,
+    in_unit_interval,
+    integer,
+    positive,
+    restart_limit,
+    start_distribution,
+)
 from more.dual import solve_dual
 from more.features import Quadratic
 from more.pool import SamplePool
@@ -196,9 +204,7 @@ class MORE:
         path_c: float | None = None,
         path_damp: float | None = None,
     ) -> None:
-        self.dim, self._mean, self.sigma0 = start_distribution(dim, mean, sigma)
-        self._cov = self.sigma0**2 * np.eye(self.dim)
-        self._chol = self.sigma0 * np.eye(self.dim)
+        self.dim, self._start_mean, self.sigma0 = start_distribution(dim, mean, sigma)
         self.rng = np.random.default_rng(seed)
         self.surrogate = surrogate
         self.samples = (
@@ -221,10 +227,7 @@ class MORE:
         self.gamma = None if gamma is None else in_unit_interval(gamma, "gamma")
         self.entropy_loss = None if entropy_loss is None else positive(entropy_loss, "entropy_loss")
         self.step_ref = None if step_ref is None else positive(step_ref, "step_ref")
-        self.max_boost = positive(max_boost, "max_boost")
-        if self.max_boost < 1.0:
-            raise ValueError(f"max_boost: expected a number >= 1, got {max_boost!r}")
-        self.mean_step: float | None = None  # EMA of |W (mu' - mu)|^2, see entropy_boost
+        self.max_boost = at_least_one(max_boost, "max_boost")
         if self.gamma is not None and self.entropy_loss is not None:
             raise ValueError(
                 "entropy_loss: the entropy bound is either gamma's or entropy_loss's; "
@@ -239,36 +242,39 @@ class MORE:
         c = 4.0 / (self.dim + 7.0) if path_c is None else in_unit_interval(path_c, "path_c")
         self.path_c = c
         self.path_damp = 1.0 + c if path_damp is None else positive(path_damp, "path_damp")
-        self.path = np.zeros(self.dim)  # evolution path of whitened mean steps / sqrt(2 eps)
         self.min_std = 1e-10 * self.sigma0 if min_std is None else positive(min_std, "min_std")
         self.warm_start = (
             self.samples if warm_start is None else integer(warm_start, "warm_start", 2)
         )
         self.tol_std = 1e-13 * self.sigma0 if tol_std is None else positive(tol_std, "tol_std")
         self.tol_fun = positive(tol_fun, "tol_fun")
-        self.max_restarts = (
-            None if max_restarts is None else integer(max_restarts, "max_restarts", 0)
-        )
-        self.restart_growth = positive(restart_growth, "restart_growth")
-        if self.restart_growth < 1.0:
-            raise ValueError(f"restart_growth: expected a number >= 1, got {restart_growth!r}")
+        self.max_restarts = restart_limit(max_restarts)
+        self.restart_growth = at_least_one(restart_growth, "restart_growth")
         self.max_failures = integer(max_failures, "max_failures")
         self.evaluate_mean = bool(evaluate_mean)
-        self.pool = SamplePool(self.dim, max(self.pool_size, self.warm_start))
         self.restarts = 0
-        self._start_mean = self._mean.copy()
-        self._first_batch = True  # the next ask draws warm_start candidates
-        self._last_returns: np.ndarray | None = None
-        self._best_history: deque[float] = deque(maxlen=self._history_length())
         self.iteration = 0
         self.evaluations = 0
-        self.failures = 0
         self.dual_fallbacks = 0  # updates whose dual nlopt failed on (more.dual, fallback)
-        self.eta, self.omega = 1.0, 1.0
+        self._begin_search()
         self.best_x: np.ndarray | None = None
         self.best_return = -math.inf
         self.last_model: Quadratic | None = None
         self.last_update_info: dict[str, Any] = {}
+
+    def _begin_search(self) -> None:
+        """The state a search starts from: at construction and after every restart."""
+        self._mean = self._start_mean.copy()
+        self._cov = self.sigma0**2 * np.eye(self.dim)
+        self._chol = self.sigma0 * np.eye(self.dim)
+        self.path = np.zeros(self.dim)  # evolution path of whitened mean steps / sqrt(2 eps)
+        self.mean_step: float | None = None  # EMA of |W (mu' - mu)|^2, see entropy_boost
+        self.eta, self.omega = 1.0, 1.0
+        self.failures = 0
+        self.pool = SamplePool(self.dim, max(self.pool_size, self.warm_start))
+        self._first_batch = True  # the next ask draws warm_start candidates
+        self._last_returns: np.ndarray | None = None
+        self._best_history: deque[float] = deque(maxlen=self._history_length())
 
     @property
     def mean(self) -> np.ndarray:
@@ -448,24 +454,13 @@ class MORE:
             return
         if not np.all(np.isfinite(self._cov)) or (reason := self.converged()) is None:
             return
-        g = self.restart_growth
         self.restarts += 1
         info.update(restart=self.restarts, restart_reason=reason)
-        self.samples = math.ceil(self.samples * g)
-        self.pool_size = math.ceil(self.pool_size * g)
-        self.warm_start = math.ceil(self.warm_start * g)
-        self.pool = SamplePool(self.dim, max(self.pool_size, self.warm_start))
+        self.samples = math.ceil(self.samples * self.restart_growth)
+        self.pool_size = math.ceil(self.pool_size * self.restart_growth)
+        self.warm_start = math.ceil(self.warm_start * self.restart_growth)
         self.surrogate.reset()
-        self._mean = self._start_mean.copy()
-        self._cov = self.sigma0**2 * np.eye(self.dim)
-        self._chol = self.sigma0 * np.eye(self.dim)
-        self.path = np.zeros(self.dim)
-        self.mean_step = None
-        self.eta, self.omega = 1.0, 1.0
-        self.failures = 0
-        self._first_batch = True
-        self._last_returns = None
-        self._best_history = deque(maxlen=self._history_length())
+        self._begin_search()
 
     def stop(self) -> str | None:
         """``"converged"`` (restarts used up), ``"diverged"``, ``"failed"`` or None."""
