@@ -61,6 +61,22 @@ information geometric trust regions", GECCO) derive CMA-ES's mean and covariance
 updates from KL trust regions and keep an entropy control of MORE's kind; the
 path-driven entropy *target* here is the translation of CSA, not taken from that paper.
 
+The ``path`` bound's model-validity term (``validity_gain > 0``): MORE trusts its
+quadratic model over the whole search distribution, and where the objective is not
+quadratic at that scale the model's steps are guesses.  Kendall's rank correlation
+``tau`` between the last model's predictions and the returns of the *next* batch (drawn
+after the fit, so out of sample) measures that, as lq-CMA-ES does to judge its surrogate
+(Hansen 2019, "A global surrogate assisted CMA-ES", GECCO).  Its exponential average
+``tau_bar`` (weight ``path_c``) lowers the bound while the model ranks badly:
+
+    beta_path <- beta_path - d gain max(0, target - tau_bar),
+
+the trust-region rule (Conn, Gould and Toint 2000, "Trust-region methods", ch. 6) of
+shrinking the region in which the model is trusted while its predictions fail, applied
+to the entropy, the search distribution's size; ``target`` is ``validity_target``.  A
+model that ranks well (``tau_bar >= target``, as on Rosenbrock near its optimum) leaves
+the schedule as it was; the KL bound still caps every update.
+
 ``entropy_schedule="path-boost"``: the ``thesis`` bound with its boost plus only the
 growing half of the path term, ``beta = H(q) - boost loss + d c / (2 damp) clip(rho - 1,
 0, 1)``: the path may force the spread up in a valley but never shrinks it faster than the
@@ -108,12 +124,14 @@ from collections import deque
 from typing import Any
 
 import numpy as np
+from scipy.stats import kendalltau
 
 from more._validate import (
     at_least_one,
     finite_array,
     in_unit_interval,
     integer,
+    non_negative,
     positive,
     restart_limit,
     start_distribution,
@@ -174,7 +192,9 @@ class MORE:
     docstring); ``max_restarts`` / ``restart_growth``: IPOP restarts on convergence (module
     docstring; ``max_restarts=0`` switches them off); ``max_failures``: stop after this
     many failed updates in a row; ``evaluate_mean``: the first candidate of every batch is
-    the mean itself (the policy one would deploy), the others are drawn as usual.
+    the mean itself (the policy one would deploy), the others are drawn as usual;
+    ``validity_gain`` / ``validity_target``: the ``path`` bound's model-validity term
+    (module docstring; gain 0 switches it off, as in the thesis's MORE).
     """
 
     def __init__(
@@ -203,6 +223,8 @@ class MORE:
         entropy_schedule: str = "thesis",
         path_c: float | None = None,
         path_damp: float | None = None,
+        validity_gain: float = 0.0,
+        validity_target: float = 0.9,
     ) -> None:
         self.dim, self._start_mean, self.sigma0 = start_distribution(dim, mean, sigma)
         self.rng = np.random.default_rng(seed)
@@ -242,6 +264,8 @@ class MORE:
         c = 4.0 / (self.dim + 7.0) if path_c is None else in_unit_interval(path_c, "path_c")
         self.path_c = c
         self.path_damp = 1.0 + c if path_damp is None else positive(path_damp, "path_damp")
+        self.validity_gain = non_negative(validity_gain, "validity_gain")
+        self.validity_target = in_unit_interval(validity_target, "validity_target")
         self.min_std = 1e-10 * self.sigma0 if min_std is None else positive(min_std, "min_std")
         self.warm_start = (
             self.samples if warm_start is None else integer(warm_start, "warm_start", 2)
@@ -259,7 +283,6 @@ class MORE:
         self._begin_search()
         self.best_x: np.ndarray | None = None
         self.best_return = -math.inf
-        self.last_model: Quadratic | None = None
         self.last_update_info: dict[str, Any] = {}
 
     def _begin_search(self) -> None:
@@ -274,6 +297,8 @@ class MORE:
         self.pool = SamplePool(self.dim, max(self.pool_size, self.warm_start))
         self._first_batch = True  # the next ask draws warm_start candidates
         self._last_returns: np.ndarray | None = None
+        self.last_model: Quadratic | None = None  # also ranks the next batch (model_validity)
+        self.model_validity: float | None = None  # EMA of Kendall's tau, see _track_validity
         self._best_history: deque[float] = deque(maxlen=self._history_length())
 
     @property
@@ -316,7 +341,7 @@ class MORE:
         else:
             loss = (1.0 - self.gamma) * (h_q - self.entropy_floor)
         if self.entropy_schedule == "path":
-            return h_q - loss + self.path_correction
+            return h_q - loss + self.path_correction - self.validity_correction
         if self.entropy_schedule == "path-boost":
             return h_q - self.entropy_boost * loss + max(self.path_correction, 0.0)
         return h_q - self.entropy_boost * loss
@@ -326,6 +351,29 @@ class MORE:
         """``d c / (2 damp) clip(|p|^2 - 1, -1, 1)``: the ``path`` schedule's change of beta."""
         rho = float(self.path @ self.path)
         return self.dim * self.path_c / (2.0 * self.path_damp) * min(max(rho - 1.0, -1.0), 1.0)
+
+    @property
+    def validity_correction(self) -> float:
+        """``d gain max(0, target - tau_bar)``: the ``path`` bound's extra loss (module doc)."""
+        if self.model_validity is None or self.validity_gain == 0.0:
+            return 0.0
+        return self.dim * self.validity_gain * max(0.0, self.validity_target - self.model_validity)
+
+    def _track_validity(self, X: np.ndarray, returns: np.ndarray) -> None:
+        """Fold Kendall's tau of the last model's predictions on the new batch into its EMA.
+
+        Out of sample: the batch was drawn after that model was fitted and is not yet in
+        the pool.  The EMA's weight is ``path_c``, the path's cumulation constant.
+        """
+        if self.last_model is None or len(returns) < 3:
+            return
+        tau = kendalltau(self.last_model(X), returns).statistic
+        if not np.isfinite(tau):
+            return
+        a = self.path_c
+        v = self.model_validity
+        self.model_validity = float(tau) if v is None else (1.0 - a) * v + a * float(tau)
+        self.last_update_info["model_tau"] = float(tau)
 
     def ask(self) -> np.ndarray:
         """``samples`` candidates (``warm_start`` in the first iteration), (n, dim)."""
@@ -350,6 +398,7 @@ class MORE:
         self._first_batch = False
         info: dict[str, Any] = {"iteration": self.iteration, "updated": False}
         self.last_update_info = info
+        self._track_validity(X, returns)
         self._best_history.append(float(returns[i]))
         self._last_returns = returns
         self._fit_and_update(info)

@@ -146,3 +146,62 @@ def test_path_boost_adds_only_the_growing_half_of_the_path_term(aligned):
 def test_unknown_schedule_is_refused():
     with pytest.raises(ValueError, match=r"entropy_schedule: expected one of thesis, path"):
         MORE(2, surrogate=FixedModel(None), entropy_schedule="csa")
+
+
+def test_validity_term_by_hand():
+    """Returns ranked as the model ranks them: tau = 1, no term; reversed: tau = -1.
+
+    d = 2, c = 4 / 9, gain 0.05, target 0.8.  The first batch has no earlier model to rank
+    it.  The second is ranked exactly (tau = 1): tau_bar = 1 >= target, no correction.  The
+    third is ranked in reverse (tau = -1): tau_bar = (1 - c) 1 + c (-1) = 1 - 2c = 1/9, and
+    beta loses d gain (target - 1/9) = 0.1 (0.8 - 1/9) nats more than the path schedule.
+    """
+    d, c = 2, 4.0 / 9.0
+    model = Quadratic(-np.eye(d), np.array([1.0, -2.0]), 0.0)
+    opt = MORE(d, np.zeros(d), 1.0, seed=3, surrogate=FixedModel(model), samples=5,
+               gamma=0.99, entropy_schedule="path", validity_gain=0.05, validity_target=0.8)
+    for sign, tau, tau_bar in [(1.0, None, None), (1.0, 1.0, 1.0), (-1.0, -1.0, 1 - 2 * c)]:
+        h = gaussian_entropy(opt.cov)
+        path_term = opt.path_correction
+        X = opt.ask()
+        opt.tell(X, sign * model(X))
+        info = opt.last_update_info
+        assert info.get("model_tau") == (None if tau is None else pytest.approx(tau))
+        assert opt.model_validity == (None if tau_bar is None else pytest.approx(tau_bar))
+        extra = 0.0 if tau_bar is None else 0.1 * max(0.0, 0.8 - tau_bar)
+        want = h - 0.01 * (h - opt.entropy_floor) + path_term - extra
+        assert math.isclose(info["beta"], want, rel_tol=1e-12, abs_tol=1e-12)
+    assert math.isclose(opt.validity_correction, 0.1 * (0.8 - 1.0 / 9.0), rel_tol=1e-12)
+
+
+def test_validity_ranks_the_new_batch_with_the_model_fitted_before_it():
+    """Out of sample: tau compares the *previous* fit's predictions with the new returns."""
+    from scipy.stats import kendalltau
+
+    from more.ls import LS
+
+    def f(X):
+        return -np.sum((X - 1.0) ** 2, axis=1) + np.sin(3.0 * X[:, 0])
+
+    opt = MORE(2, np.zeros(2), 1.0, seed=4, surrogate=LS(), samples=8, pool_size=16,
+               gamma=0.99, entropy_schedule="path", validity_gain=0.02)
+    X = opt.ask()
+    opt.tell(X, f(X))
+    for _ in range(3):
+        before = opt.last_model
+        X = opt.ask()
+        R = f(X)
+        opt.tell(X, R)
+        assert opt.last_update_info["model_tau"] == pytest.approx(
+            kendalltau(before(X), R).statistic, abs=1e-12)
+        assert opt.last_model is not before  # the fit that follows uses the batch
+
+
+@pytest.mark.parametrize("bad, message", [
+    ({"validity_gain": -0.1}, r"validity_gain: expected a finite number >= 0, got -0.1"),
+    ({"validity_gain": float("nan")}, r"validity_gain: expected a finite number >= 0, got nan"),
+    ({"validity_target": 1.5}, r"validity_target: expected a number in \[0, 1\], got 1.5"),
+])
+def test_bad_validity_options(bad, message):
+    with pytest.raises(ValueError, match=message):
+        MORE(2, surrogate=FixedModel(None), **bad)

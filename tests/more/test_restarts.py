@@ -38,6 +38,7 @@ def test_tol_fun_restart_resets_the_distribution_and_doubles_the_batch():
     # IPOP: the initial distribution again, twice the samples, pool and first batch
     assert np.array_equal(opt.mean, np.zeros(2))
     assert np.array_equal(opt.cov, np.eye(2))
+    assert opt.last_model is None and opt.model_validity is None  # nothing to rank with
     assert (opt.samples, opt.pool_size, opt.warm_start) == (12, 24, 12)
     assert len(opt.pool) == 0 and opt.stop() is None
     X = opt.ask()
@@ -85,13 +86,14 @@ def test_bad_restart_options(bad, message):
 
 def test_restart_leaves_the_rosenbrock_local_minimum():
     """Rosenbrock-8, seed 15 of a sweep: more-kf converges to the local minimum near
-    (-1, 1, ..., 1) (f = 3.9859); the restart then finds the global one (f < 1e-8)."""
+    (-1, 1, ..., 1) (f = 3.9859); the restart then finds the global one (f < 1e-8).  Without
+    the model-validity term (validity_gain 0): with it this seed solves without a restart."""
     obj = make_test_function("rosenbrock-8")
     _, seed = derive_seeds(15)
 
     def run(**options):
         opt = make_optimizer("more-kf", dim=8, mean=obj.initial_mean,
-                             sigma=obj.initial_sigma, seed=seed, **options)
+                             sigma=obj.initial_sigma, seed=seed, validity_gain=0.0, **options)
         loop = iterate(opt, obj, 15000, stop_at_final_target=True)
         for _ in loop:
             pass

@@ -33,9 +33,12 @@ def test_every_update_respects_the_bounds(name, trial):
     updates = 0
     for _ in range(25):
         old_mean, old_cov = opt.mean, opt.cov
-        beta = opt.entropy_bound(old_cov)  # what this update must keep
+        beta = opt.entropy_bound(old_cov)  # what this update must keep ...
+        validity = opt.validity_correction
         X = opt.ask()
         opt.tell(X, f(X))
+        # ... lowered by what the new batch taught the model-validity term (more.core)
+        beta += validity - opt.validity_correction
         info = opt.last_update_info
         if not info["updated"]:
             np.testing.assert_array_equal(opt.mean, old_mean)
