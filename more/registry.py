@@ -134,6 +134,7 @@ MORE_OPTIONS = (
     "path_damp",
     "validity_gain",
     "validity_target",
+    "mirrored",
 )
 SURROGATE_OPTIONS = {
     "rls": (
@@ -172,7 +173,7 @@ OPTION_TYPES: dict[str, str] = {
     "evaluate_mean": "bool",
     "max_failures": "int",
     "entropy_schedule": "str", "path_c": "float?", "path_damp": "float?",
-    "validity_gain": "float", "validity_target": "float",
+    "validity_gain": "float", "validity_target": "float", "mirrored": "bool",
     # surrogates (more.rls, more.ls, more.blr, more.kf)
     "drift": "float", "noise_var": "float", "prior_var": "float", "age_weight": "float",
     "use_pool": "bool", "carry_state": "bool", "whiten": "bool", "normalize": "bool",

@@ -205,3 +205,18 @@ def test_validity_ranks_the_new_batch_with_the_model_fitted_before_it():
 def test_bad_validity_options(bad, message):
     with pytest.raises(ValueError, match=message):
         MORE(2, surrogate=FixedModel(None), **bad)
+
+
+@pytest.mark.parametrize("n, ties", [(3, False), (7, True), (13, False), (13, True), (40, True)])
+def test_kendall_tau_equals_scipys_tau_b(n, ties):
+    from scipy.stats import kendalltau
+
+    from more.core import kendall_tau
+
+    rng = np.random.default_rng(n)
+    x = rng.standard_normal(n)
+    y = x + rng.standard_normal(n)
+    if ties:
+        x, y = np.round(x), np.round(2 * y) / 2
+    assert kendall_tau(x, y) == pytest.approx(kendalltau(x, y).statistic, abs=1e-12)
+    assert math.isnan(kendall_tau(np.ones(n), y))  # no untied pair: undefined
