@@ -208,7 +208,10 @@ class MORE:
     many failed updates in a row; ``evaluate_mean``: the first candidate of every batch is
     the mean itself (the policy one would deploy), the others are drawn as usual;
     ``validity_gain`` / ``validity_target``: the ``path`` bound's model-validity term
-    (module docstring; gain 0 switches it off, as in the thesis's MORE).
+    (module docstring; gain 0 switches it off, as in the thesis's MORE); ``mirrored``:
+    the random candidates come in pairs ``mean +- L z`` (mirrored sampling, Brockhoff et
+    al. 2010, "Mirrored sampling and sequential selection for evolution strategies",
+    PPSN; one left unpaired when their number is odd), an option, not a default.
     """
 
     def __init__(
@@ -399,7 +402,7 @@ class MORE:
         if self.evaluate_mean:
             Z[0] = 0.0  # the first candidate is the mean itself (class docstring)
         if self.mirrored:
-            pairs = (n - first) // 2  # z and -z (module docstring, "Mirrored sampling")
+            pairs = (n - first) // 2  # z and -z (class docstring: mirrored)
             Z[first + pairs : first + 2 * pairs] = -Z[first : first + pairs]
         return self._mean + Z @ self._chol.T
 

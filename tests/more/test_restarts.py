@@ -136,3 +136,15 @@ def test_evaluate_mean_puts_the_mean_first_in_every_batch():
         X = opt.ask()
         assert np.array_equal(X[0], opt.mean) and not np.allclose(X[1], opt.mean)
         opt.tell(X, -np.sum(X**2, axis=1))
+
+
+def test_mirrored_candidates_come_in_pairs_after_the_mean():
+    opt = make_optimizer("more-ls", dim=3, mean=np.ones(3), sigma=2.0, seed=1, samples=8,
+                         mirrored=True)
+    for _ in range(3):
+        X = opt.ask()
+        Z = X - opt.mean
+        np.testing.assert_array_equal(Z[0], 0.0)  # evaluate_mean: the mean first
+        np.testing.assert_allclose(Z[1:4], -Z[4:7], atol=1e-12)  # 7 random rows: 3 pairs
+        assert not np.allclose(Z[7], -Z[1:4])
+        opt.tell(X, -np.sum(X**2, axis=1))
