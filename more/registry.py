@@ -8,8 +8,7 @@ name           defaults
 =============  ==========================================================================
 ``more-rls``   samples n = max(4, ceil(d/2)), pool_size 5 n, epsilon 0.3,
                schedule (every MORE variant): entropy_schedule "path", path_damp 4,
-               gamma 1 - 0.015/d, model-validity term validity_gain 0.015,
-               validity_target 0.9; min_std 1e-10 sigma; IPOP restarts on convergence
+               gamma 1 - 0.015/d; min_std 1e-10 sigma; IPOP restarts on convergence
                (every MORE variant): tol_fun 1e-12, max_restarts unlimited,
                restart_growth 1.5 (:mod:`more.core`); evaluate_mean (every MORE
                variant but more-kf-noise: the mean is the first candidate of each batch);
@@ -57,13 +56,12 @@ the surrogate is what differs between their rows: ``entropy_schedule="path"``
 (:mod:`more.core`): the thesis's relative bound ``beta = H(q) - (1 - gamma) (H(q) - H0)``
 (2.4.1) corrected by CSA's evolution-path rule written as an entropy target, which raises
 the bound while successive mean steps agree (a valley: the stall of the thesis schedule)
-and lowers it when the mean stands still (an optimum), and lowered further while the last
-model ranks the next batch badly (Kendall's tau below ``validity_target``: a quadratic
-trusted over a region where the objective is not quadratic).  ``path_damp = 4``,
-``gamma = 1 - 0.015 / d``, ``validity_gain = 0.015`` and ``validity_target = 0.9`` were
-chosen on tuning seeds and checked on others (``docs/more-tuning.md``);
-``entropy_schedule="thesis", gamma=1 - 0.0075/d, step_ref=0.1``
-restores the former defaults of more-rls and more-blr (more-ls had no ``step_ref``).
+and lowers it when the mean stands still (an optimum).  ``path_damp = 4`` and ``gamma = 1
+- 0.015 / d`` were chosen on tuning seeds and checked on others (``docs/more-tuning.md``);
+``entropy_schedule="thesis", gamma=1 - 0.0075/d, step_ref=0.1`` restores the former
+defaults of more-rls and more-blr (more-ls had no ``step_ref``).  The path bound's
+model-validity term (``validity_gain``, :mod:`more.core`) is off: it helped on the
+noise-free tasks and failed on the noisy ones (``docs/more-tuning.md``).
 
 Reward normalisation (``reward_transform="robust"``, ``reward_clip=5``; all MORE
 variants; :func:`_reward_defaults`, :class:`more.preprocessing.RewardNormalizer`): the
@@ -148,7 +146,6 @@ SURROGATE_OPTIONS = {
         "normalize",
         "reward_transform",
         "reward_clip",
-        "quadratic_prior",
     ),
     "ls": ("ridge", "whiten", "normalize", "reward_transform", "reward_clip"),
     "blr": (
@@ -180,7 +177,7 @@ OPTION_TYPES: dict[str, str] = {
     "use_pool": "bool", "carry_state": "bool", "whiten": "bool", "normalize": "bool",
     "reward_transform": "str", "reward_clip": "float", "ridge": "float",
     "projection_dim": "int?", "n_projections": "int", "prior_precision": "float",
-    "kl_noise": "float", "quadratic_prior": "float", "noise_forgetting": "float", "noise_prior_count": "float",
+    "kl_noise": "float", "noise_forgetting": "float", "noise_prior_count": "float",
     # cmaes, bobyqa, ngopt
     "population_size": "int?", "lower": "bounds?", "upper": "bounds?",
     "max_restarts": "int?", "budget": "int?",
@@ -252,14 +249,6 @@ DEFAULT_PATH_DAMP = 4.0
 """Damping of the path schedule's correction (:class:`more.core.MORE`'s ``path_damp``)."""
 
 
-DEFAULT_VALIDITY_GAIN = 0.015
-"""``validity_gain`` of the path schedule (:class:`more.core.MORE`); with ``validity_target``
-0.9 it adds at most ``0.0135 d`` nats of entropy loss per update (0.34 at d = 25, where the
-pace's own loss starts at ``0.015 ln 1e10 = 0.35``; ``docs/more-tuning.md``, "The model's
-validity")."""
-
-DEFAULT_VALIDITY_TARGET = 0.9
-
 DEFAULT_RESTART_GROWTH = 1.5
 """Batch growth of every MORE variant's IPOP restart (:class:`more.core.MORE`'s
 ``restart_growth``).  IPOP (Auger and Hansen 2005) doubles the population; with 1.5 the
@@ -277,7 +266,6 @@ def schedule_defaults(d: int) -> dict[str, Any]:
     """
     return {"entropy_schedule": "path", "path_damp": DEFAULT_PATH_DAMP,
             "gamma": default_gamma(d), "restart_growth": DEFAULT_RESTART_GROWTH,
-            "validity_gain": DEFAULT_VALIDITY_GAIN, "validity_target": DEFAULT_VALIDITY_TARGET,
             "evaluate_mean": True}
 
 

@@ -75,7 +75,6 @@ class RLS(Surrogate):
         normalize: bool = True,
         reward_transform: str = "standardize",
         reward_clip: float = DEFAULT_CLIP,
-        quadratic_prior: float = 1.0,
     ) -> None:
         super().__init__(
             whiten=whiten,
@@ -87,7 +86,6 @@ class RLS(Surrogate):
         self.noise_var = positive(noise_var, "noise_var")
         self.prior_var = positive(prior_var, "prior_var")
         self.age_weight = non_negative(age_weight, "age_weight")
-        self.quadratic_prior = positive(quadratic_prior, "quadratic_prior")
         self.use_pool = bool(use_pool)
         self.carry_state = bool(carry_state)
         self.m: np.ndarray | None = None
@@ -105,9 +103,7 @@ class RLS(Surrogate):
     def prior(self, dim: int) -> tuple[np.ndarray, np.ndarray]:
         """``m0`` (model ``-z^T z``) and ``P0 = delta I``."""
         m0 = quadratic_to_beta(Quadratic(-np.eye(dim), np.zeros(dim), 0.0))
-        scale = np.ones(n_features(dim))
-        scale[1 + dim :] = self.quadratic_prior
-        return m0, self.prior_var * np.diag(scale)
+        return m0, self.prior_var * np.eye(n_features(dim))
 
     def _carry_over(self, wh: Whitening, norm: RewardNormalizer) -> None:
         """Re-express ``N(m, P)`` in the new whitened/normalised coordinates (exactly)."""

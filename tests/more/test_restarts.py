@@ -86,14 +86,13 @@ def test_bad_restart_options(bad, message):
 
 def test_restart_leaves_the_rosenbrock_local_minimum():
     """Rosenbrock-8, seed 15 of a sweep: more-kf converges to the local minimum near
-    (-1, 1, ..., 1) (f = 3.9859); the restart then finds the global one (f < 1e-8).  Without
-    the model-validity term (validity_gain 0): with it this seed solves without a restart."""
+    (-1, 1, ..., 1) (f = 3.9859); the restart then finds the global one (f < 1e-8)."""
     obj = make_test_function("rosenbrock-8")
     _, seed = derive_seeds(15)
 
     def run(**options):
         opt = make_optimizer("more-kf", dim=8, mean=obj.initial_mean,
-                             sigma=obj.initial_sigma, seed=seed, validity_gain=0.0, **options)
+                             sigma=obj.initial_sigma, seed=seed, **options)
         loop = iterate(opt, obj, 15000, stop_at_final_target=True)
         for _ in loop:
             pass

@@ -27,7 +27,7 @@ def test_every_update_respects_the_bounds(name, trial):
     f = random_quadratic(rng, d)
     opt = make_optimizer(
         name, dim=d, mean=rng.standard_normal(d), sigma=float(10.0 ** rng.uniform(-1, 1)),
-        seed=trial,
+        seed=trial, validity_gain=0.05 * (trial % 2),  # odd trials: the validity term on
     )  # fmt: skip
     assert isinstance(opt, MORE)
     updates = 0
