@@ -9,8 +9,9 @@ median Kendall tau of the last model on the *next* batch (out of sample,
 ``python scripts/model_validity.py fit TASK SEED EPISODES``: more-rls runs until each of
 the comma-separated ``EPISODES``; there, 1,200 samples of the search distribution (and of
 the same distribution with its standard deviations times 0.3) are evaluated, a quadratic
-is fitted by least squares to 900 of them and ranks the other 300 (tau printed): is the
-objective quadratic at the scale of the search distribution?
+is fitted by least squares to 900 of them (to the returns, and to normal scores of their
+ranks) and ranks the other 300 (tau printed): is the objective quadratic at the scale of
+the search distribution?
 
 Example: ``python scripts/model_validity.py rank viapoint more-rls 100 6000`` and
 ``python scripts/model_validity.py fit viapoint 100 300,1000,2000`` (``docs/more-tuning.md``,
@@ -23,6 +24,7 @@ import json
 import sys
 
 import numpy as np
+from scipy.stats import norm, rankdata
 
 from more.core import MORE, kendall_tau
 from more.features import quadratic_features
@@ -70,8 +72,12 @@ def fit(task: str, seed: int, stops: list[int]) -> None:
             R = np.asarray(obj.evaluate(opt.mean + scale * Z @ L.T).returns)
             F = quadratic_features(Z)
             coef, *_ = np.linalg.lstsq(F[:900], R[:900], rcond=None)
+            # the same fit to normal scores of the returns' ranks (reward_transform="rank")
+            scores = norm.ppf((rankdata(R[:900]) - 0.5) / 900)
+            coef_rank, *_ = np.linalg.lstsq(F[:900], scores, rcond=None)
             print(f"after {record.episodes} episodes (sigma {record.sigma:.2f}), std x {scale}: "
-                  f"tau on 300 fresh samples {kendall_tau(F[900:] @ coef, R[900:]):+.2f}")
+                  f"tau on 300 fresh samples {kendall_tau(F[900:] @ coef, R[900:]):+.2f} "
+                  f"(fitted to ranks: {kendall_tau(F[900:] @ coef_rank, R[900:]):+.2f})")
 
 
 def main(argv: list[str]) -> int:
