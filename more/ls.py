@@ -4,15 +4,17 @@ from __future__ import annotations
 
 import numpy as np
 
-from more._validate import non_negative
+from more._validate import non_negative, positive
 from more.features import Quadratic, beta_to_quadratic, n_features, quadratic_features
 from more.pool import SamplePool
 from more.preprocessing import DEFAULT_CLIP
-from more.surrogate import Surrogate
+from more.surrogate import Surrogate, locality_weights
 
 
 class LS(Surrogate):
-    """Ridge regression ``beta = argmin |X beta - y|^2 + ridge * |beta_{1:}|^2``.
+    """Ridge regression ``beta = argmin sum_n w_n (X_n beta - y_n)^2 + ridge |beta_{1:}|^2``.
+
+    ``w_n = 1``, or with ``locality`` the weights of :func:`more.surrogate.locality_weights`.
 
     ``X`` is the design matrix of eq. 4.2 built from the whitened pool samples and ``y``
     the normalised rewards; the intercept is not penalised.  With ``ridge = 0`` this is
@@ -30,6 +32,7 @@ class LS(Surrogate):
         normalize: bool = True,
         reward_transform: str = "standardize",
         reward_clip: float = DEFAULT_CLIP,
+        locality: float | None = None,
     ):
         super().__init__(
             whiten=whiten,
@@ -38,6 +41,7 @@ class LS(Surrogate):
             reward_clip=reward_clip,
         )
         self.ridge = non_negative(ridge, "ridge")
+        self.locality = None if locality is None else positive(locality, "locality")
 
     def min_samples(self, dim: int) -> int:
         return n_features(dim)
@@ -46,9 +50,11 @@ class LS(Surrogate):
         Z, y, wh, norm = self._preprocess(pool, mean, cov)
         H = quadratic_features(Z)
         D = H.shape[1]
-        A = H.T @ H
+        w = locality_weights(Z, self.locality)
+        w = np.ones(len(y)) if w is None else w
+        A = (H * w[:, None]).T @ H
         A[np.diag_indices(D)] += self.ridge * np.r_[0.0, np.ones(D - 1)]
-        b = H.T @ y
+        b = H.T @ (w * y)
         try:
             beta = np.linalg.solve(A, b)
         except np.linalg.LinAlgError:

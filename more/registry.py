@@ -146,8 +146,9 @@ SURROGATE_OPTIONS = {
         "normalize",
         "reward_transform",
         "reward_clip",
+        "locality",
     ),
-    "ls": ("ridge", "whiten", "normalize", "reward_transform", "reward_clip"),
+    "ls": ("ridge", "whiten", "normalize", "reward_transform", "reward_clip", "locality"),
     "blr": (
         "projection_dim",
         "n_projections",
@@ -177,7 +178,8 @@ OPTION_TYPES: dict[str, str] = {
     "use_pool": "bool", "carry_state": "bool", "whiten": "bool", "normalize": "bool",
     "reward_transform": "str", "reward_clip": "float", "ridge": "float",
     "projection_dim": "int?", "n_projections": "int", "prior_precision": "float",
-    "kl_noise": "float", "noise_forgetting": "float", "noise_prior_count": "float",
+    "kl_noise": "float", "locality": "float?", "noise_forgetting": "float",
+    "noise_prior_count": "float",
     # cmaes, bobyqa, ngopt
     "population_size": "int?", "lower": "bounds?", "upper": "bounds?",
     "max_restarts": "int?", "budget": "int?",

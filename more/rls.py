@@ -34,6 +34,9 @@ Choices the thesis leaves open, made here:
 * Cost: the updates stay sequential (with drift ``Q_n > 0`` a block/information-form
   update of the pool is *not* equivalent); the rank-one downdate of ``P`` is done in place
   with BLAS ``dger``, which brought a d = 25 ask+tell from ~20 ms to ~12 ms.
+* ``locality`` (off by default): a sample weighted ``w`` by
+  :func:`more.surrogate.locality_weights` is processed with measurement noise
+  ``sigma^2 / w``, the filter's form of locally weighted regression.
 * Warm start: the first fit processes everything in the pool; the MORE optimiser's
   ``warm_start`` option makes the first iteration draw a larger batch.
 """
@@ -54,7 +57,7 @@ from more.features import (
 )
 from more.pool import SamplePool
 from more.preprocessing import DEFAULT_CLIP, RewardNormalizer, Whitening
-from more.surrogate import Surrogate
+from more.surrogate import Surrogate, locality_weights
 
 
 class RLS(Surrogate):
@@ -75,6 +78,7 @@ class RLS(Surrogate):
         normalize: bool = True,
         reward_transform: str = "standardize",
         reward_clip: float = DEFAULT_CLIP,
+        locality: float | None = None,
     ) -> None:
         super().__init__(
             whiten=whiten,
@@ -86,6 +90,7 @@ class RLS(Surrogate):
         self.noise_var = positive(noise_var, "noise_var")
         self.prior_var = positive(prior_var, "prior_var")
         self.age_weight = non_negative(age_weight, "age_weight")
+        self.locality = None if locality is None else positive(locality, "locality")
         self.use_pool = bool(use_pool)
         self.carry_state = bool(carry_state)
         self.m: np.ndarray | None = None
@@ -118,13 +123,16 @@ class RLS(Surrogate):
         P = T @ self.P @ T.T
         self.P = 0.5 * (P + P.T)
 
-    def update(self, H: np.ndarray, y: np.ndarray, q: np.ndarray) -> None:
-        """Algorithm 1 over the rows of ``H`` (design matrix), with drift ``q_n I`` each."""
-        m, s2 = self.m, self.noise_var
+    def update(self, H: np.ndarray, y: np.ndarray, q: np.ndarray,
+               noise: np.ndarray | None = None) -> None:
+        """Algorithm 1 over the rows of ``H`` (design matrix), with drift ``q_n I`` each and
+        measurement noise ``noise_n`` (default ``noise_var`` for every row)."""
+        m = self.m
+        noise = np.full(len(y), self.noise_var) if noise is None else noise
         P = np.ascontiguousarray(self.P)
         Pt = P.T  # Fortran-ordered view of the same memory, for BLAS's in-place rank-1 update
         diag = np.diag_indices_from(P)
-        for h, yn, qn in zip(H, y, q, strict=True):
+        for h, yn, qn, s2 in zip(H, y, q, noise, strict=True):
             if qn > 0.0:
                 P[diag] += qn  # P_n^- = P_{n-1} + Q_n
             Ph = P @ h
@@ -147,6 +155,8 @@ class RLS(Surrogate):
             self._carry_over(wh, norm)
             rows = np.arange(len(y)) if self.use_pool else np.flatnonzero(counts == 0)
         q = self.drift * (1.0 + self.age_weight * counts[rows])
-        self.update(quadratic_features(Z[rows]), y[rows], q)
+        w = locality_weights(Z[rows], self.locality)
+        noise = None if w is None else self.noise_var / np.maximum(w, 1e-300)
+        self.update(quadratic_features(Z[rows]), y[rows], q, noise)
         self._wh, self._norm = wh, norm
         return self._to_original(beta_to_quadratic(self.m, pool.dim), wh, norm)

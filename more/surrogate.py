@@ -20,6 +20,20 @@ from more.pool import SamplePool
 from more.preprocessing import DEFAULT_CLIP, REWARD_TRANSFORMS, RewardNormalizer, Whitening
 
 
+def locality_weights(Z: np.ndarray, locality: float | None) -> np.ndarray | None:
+    """Weights ``exp(-|z|^2 / (2 locality^2 d))`` of whitened samples ``Z`` (n, d), or None.
+
+    Locally weighted regression (Atkeson, Moore and Schaal 1997, "Locally weighted
+    learning", AI Review): the fit counts a sample by its distance from the search mean,
+    in units of the typical sample's ``sqrt(d)``, so that the quadratic describes the
+    objective near the mean where it is trusted (``docs/more-tuning.md``, "The model's
+    validity").  None (no locality): every sample counts fully.
+    """
+    if locality is None:
+        return None
+    return np.exp(-np.sum(Z**2, axis=1) / (2.0 * locality**2 * Z.shape[1]))
+
+
 class Surrogate(ABC):
     """A quadratic surrogate ``f(x) ~ x^T R x + x^T r + r0`` learned from a sample pool."""
 

@@ -106,3 +106,57 @@ def test_rls_uses_more_noise_for_older_samples():
     plain.fit(pool, mean, cov)
     aged.fit(pool, mean, cov)
     assert np.trace(aged.P) > np.trace(plain.P)
+
+
+def test_locality_weights_by_hand():
+    from more.surrogate import locality_weights
+
+    d, h = 4, 0.5
+    Z = np.zeros((3, d))
+    Z[1, 0] = h * np.sqrt(d)  # |z|^2 = h^2 d: weight exp(-1/2)
+    Z[2] = 1.0  # |z|^2 = d: weight exp(-1 / (2 h^2)) = exp(-2)
+    np.testing.assert_allclose(locality_weights(Z, h), [1.0, np.exp(-0.5), np.exp(-2.0)])
+    assert locality_weights(Z, None) is None
+
+
+def test_ls_with_locality_is_weighted_least_squares():
+    """Noisy data (not a quadratic): the fit is argmin sum w (h beta - y)^2, solved by hand."""
+    from more.surrogate import locality_weights
+
+    rng = np.random.default_rng(6)
+    d, n = 3, 40
+    X = rng.standard_normal((n, d))
+    pool = SamplePool(d, n)
+    pool.add(X, rng.standard_normal(n))
+    ls = LS(ridge=0.0, whiten=False, normalize=False, locality=0.7)
+    model = ls.fit(pool, np.zeros(d), np.eye(d))
+    H, sw = quadratic_features(X), np.sqrt(locality_weights(X, 0.7))
+    beta = np.linalg.lstsq(H * sw[:, None], pool.y * sw, rcond=None)[0]
+    np.testing.assert_allclose(model(X), H @ beta, rtol=1e-8, atol=1e-8)
+    plain = LS(ridge=0.0, whiten=False, normalize=False).fit(pool, np.zeros(d), np.eye(d))
+    assert not np.allclose(model(X), plain(X))
+
+
+def test_rls_with_locality_is_the_weighted_batch_posterior():
+    """Noise sigma^2 / w per sample, no drift: eq. 2.6 with the weights in its data term."""
+    from more.surrogate import locality_weights
+
+    rng = np.random.default_rng(7)
+    d, n = 3, 30
+    X = rng.standard_normal((n, d))
+    pool = SamplePool(d, n)
+    pool.add(X, rng.standard_normal(n))
+    rls = RLS(drift=0.0, noise_var=0.5, prior_var=2.0, whiten=False, normalize=False,
+              locality=0.8)
+    m0, _ = rls.prior(d)
+    rls.fit(pool, np.zeros(d), np.eye(d))
+    H, w = quadratic_features(X), locality_weights(X, 0.8)
+    A = np.eye(n_features(d)) / 2.0 + (H * w[:, None]).T @ H / 0.5
+    batch = np.linalg.solve(A, m0 / 2.0 + H.T @ (w * pool.y) / 0.5)
+    np.testing.assert_allclose(rls.m, batch, rtol=1e-7, atol=1e-8)
+
+
+@pytest.mark.parametrize("cls", [LS, RLS])
+def test_bad_locality(cls):
+    with pytest.raises(ValueError, match=r"locality: expected a positive finite number, got 0"):
+        cls(locality=0)
