@@ -5,6 +5,7 @@ import pytest
 
 from more import BLR, LS, RLS, SamplePool
 from more.features import Quadratic, n_features, quadratic_features
+from more.surrogate import locality_weights
 
 
 def concave_problem(seed, d, n):
@@ -108,9 +109,16 @@ def test_rls_uses_more_noise_for_older_samples():
     assert np.trace(aged.P) > np.trace(plain.P)
 
 
-def test_locality_weights_by_hand():
-    from more.surrogate import locality_weights
+def random_pool(seed, d, n):
+    """Standard normal samples with standard normal rewards (noise, not a quadratic)."""
+    rng = np.random.default_rng(seed)
+    X = rng.standard_normal((n, d))
+    pool = SamplePool(d, n)
+    pool.add(X, rng.standard_normal(n))
+    return X, pool
 
+
+def test_locality_weights_by_hand():
     d, h = 4, 0.5
     Z = np.zeros((3, d))
     Z[1, 0] = h * np.sqrt(d)  # |z|^2 = h^2 d: weight exp(-1/2)
@@ -121,13 +129,8 @@ def test_locality_weights_by_hand():
 
 def test_ls_with_locality_is_weighted_least_squares():
     """Noisy data (not a quadratic): the fit is argmin sum w (h beta - y)^2, solved by hand."""
-    from more.surrogate import locality_weights
-
-    rng = np.random.default_rng(6)
-    d, n = 3, 40
-    X = rng.standard_normal((n, d))
-    pool = SamplePool(d, n)
-    pool.add(X, rng.standard_normal(n))
+    d = 3
+    X, pool = random_pool(6, d, 40)
     ls = LS(ridge=0.0, whiten=False, normalize=False, locality=0.7)
     model = ls.fit(pool, np.zeros(d), np.eye(d))
     H, sw = quadratic_features(X), np.sqrt(locality_weights(X, 0.7))
@@ -139,13 +142,8 @@ def test_ls_with_locality_is_weighted_least_squares():
 
 def test_rls_with_locality_is_the_weighted_batch_posterior():
     """Noise sigma^2 / w per sample, no drift: eq. 2.6 with the weights in its data term."""
-    from more.surrogate import locality_weights
-
-    rng = np.random.default_rng(7)
-    d, n = 3, 30
-    X = rng.standard_normal((n, d))
-    pool = SamplePool(d, n)
-    pool.add(X, rng.standard_normal(n))
+    d = 3
+    X, pool = random_pool(7, d, 30)
     rls = RLS(drift=0.0, noise_var=0.5, prior_var=2.0, whiten=False, normalize=False,
               locality=0.8)
     m0, _ = rls.prior(d)
