@@ -51,10 +51,11 @@ class LS(Surrogate):
         H = quadratic_features(Z)
         D = H.shape[1]
         w = locality_weights(Z, self.locality)
-        w = np.ones(len(y)) if w is None else w
-        A = (H * w[:, None]).T @ H
+        if w is None:  # H^T H of one array: numpy's BLAS syrk, the same numbers as ever
+            A, b = H.T @ H, H.T @ y
+        else:
+            A, b = (H * w[:, None]).T @ H, H.T @ (w * y)
         A[np.diag_indices(D)] += self.ridge * np.r_[0.0, np.ones(D - 1)]
-        b = H.T @ (w * y)
         try:
             beta = np.linalg.solve(A, b)
         except np.linalg.LinAlgError:
