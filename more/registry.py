@@ -178,7 +178,7 @@ OPTION_TYPES: dict[str, str] = {
     "use_pool": "bool", "carry_state": "bool", "whiten": "bool", "normalize": "bool",
     "reward_transform": "str", "reward_clip": "float", "ridge": "float",
     "projection_dim": "int?", "n_projections": "int", "prior_precision": "float",
-    "kl_noise": "float", "locality": "float?", "noise_forgetting": "float",
+    "kl_noise": "float", "locality": "bandwidth?", "noise_forgetting": "float",
     "noise_prior_count": "float",
     # cmaes, bobyqa, ngopt
     "population_size": "int?", "lower": "bounds?", "upper": "bounds?",
@@ -473,6 +473,7 @@ _KINDS: dict[str, tuple[Callable[[Any], bool], str]] = {
     "float": (_is_number, "a number"),
     "bool": (lambda v: isinstance(v, (bool, np.bool_)), "a bool (true or false)"),
     "str": (lambda v: isinstance(v, str), "a string"),
+    "bandwidth": (lambda v: _is_number(v) or v == "loo", 'a number or "loo"'),
     "bounds": (
         lambda v: _is_number(v)
         or (isinstance(v, (list, tuple, np.ndarray)) and all(_is_number(x) for x in v)),

@@ -158,3 +158,48 @@ def test_rls_with_locality_is_the_weighted_batch_posterior():
 def test_bad_locality(cls):
     with pytest.raises(ValueError, match=r"locality: expected a positive finite number, got 0"):
         cls(locality=0)
+
+
+def test_loo_residuals_equal_refits_without_each_sample():
+    from more.ls import loo_residuals
+
+    d = 2
+    X, pool = random_pool(8, d, 25)
+    H, y = quadratic_features(X), pool.y
+    w, ridge = locality_weights(X, 0.6), 1e-3
+    e = loo_residuals(H, y, w, ridge)
+    penalty = ridge * np.r_[0.0, np.ones(H.shape[1] - 1)]
+    for i in (0, 7, 24):
+        keep = np.arange(len(y)) != i
+        Hk, wk = H[keep], w[keep]
+        beta = np.linalg.solve((Hk * wk[:, None]).T @ Hk + np.diag(penalty), Hk.T @ (wk * y[keep]))
+        assert e[i] == pytest.approx(y[i] - H[i] @ beta, rel=1e-8, abs=1e-10)
+
+
+def test_loo_locality_keeps_every_sample_for_a_noisy_quadratic():
+    """Quadratic everywhere plus noise: a local fit only loses samples, the global one wins."""
+    d = 3
+    true, pool, mean, cov, rng = concave_problem(9, d, 3 * n_features(d))
+    noisy = SamplePool(d, len(pool))
+    noisy.add(pool.X, pool.y + 0.1 * rng.standard_normal(len(pool)))
+    ls = LS(ridge=0.0, locality="loo")
+    ls.fit(noisy, mean, cov)
+    assert ls.chosen_locality is None
+
+
+def test_loo_locality_fits_locally_where_the_objective_is_quadratic_only_near_the_mean():
+    """f = -|x|^4 - |x|^2 / 10 around 0: the quartic dominates away from the mean."""
+    d = 2
+    rng = np.random.default_rng(10)
+    X = rng.standard_normal((60, d))
+    r2 = np.sum(X**2, axis=1)
+    pool = SamplePool(d, 60)
+    pool.add(X, -(r2**2) - 0.1 * r2)
+    ls = LS(ridge=0.0, locality="loo")
+    ls.fit(pool, np.zeros(d), np.eye(d))
+    assert ls.chosen_locality is not None
+
+
+def test_bad_locality_string():
+    with pytest.raises(ValueError, match=r'locality: expected a positive number, "loo" or None'):
+        LS(locality="cv")
