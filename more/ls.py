@@ -57,16 +57,12 @@ class LS(Surrogate):
     def fit(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray) -> Quadratic:
         Z, y, wh, norm = self._preprocess(pool, mean, cov)
         H = quadratic_features(Z)
-        D = H.shape[1]
         locality = self.locality
         if locality == "loo":
             locality = self._loo_locality(Z, H, y)
         w = locality_weights(Z, locality)
-        if w is None:  # H^T H of one array: numpy's BLAS syrk, the same numbers as ever
-            A, b = H.T @ H, H.T @ y
-        else:
-            A, b = (H * w[:, None]).T @ H, H.T @ (w * y)
-        A[np.diag_indices(D)] += self.ridge * np.r_[0.0, np.ones(D - 1)]
+        A = ridge_gram(H, w, self.ridge)
+        b = H.T @ y if w is None else H.T @ (w * y)
         try:
             beta = np.linalg.solve(A, b)
         except np.linalg.LinAlgError:
@@ -86,10 +82,11 @@ class LS(Surrogate):
         where the update trusts the model.  Under noise a wide fit averages it out and
         wins; where the objective is quadratic only near the mean, a narrow one wins.
         """
-        judge = locality_weights(Z, self.LOO_BANDWIDTHS[0])
+        weights = [np.ones(len(y)) if h is None else locality_weights(Z, h)
+                   for h in self.LOO_BANDWIDTHS]
+        judge = weights[0]
         best, best_score = None, np.inf
-        for h in self.LOO_BANDWIDTHS:
-            w = np.ones(len(y)) if h is None else locality_weights(Z, h)
+        for h, w in zip(self.LOO_BANDWIDTHS, weights, strict=True):
             e = loo_residuals(H, y, w, max(self.ridge, 1e-10))
             if e is None:
                 continue
@@ -110,9 +107,7 @@ def loo_residuals(H: np.ndarray, y: np.ndarray, w: np.ndarray,
     Sherman-Morrison identity; Hastie, Tibshirani and Friedman 2009, eq. 7.52, for the
     unweighted case).  None when ``A`` is singular.
     """
-    D = H.shape[1]
-    A = (H * w[:, None]).T @ H
-    A[np.diag_indices(D)] += ridge * np.r_[0.0, np.ones(D - 1)]
+    A = ridge_gram(H, w, ridge)
     try:
         A_inv_Ht = np.linalg.solve(A, H.T)
     except np.linalg.LinAlgError:
@@ -120,3 +115,15 @@ def loo_residuals(H: np.ndarray, y: np.ndarray, w: np.ndarray,
     beta = A_inv_Ht @ (w * y)
     leverage = w * np.einsum("ij,ji->i", H, A_inv_Ht)
     return (y - H @ beta) / np.maximum(1.0 - leverage, 1e-6)  # guard: leverage near 1
+
+
+def ridge_gram(H: np.ndarray, w: np.ndarray | None, ridge: float) -> np.ndarray:
+    """``H^T W H + ridge I'`` (``I'``: the identity without the intercept; W = I for None).
+
+    Without weights it is ``H^T H`` of one array, which numpy computes with BLAS syrk:
+    the same numbers as before weights existed, so that earlier runs repeat exactly.
+    """
+    D = H.shape[1]
+    A = H.T @ H if w is None else (H * w[:, None]).T @ H
+    A[np.diag_indices(D)] += ridge * np.r_[0.0, np.ones(D - 1)]
+    return A

@@ -4,10 +4,12 @@ import math
 
 import numpy as np
 import pytest
+from scipy.stats import kendalltau
 from test_dual_update import FixedModel, random_problem
 
-from more.core import MORE, gaussian_entropy, gaussian_kl
+from more.core import MORE, gaussian_entropy, gaussian_kl, kendall_tau
 from more.features import Quadratic
+from more.ls import LS
 
 
 @pytest.mark.parametrize("trial", range(12))
@@ -176,10 +178,6 @@ def test_validity_term_by_hand():
 
 def test_validity_ranks_the_new_batch_with_the_model_fitted_before_it():
     """Out of sample: tau compares the *previous* fit's predictions with the new returns."""
-    from scipy.stats import kendalltau
-
-    from more.ls import LS
-
     def f(X):
         return -np.sum((X - 1.0) ** 2, axis=1) + np.sin(3.0 * X[:, 0])
 
@@ -209,10 +207,6 @@ def test_bad_validity_options(bad, message):
 
 @pytest.mark.parametrize("n, ties", [(3, False), (7, True), (13, False), (13, True), (40, True)])
 def test_kendall_tau_equals_scipys_tau_b(n, ties):
-    from scipy.stats import kendalltau
-
-    from more.core import kendall_tau
-
     rng = np.random.default_rng(n)
     x = rng.standard_normal(n)
     y = x + rng.standard_normal(n)

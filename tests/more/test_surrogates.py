@@ -5,6 +5,7 @@ import pytest
 
 from more import BLR, LS, RLS, SamplePool
 from more.features import Quadratic, n_features, quadratic_features
+from more.ls import loo_residuals
 from more.surrogate import locality_weights
 
 
@@ -161,8 +162,6 @@ def test_bad_locality(cls):
 
 
 def test_loo_residuals_equal_refits_without_each_sample():
-    from more.ls import loo_residuals
-
     d = 2
     X, pool = random_pool(8, d, 25)
     H, y = quadratic_features(X), pool.y
