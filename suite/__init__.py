@@ -13,15 +13,15 @@ __version__ = "0.1.0"
 
 # ``load`` and ``objective`` import their packages when called: ``import suite.errors`` (which
 # ``renders`` does before it settles the GL backend) must not import MuJoCo.
-def load(name: str, seed: int | None = None):
+def load(name: str, seed: int | None = None, instance: int = 1):
     """The dm_control environment of reaching task ``name`` (see :mod:`suite.tasks`)."""
     from suite import tasks
 
-    return tasks.load(name, seed=seed)
+    return tasks.load(name, seed=seed, instance=instance)
 
 
-def objective(name: str, seed: int | None = None, **options):
+def objective(name: str, seed: int | None = None, instance: int = 1, **options):
     """The black-box objective ``name`` (see :mod:`suite.objectives`)."""
     from suite.objectives import objective as make
 
-    return make(name, seed=seed, **options)
+    return make(name, seed=seed, instance=instance, **options)

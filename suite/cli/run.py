@@ -3,11 +3,12 @@
 ::
 
     reach run [PRESET | --config FILE.toml] [--tasks ...] [--optimizers ...] [--seeds 0-9]
+              [--instances 1-15]
               [--budget EPISODES] [--engine local|ray] [--workers N] [--address ADDR]
               [--out DIR] [--no-render]
 
 Without PRESET and ``--config`` the ``quick`` preset is the base. ``--tasks``,
-``--optimizers``, ``--seeds`` and ``--budget`` override the preset or file (see
+``--optimizers``, ``--seeds``, ``--instances`` and ``--budget`` override the preset or file (see
 :func:`suite.runner.config.apply_overrides`). A sweep started again in the same ``--out``
 skips its finished runs; a folder that holds another sweep is refused. ``DIR/leaderboard.md``
 is rewritten after every run; at the end ``DIR/plots/*.png`` and, unless ``--no-render``,
@@ -28,7 +29,13 @@ from suite.errors import ReachError
 from suite.report.leaderboard import write_leaderboard
 from suite.report.page import write_report_page
 from suite.report.plots import write_plots
-from suite.runner.config import apply_overrides, load_config, parse_budget, parse_seeds
+from suite.runner.config import (
+    apply_overrides,
+    load_config,
+    parse_budget,
+    parse_instances,
+    parse_seeds,
+)
 from suite.runner.engines import interrupt_on_sigterm
 from suite.runner.manifest import Manifest
 from suite.runner.presets import PRESETS, preset
@@ -55,6 +62,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="optimisers: built-in names (more-rls, cmaes, bobyqa, ...), "
                         "module:factory plug-ins or installed reach_bench.optimizers entry points")
     parser.add_argument("--seeds", metavar="SEEDS", help="seeds: '0-9', '0,1,2', '0-4,7'")
+    parser.add_argument("--instances", metavar="INSTANCES",
+                        help="problem instances of every task: '1-15', '1,3' (1: the task as "
+                        "published; docs/instances.md)")
     parser.add_argument("--budget", metavar="EPISODES", help="episodes per run (all tasks)")
     parser.add_argument("--engine", choices=("local", "ray"), default="local",
                         help="local processes (default) or Ray tasks")
@@ -142,6 +152,8 @@ def run(args: argparse.Namespace) -> int:
     config = apply_overrides(
         config, tasks=_names(args.tasks), optimizers=_names(args.optimizers),
         seeds=parse_seeds(args.seeds, "--seeds") if args.seeds is not None else None,
+        instances=(parse_instances(args.instances, "--instances")
+                   if args.instances is not None else None),
         budget=_budget(args.budget),
     )
     specs = config.runs()
@@ -149,6 +161,7 @@ def run(args: argparse.Namespace) -> int:
     _check_out_dir(out)
     command = shlex.join(["reach", *(args.argv or [])])
     overridden = any(v is not None for v in (args.tasks, args.optimizers, args.seeds,
+                                             args.instances,
                                              args.budget))
     name = f"{config.name}, overridden on the command line" if overridden else config.name
     manifest = Manifest.of(name, config.description, specs, command=command)

@@ -24,24 +24,26 @@ def objective_names() -> list[str]:
     return list(tasks.TASKS) + [f"{n}-<dim>[-noisy]" for n in testfunctions.FUNCTIONS]
 
 
-def objective(name: str, seed: int | None = None, **options):
+def objective(name: str, seed: int | None = None, instance: int = 1, **options):
     """The objective called ``name``: a reaching task or a test function.
 
     Args:
         name: a task (``viapoint``, ``hole``, ``viapoint-noisy``) or a test function with its
             dimension (``rosenbrock-15``, ``sphere-10-noisy``).
         seed: seeds the noise of noisy objectives.
+        instance: the problem instance (1: the task as published; see
+            :mod:`suite.tasks.instances` and, for test functions, :mod:`.testfunctions`).
         options: task options (``nthread``, ``learn_goal``, ``start``); test functions take none.
     """
     if name in tasks.TASKS:
-        return ReachingObjective(name, seed=seed, **options)
+        return ReachingObjective(name, seed=seed, instance=instance, **options)
     base = name.split("-")[0] if isinstance(name, str) else ""
     if base in testfunctions.FUNCTIONS:
         if options:
             raise ReachError(
                 f"options: test function {name!r} takes no options, got {sorted(options)}"
             )
-        return testfunctions.make_test_function(name, seed=seed)
+        return testfunctions.make_test_function(name, seed=seed, instance=instance)
     candidates = list(tasks.TASKS) + [
         name.replace(base, fn, 1) if base else fn for fn in testfunctions.FUNCTIONS
     ]

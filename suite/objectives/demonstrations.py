@@ -29,7 +29,7 @@ from scipy.optimize import least_squares
 
 from suite import kinematics
 from suite.tasks import hole
-from suite.tasks.spec import EPISODE_STEPS, START_POSTURE
+from suite.tasks.spec import EPISODE_STEPS, START_POSTURE, ReachingSpec
 
 ABOVE_HOLE = 0.6  # m above the floor where the descent starts
 SWING_STEPS = 120
@@ -62,13 +62,19 @@ def _ik_tip_down(tip: np.ndarray, guess: np.ndarray) -> np.ndarray:
 _HOLE_POSTURE_GUESS = np.array([1.4487, -0.7677, -1.1720, -0.8584, -0.2214])
 
 
+def hole_demonstration(spec: ReachingSpec = hole.SPEC) -> np.ndarray:
+    """Desired joint positions ``(T, 5)`` of steps 1..T of the hole demonstration of the
+    hole task ``spec`` (any instance: the hole's centre and the target come from its
+    waypoint)."""
+    x, y = spec.waypoints[0].target
+    return _hole_demonstration(float(x), float(y))
+
+
 @functools.cache
-def hole_demonstration() -> np.ndarray:
-    """Desired joint positions ``(T, 5)`` of steps 1..T of the hole demonstration."""
+def _hole_demonstration(x: float, target_y: float) -> np.ndarray:
     start = np.asarray(START_POSTURE)
-    x = hole.HOLE_CENTRE_X
     above = _ik_tip_down(np.array([x, ABOVE_HOLE]), _HOLE_POSTURE_GUESS)
-    target_y = hole.TARGET.target[1] + SHORTFALL
+    target_y = target_y + SHORTFALL
     path = []
     for t in range(1, EPISODE_STEPS + 1):
         if t <= SWING_STEPS:
@@ -83,4 +89,5 @@ def hole_demonstration() -> np.ndarray:
 
 
 DEMONSTRATIONS = {"hole": hole_demonstration}
-"""Task name -> function returning its demonstration (tasks not listed start from rest)."""
+"""Task name -> function of the task's spec returning its demonstration (tasks not listed
+start from rest)."""

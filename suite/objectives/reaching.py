@@ -94,6 +94,7 @@ class ReachingObjective:
 
     Args:
         task: a task name of :data:`suite.tasks.TASKS`.
+        instance: the task's instance (:mod:`suite.tasks.instances`; 1: as published).
         seed: seeds the actuation noise of noisy tasks (one ``numpy`` Generator); every
             call draws fresh noise for each episode, so the same seed repeats the same
             sequence of returns. Ignored by noise-free tasks, which are deterministic.
@@ -107,12 +108,14 @@ class ReachingObjective:
         self,
         task: str,
         seed: int | None = None,
+        instance: int = 1,
         nthread: int | None = None,
         learn_goal: bool = False,
         start: str = "demonstration",
     ) -> None:
-        self.spec = get_spec(task)
+        self.spec = get_spec(task, instance)
         self.name = task
+        self.instance = self.spec.instance
         self.nthread = int(nthread) if nthread is not None else (os.cpu_count() or 1)
         if self.nthread < 1:
             raise ReachError(f"nthread: expected a positive integer, got {nthread!r}")
@@ -140,7 +143,7 @@ class ReachingObjective:
             raise ReachError(f"start: expected 'demonstration' or 'rest', got {start!r}")
         self._initial_mean, self._initial_sigma = np.zeros(self.dim), 1.0
         if start == "demonstration" and task in DEMONSTRATIONS:
-            demo = DEMONSTRATIONS[task]()
+            demo = DEMONSTRATIONS[task](self.spec)
             # with learn_goal, imitate() also sets the goal offsets to the demo's end posture
             self._initial_mean, self._initial_sigma = self.dmp.imitate(demo), 0.1
 

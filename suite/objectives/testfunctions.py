@@ -14,6 +14,13 @@ ellipsoid       sum 10^(6 (i-1)/(d-1)) x_i^2                                 1  
 rastrigin       10 d + sum x_i^2 - 10 cos(2 pi x_i)                          3         2
 ==============  ===========================================================  ========  =====
 
+Instances (as COCO's): instance 1 is the function as written; instance ``k >= 2`` moves
+the optimum by a shift ``s`` drawn uniformly from ``[-1, 1]^d`` with
+``numpy.random.default_rng(k)``, ``f_k(x) = f(x - s)``, from the same initial mean, so
+that a deterministic optimiser meets a different problem on every instance (COCO draws
+its optima from ``[-4, 4]^d``; the narrower box keeps the start's distance to the optimum
+of the order of the function's own scale).
+
 Noisy variants add i.i.d. Gaussian noise of standard deviation ``noise_std`` (default
 ``NOISE_STD = 0.1``) to every return, drawn from a ``numpy.random.Generator`` made from the
 ``seed`` given at construction: the same seed gives the same noise sequence.
@@ -28,6 +35,7 @@ import numpy as np
 
 from suite.errors import ReachError, as_finite_array, unknown_name
 from suite.objectives.evaluation import Evaluation, TargetLadder
+from suite.tasks.instances import check_instance
 
 NOISE_STD = 0.1
 MAX_DIM = 10_000  # a MORE surrogate at d = 100 already needs 0.5 GB (docs/bench-scaling.md)
@@ -88,6 +96,7 @@ class TestFunction:
         noisy: bool = False,
         seed: int | None = None,
         noise_std: float = NOISE_STD,
+        instance: int = 1,
     ) -> None:
         if function not in FUNCTIONS:
             raise unknown_name("test function", function, FUNCTIONS)
@@ -105,6 +114,9 @@ class TestFunction:
         self.initial_mean = np.full(self.dim, mean)
         self.initial_sigma = sigma
         self._rng = np.random.default_rng(seed) if self.noisy else None
+        self.instance = check_instance(instance)
+        self.shift = (np.zeros(self.dim) if self.instance == 1
+                      else np.random.default_rng(self.instance).uniform(-1.0, 1.0, self.dim))
 
     def __repr__(self) -> str:
         return f"TestFunction({self.name!r})"
@@ -113,8 +125,9 @@ class TestFunction:
         return as_finite_array(thetas, "thetas", (None, self.dim))
 
     def f(self, thetas) -> np.ndarray:
-        """Noise-free function values (B,) (minimum ``f_min = 0``)."""
-        return self._fn(self._check(thetas))
+        """Noise-free function values (B,) (minimum ``f_min = 0``, at the instance's shift)."""
+        X = self._check(thetas)
+        return self._fn(X - self.shift if self.instance > 1 else X)
 
     def evaluate(self, thetas) -> Evaluation:
         """Returns ``-f`` (noisy for ``-noisy``), errors ``f - f*`` (noise-free) and solved
@@ -149,8 +162,9 @@ def describe() -> dict[str, str]:
     }
 
 
-def make_test_function(name: str, seed: int | None = None) -> TestFunction:
-    """``make_test_function("rosenbrock-15")``; ``seed`` drives the noise of ``-noisy`` ones."""
+def make_test_function(name: str, seed: int | None = None, instance: int = 1) -> TestFunction:
+    """``make_test_function("rosenbrock-15")``; ``seed`` drives the noise of ``-noisy`` ones,
+    ``instance`` the optimum's shift (module doc)."""
     m = _NAME.match(name) if isinstance(name, str) else None
     if m is None or m["fn"] not in FUNCTIONS:
         fn = m["fn"] if m else str(name)
@@ -163,4 +177,5 @@ def make_test_function(name: str, seed: int | None = None) -> TestFunction:
             f"test function: expected a name like 'rosenbrock-15' or 'sphere-10-noisy', "
             f"got {name!r}{hint} (known: {', '.join(known)})"
         )
-    return TestFunction(m["fn"], int(m["dim"]), noisy=bool(m["noisy"]), seed=seed)
+    return TestFunction(m["fn"], int(m["dim"]), noisy=bool(m["noisy"]), seed=seed,
+                        instance=instance)

@@ -4,6 +4,7 @@ A configuration (TOML)::
 
     description = "what this sweep is for"   # optional
     seeds = "0-2"                            # "0-9", "0,1,2", "0-4,7", 3 or [0, 1, 2]
+    instances = "1-5"                        # problem instances, as seeds (default 1)
     optimizers = ["more-rls", "cmaes"]       # default: every optimiser of more.OPTIMIZERS
     budget = 1000                            # episodes per run, the default of each group
     objective = { learn_goal = true }        # optional: objective options (part of a run's key)
@@ -11,7 +12,7 @@ A configuration (TOML)::
     [[sweep]]                                # one or more groups of tasks
     tasks = ["viapoint", "hole"]
     budget = 1000                            # optional: overrides the default above
-    # seeds = ..., optimizers = ..., objective = {...}   # optional: override the defaults
+    # seeds = ..., instances = ..., optimizers = ..., objective = {...}   # optional overrides
 
     [[sweep]]
     tasks = ["rosenbrock-8"]
@@ -34,9 +35,11 @@ from more import OPTIMIZERS
 from more.registry import is_available
 from suite.errors import ReachError
 from suite.runner.spec import RunSpec
+from suite.tasks.instances import MAX_INSTANCE
 
-TOP_KEYS = ("description", "seeds", "optimizers", "budget", "objective", "tasks", "sweep")
-GROUP_KEYS = ("tasks", "budget", "seeds", "optimizers", "objective")
+TOP_KEYS = ("description", "seeds", "instances", "optimizers", "budget", "objective", "tasks",
+            "sweep")
+GROUP_KEYS = ("tasks", "budget", "seeds", "instances", "optimizers", "objective")
 OBJECTIVE_KEYS = ("learn_goal", "start")
 MAX_SEED = 2**32 - 1  # numpy's SeedSequence entropy word; larger seeds are not more random
 MAX_SEEDS = 100_000  # seeds in one sweep
@@ -54,13 +57,14 @@ class OptimizerChoice:
 
 @dataclass
 class Group:
-    """Tasks that share optimisers, seeds and a budget."""
+    """Tasks that share optimisers, instances, seeds and a budget."""
 
     tasks: list[str]
     optimizers: list[OptimizerChoice]
     seeds: list[int]
     budget: int | None
     objective_options: dict[str, Any] = field(default_factory=dict)
+    instances: list[int] = field(default_factory=lambda: [1])
 
 
 @dataclass
@@ -74,7 +78,8 @@ class SweepConfig:
     default_budget: int | None = None
 
     def runs(self) -> list[RunSpec]:
-        """Every run of the sweep (duplicates removed), grouped by task, seed-major."""
+        """Every run of the sweep (duplicates removed), grouped by task, instance-major, then
+        seed."""
         seen: set = set()
         out: list[RunSpec] = []
         for group in self.groups:
@@ -84,19 +89,32 @@ class SweepConfig:
                     f"tasks {', '.join(group.tasks)}, got none (set it in the file or --budget)"
                 )
             for task in group.tasks:
-                for seed in group.seeds:
-                    for opt in group.optimizers:
-                        spec = RunSpec(task, opt.name, seed, group.budget, dict(opt.options),
-                                       dict(group.objective_options))
-                        if spec.key not in seen:
-                            seen.add(spec.key)
-                            out.append(spec)
+                for instance in group.instances:
+                    for seed in group.seeds:
+                        for opt in group.optimizers:
+                            spec = RunSpec(task, opt.name, seed, group.budget, dict(opt.options),
+                                           dict(group.objective_options), instance)
+                            if spec.key not in seen:
+                                seen.add(spec.key)
+                                out.append(spec)
         return out
 
 
 def parse_seeds(value: Any, where: str = "seeds") -> list[int]:
-    """Seeds from ``"0-9"``, ``"0,1,2"``, ``"0-4,7"``, an int or a list of ints."""
-    expected = "seeds like '0-9', '0,1,2' or a list of integers >= 0"
+    """Seeds from ``"0-9"``, ``"0,1,2"``, ``"0-4,7"``, an int or a list of ints (>= 0)."""
+    return _integer_set(value, where, "seeds", 0, MAX_SEED)
+
+
+def parse_instances(value: Any, where: str = "instances") -> list[int]:
+    """Problem instances from ``"1-15"``, ``"1,3"``, an int or a list of ints (>= 1)."""
+    return _integer_set(value, where, "instances", 1, MAX_INSTANCE)
+
+
+def _integer_set(value: Any, where: str, what: str, lowest: int, highest: int) -> list[int]:
+    """Sorted distinct integers in ``lowest..highest`` from a range text, an int or a list."""
+    example = "'0-9', '0,1,2'" if lowest == 0 else "'1-15', '1,2,3'"
+    expected = f"{what} like {example} or a list of integers >= {lowest}"
+    bounds = f"{what} in {lowest}-{highest}, at most {MAX_SEEDS} of them"
     if isinstance(value, bool):
         raise ReachError(f"{where}: expected {expected}, got {value!r}")
     if isinstance(value, int):
@@ -116,17 +134,15 @@ def parse_seeds(value: Any, where: str = "seeds") -> list[int]:
                 raise ReachError(f"{where}: expected {expected}, got {value!r}") from None
             if b < a:
                 raise ReachError(f"{where}: range {part!r} runs backwards (expected a-b, a <= b)")
-            if b > MAX_SEED or b - a + 1 + len(values) > MAX_SEEDS:
-                raise ReachError(f"{where}: expected seeds in 0-{MAX_SEED}, at most {MAX_SEEDS} "
-                                 f"of them, got {value!r}")
+            if b > highest or b - a + 1 + len(values) > MAX_SEEDS:
+                raise ReachError(f"{where}: expected {bounds}, got {value!r}")
             values.extend(range(a, b + 1))
     else:
         raise ReachError(f"{where}: expected {expected}, got {value!r} ({type(value).__name__})")
-    if not values or any(v < 0 for v in values):
+    if not values or any(v < lowest for v in values):
         raise ReachError(f"{where}: expected {expected}, got {value!r}")
-    if any(v > MAX_SEED for v in values) or len(values) > MAX_SEEDS:
-        raise ReachError(f"{where}: expected seeds in 0-{MAX_SEED}, at most {MAX_SEEDS} of "
-                         f"them, got {value!r}")
+    if any(v > highest for v in values) or len(values) > MAX_SEEDS:
+        raise ReachError(f"{where}: expected {bounds}, got {value!r}")
     return sorted(dict.fromkeys(values))
 
 
@@ -221,6 +237,8 @@ def parse_config(data: dict[str, Any], name: str, source: str) -> SweepConfig:
     if not isinstance(description, str):
         raise ReachError(f"{source}: key 'description': expected a string, got {description!r}")
     seeds = parse_seeds(data["seeds"], f"{source}: key 'seeds'") if "seeds" in data else [0]
+    instances = (parse_instances(data["instances"], f"{source}: key 'instances'")
+                 if "instances" in data else [1])
     optimizers = (_optimizers(data["optimizers"], source, "optimizers")
                   if "optimizers" in data else _all_optimizers())
     budget = parse_budget(data["budget"], f"{source}: key 'budget'") if "budget" in data else None
@@ -252,6 +270,8 @@ def parse_config(data: dict[str, Any], name: str, source: str) -> SweepConfig:
             objective_options=(parse_objective_options(table["objective"], source,
                                                        f"{prefix}objective")
                                if "objective" in table else dict(objective)),
+            instances=(parse_instances(table["instances"], f"{source}: key '{prefix}instances'")
+                       if "instances" in table else instances),
         ))
     return config
 
@@ -276,8 +296,10 @@ def apply_overrides(
     optimizers: list[str] | None = None,
     seeds: list[int] | None = None,
     budget: int | None = None,
+    instances: list[int] | None = None,
 ) -> SweepConfig:
-    """The configuration with the command line's ``--tasks/--optimizers/--seeds/--budget``.
+    """The configuration with the command line's ``--tasks/--optimizers/--seeds/--instances/
+    --budget``.
 
     ``--tasks`` replaces the tasks: each keeps the group (budget, optimisers, seeds) that
     lists it; a task no group lists gets the file's default ``budget``, ``optimizers`` and
@@ -290,9 +312,10 @@ def apply_overrides(
             home = next((g for g in groups if task in g.tasks), None)
             if home is None:
                 home = Group([], groups[0].optimizers if groups else _all_optimizers(),
-                             groups[0].seeds if groups else [0], config.default_budget)
+                             groups[0].seeds if groups else [0], config.default_budget,
+                             instances=list(groups[0].instances) if groups else [1])
             new.append(Group([task], home.optimizers, home.seeds, home.budget,
-                             dict(home.objective_options)))
+                             dict(home.objective_options), list(home.instances)))
         groups = new
     out = []
     for g in groups:
@@ -302,6 +325,7 @@ def apply_overrides(
             seeds=seeds if seeds is not None else g.seeds,
             budget=budget if budget is not None else g.budget,
             objective_options=dict(g.objective_options),
+            instances=instances if instances is not None else g.instances,
         ))
     return SweepConfig(config.name, config.source, config.description, out,
                        budget if budget is not None else config.default_budget)

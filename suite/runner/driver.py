@@ -50,6 +50,10 @@ class RunLoop:
         stop_reason: ``"budget"``, ``"final target"`` or the optimiser's reason, once the
             loop ended.
         time_evaluate, time_optimizer: seconds in the objective / in ask, tell and stop.
+        cpu_optimizer: CPU seconds of this process in ask, tell and stop (every thread,
+            BLAS included: the optimiser's own cost).
+        hit_times: ``{target: seconds since the loop started at the end of the iteration
+            that first reached it, or None}``.
         final_return: mean return of the last iteration.
     """
 
@@ -72,9 +76,11 @@ class RunLoop:
         self.best_error = math.inf
         self.final_return: float | None = None
         self.hits: dict[float, int | None] = {t: None for t in self.ladder.targets}
+        self.hit_times: dict[float, float | None] = {t: None for t in self.ladder.targets}
         self.stop_reason: str | None = None
         self.time_evaluate = 0.0
         self.time_optimizer = 0.0
+        self.cpu_optimizer = 0.0
 
     @property
     def solved_at(self) -> int | None:
@@ -82,42 +88,49 @@ class RunLoop:
         return self.hits[self.ladder.headline]
 
     def __iter__(self) -> Iterator[IterationRecord]:
-        clock, opt = self.clock, self.optimizer
+        clock, cpu, opt = self.clock, time.process_time, self.optimizer
         t_start = clock()
         while True:
-            t0 = clock()
+            t0, c0 = clock(), cpu()
             X = opt.ask()
-            t1 = clock()
+            t1, c1 = clock(), cpu()
             self.time_optimizer += t1 - t0
+            self.cpu_optimizer += c1 - c0
             if self.episodes + len(X) > self.budget:
                 self.stop_reason = "budget"
                 return
             result = self.objective.evaluate(X)
-            t2 = clock()
+            t2, c2 = clock(), cpu()
             returns = np.asarray(result.returns, dtype=np.float64)
             errors = np.asarray(result.errors, dtype=np.float64)
             opt.tell(X, returns)
             t3 = clock()
+            self.cpu_optimizer += cpu() - c2
             self.time_evaluate += t2 - t1
             self.time_optimizer += t3 - t2
             self._book(X, returns, errors)
             mean_norm, sigma, entropy = distribution_stats(np.asarray(opt.mean),
                                                            np.asarray(opt.cov))
+            now = clock() - t_start
+            for target, hit in self.hits.items():
+                if hit is not None and self.hit_times[target] is None:
+                    self.hit_times[target] = now
             yield IterationRecord(
                 iteration=self.iterations, episodes=self.episodes,
                 best_return=float(returns.max()), mean_return=float(returns.mean()),
                 best_so_far=self.best_return, error=float(errors.min()),
                 error_episode=self.episodes - len(X) + int(np.argmin(errors)) + 1,
                 error_so_far=self.best_error, mean_norm=mean_norm, sigma=sigma,
-                entropy=entropy, wall_time=clock() - t_start,
+                entropy=entropy, wall_time=now,
             )
             self.iterations += 1
             if self.stop_at_final_target and self.hits[self.ladder.targets[-1]] is not None:
                 self.stop_reason = "final target"
                 return
-            t4 = clock()
+            t4, c4 = clock(), cpu()
             reason = opt.stop()
             self.time_optimizer += clock() - t4
+            self.cpu_optimizer += cpu() - c4
             if reason:
                 self.stop_reason = str(reason)
                 return

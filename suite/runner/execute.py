@@ -38,12 +38,13 @@ class RunResult:
     summary: RunSummary | None = None
 
 
-def build_objective(task: str, seed: int | None, options: dict[str, Any] | None = None) -> Any:
+def build_objective(task: str, seed: int | None, options: dict[str, Any] | None = None,
+                    instance: int = 1) -> Any:
     """The objective of ``task``; reaching tasks on one rollout thread (one core per worker)."""
     options = dict(options or {})
     if is_reaching_task(task):
         options.setdefault("nthread", 1)
-    return suite.objective(task, seed=seed, **options)
+    return suite.objective(task, seed=seed, instance=instance, **options)
 
 
 def build_optimizer(spec: RunSpec, obj: Any, seed: int | None) -> Any:
@@ -67,7 +68,8 @@ def summarize(loop: RunLoop, dim: int) -> RunSummary:
         best_return=None if loop.best_theta is None else loop.best_return,
         final_return=loop.final_return, best_error=loop.best_error, solved_at=loop.solved_at,
         best_theta=loop.best_theta, stop_reason=loop.stop_reason, hits=dict(loop.hits),
-        time_evaluate=loop.time_evaluate, time_optimizer=loop.time_optimizer,
+        hit_times=dict(loop.hit_times), time_evaluate=loop.time_evaluate,
+        time_optimizer=loop.time_optimizer, cpu_optimizer=loop.cpu_optimizer,
     )
 
 
@@ -87,7 +89,7 @@ def execute_run(spec: RunSpec, sink: Any = None, token: Any = None) -> RunResult
     obj = loop = None
     try:
         objective_seed, optimizer_seed = derive_seeds(spec.seed)
-        obj = build_objective(spec.task, objective_seed, spec.objective_options)
+        obj = build_objective(spec.task, objective_seed, spec.objective_options, spec.instance)
         loop = iterate(build_optimizer(spec, obj, optimizer_seed), obj, spec.budget,
                        stop_at_final_target=True)
         for record in loop:

@@ -34,6 +34,7 @@ class RunKey:
 
     Attributes:
         task: the objective's name.
+        instance: the problem instance of the task (:mod:`suite.tasks.instances`).
         optimizer: the optimiser's name (or ``module:factory``).
         options: canonical JSON of the optimiser options (:func:`canonical_options`).
         objective_options: canonical JSON of the objective options (``learn_goal`` ...).
@@ -47,6 +48,7 @@ class RunKey:
     objective_options: str
     seed: int
     budget: int
+    instance: int = 1
 
     @property
     def options_dict(self) -> dict[str, Any]:
@@ -67,15 +69,15 @@ class RunKey:
         return options_label(self.optimizer, self.options_dict)
 
     def label(self) -> str:
-        """``task[objective options]/optimizer[options]/seed N``, for progress and errors."""
+        """``task[objective options]/iK/optimizer[options]/seed N``, for progress and errors."""
         obj = "" if self.objective_options == "{}" else self.objective_options
         opts = "" if self.options == "{}" else self.options
-        return f"{self.task}{obj}/{self.optimizer}{opts}/seed {self.seed}"
+        return f"{self.task}{obj}/i{self.instance}/{self.optimizer}{opts}/seed {self.seed}"
 
     def as_dict(self) -> dict[str, Any]:
-        return {"task": self.task, "optimizer": self.optimizer, "options": self.options,
-                "objective_options": self.objective_options, "seed": self.seed,
-                "budget": self.budget}
+        return {"task": self.task, "instance": self.instance, "optimizer": self.optimizer,
+                "options": self.options, "objective_options": self.objective_options,
+                "seed": self.seed, "budget": self.budget}
 
 
 @dataclass(frozen=True)
@@ -130,7 +132,12 @@ class RunSummary:
         ended: Unix time of the end.
         time_total, time_evaluate, time_optimizer: seconds in the worker, in all, in the
             objective, in ``ask``/``tell``/``stop`` (the rest is the runner's overhead).
+        cpu_optimizer: CPU seconds of the worker's process (all its threads: BLAS
+            included) in ``ask``/``tell``/``stop``: the optimiser's own cost, COCO's timing
+            experiment per episode when divided by ``episodes``.
         hits: ``{target: first episode reaching it or None}`` over the task's ladder.
+        hit_times: ``{target: seconds since the run started when it was first reached}``
+            (wall time at the end of the iteration that reached it).
     """
 
     status: str
@@ -148,7 +155,9 @@ class RunSummary:
     time_total: float | None = None
     time_evaluate: float | None = None
     time_optimizer: float | None = None
+    cpu_optimizer: float | None = None
     hits: dict[float, int | None] = field(default_factory=dict)
+    hit_times: dict[float, float | None] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -170,6 +179,11 @@ class RunRow:
         """Episodes this run spent until ``target`` (all it spent if never reached)."""
         hit = self.summary.hits.get(target)
         return int(hit) if hit is not None else int(self.summary.episodes or 0)
+
+    def seconds_until(self, target: float) -> float:
+        """Wall seconds this run spent until ``target`` (all of them if never reached)."""
+        t = self.summary.hit_times.get(target)
+        return float(t) if t is not None else float(self.summary.time_total or 0.0)
 
     @property
     def best_error(self) -> float:

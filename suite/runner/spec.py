@@ -1,4 +1,5 @@
-"""What a run is: ``(task, objective options, optimizer, options, seed, budget)``, and its seeds.
+"""What a run is: ``(task, instance, objective options, optimizer, options, seed, budget)``,
+and its seeds.
 
 One seed drives a run: :func:`derive_seeds` turns it into the objective's noise seed and
 the optimiser's seed through :class:`numpy.random.SeedSequence`, so both streams are
@@ -27,6 +28,7 @@ class RunSpec:
         seed: the one seed of the run.
         budget: episodes (objective evaluations) the run may spend.
         objective_options: options of the objective (``learn_goal``, ``start``).
+        instance: the task's problem instance (1: as published).
     """
 
     task: str
@@ -35,18 +37,19 @@ class RunSpec:
     budget: int
     options: dict[str, Any] = field(default_factory=dict, hash=False)
     objective_options: dict[str, Any] = field(default_factory=dict, hash=False)
+    instance: int = 1
 
     @property
     def key(self) -> RunKey:
         """The run's identity in the results store."""
         return RunKey(self.task, self.optimizer, canonical_options(self.options),
                       canonical_options(self.objective_options), int(self.seed),
-                      int(self.budget))
+                      int(self.budget), int(self.instance))
 
     @classmethod
     def from_key(cls, key: RunKey) -> RunSpec:
         return cls(key.task, key.optimizer, key.seed, key.budget, json.loads(key.options),
-                   json.loads(key.objective_options))
+                   json.loads(key.objective_options), key.instance)
 
     def label(self) -> str:
         return self.key.label()

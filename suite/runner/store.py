@@ -12,8 +12,8 @@ built from those dataclasses and rows are read back by column name:
 ``iterations``
     one row per iteration of a run: the :class:`IterationRecord` fields.
 ``target_hits``
-    per run and target of its task's ladder, the first episode that reached it (NULL:
-    never); written with the run's end.
+    per run and target of its task's ladder, the first episode that reached it and the
+    run's wall time then (NULL: never); written with the run's end.
 ``manifest``
     what produced the folder: the sweep's configuration and runs, the command line, the
     versions (:mod:`suite.runner.manifest`).
@@ -45,11 +45,12 @@ import numpy as np
 from suite.errors import ReachError
 from suite.runner.records import IterationRecord, RunKey, RunRow, RunSummary, canonical_options
 
-SCHEMA_VERSION = 2
+SCHEMA_VERSION = 3  # 3: instances in the run key, CPU time, wall time per hit
 RESULTS_FILE = "results.sqlite"
 
 KEY_FIELDS = tuple(f.name for f in fields(RunKey))
-SUMMARY_FIELDS = tuple(f.name for f in fields(RunSummary) if f.name not in ("status", "hits"))
+SUMMARY_FIELDS = tuple(f.name for f in fields(RunSummary)
+                       if f.name not in ("status", "hits", "hit_times"))
 ITERATION_FIELDS = tuple(f.name for f in fields(IterationRecord))
 
 
@@ -86,7 +87,7 @@ def _schema() -> str:
         f"CREATE TABLE iterations (\n    {iterations}\n) WITHOUT ROWID;\n"
         "CREATE TABLE target_hits (\n"
         "    run_id INTEGER NOT NULL REFERENCES runs (id) ON DELETE CASCADE,\n"
-        "    target REAL NOT NULL,\n    episodes INTEGER,\n"
+        "    target REAL NOT NULL,\n    episodes INTEGER,\n    wall_time REAL,\n"
         "    PRIMARY KEY (run_id, target)\n) WITHOUT ROWID;\n"
         "CREATE TABLE manifest (\n    key TEXT PRIMARY KEY,\n    value TEXT NOT NULL\n);\n"
     )
@@ -96,7 +97,7 @@ SCHEMA = _schema()
 EXPECTED_COLUMNS: dict[str, tuple[str, ...]] = {
     "runs": ("id", *KEY_FIELDS, "status", "versions", "started", *SUMMARY_FIELDS),
     "iterations": ("run_id", *ITERATION_FIELDS),
-    "target_hits": ("run_id", "target", "episodes"),
+    "target_hits": ("run_id", "target", "episodes", "wall_time"),
     "manifest": ("key", "value"),
 }
 
@@ -264,8 +265,10 @@ class ResultsStore:
         with self.transaction() as db:
             self._insert_iterations(db, run_id, records)
             db.executemany(
-                "INSERT INTO target_hits (run_id, target, episodes) VALUES (?, ?, ?)",
-                [(run_id, float(t), e) for t, e in summary.hits.items()],
+                "INSERT INTO target_hits (run_id, target, episodes, wall_time) "
+                "VALUES (?, ?, ?, ?)",
+                [(run_id, float(t), e, summary.hit_times.get(t))
+                 for t, e in summary.hits.items()],
             )
             assignments = ", ".join(f"{f}=?" for f in SUMMARY_FIELDS)
             db.execute(f"UPDATE runs SET status=?, {assignments} WHERE id=?",
@@ -303,30 +306,35 @@ class ResultsStore:
 
     @_sqlite_errors
     def runs(
-        self, task: str | None = None, optimizer: str | None = None, status: str | None = None
+        self, task: str | None = None, optimizer: str | None = None, status: str | None = None,
+        instance: int | None = None,
     ) -> list[RunRow]:
         """Rows of ``runs`` (filtered) with their hits, ordered by their key."""
         filters = {k: v for k, v in (("task", task), ("optimizer", optimizer),
-                                     ("status", status)) if v is not None}
+                                     ("status", status), ("instance", instance))
+                   if v is not None}
         where = " AND ".join(f"{k}=?" for k in filters) or "1=1"
         rows = self._db.execute(
             f"SELECT * FROM runs WHERE {where} ORDER BY {', '.join(KEY_FIELDS)}",
             tuple(filters.values()),
         ).fetchall()
         hits: dict[int, dict[float, int | None]] = {}
+        times: dict[int, dict[float, float | None]] = {}
         for h in self._db.execute(
-            "SELECT run_id, target, episodes FROM target_hits WHERE run_id IN "
+            "SELECT run_id, target, episodes, wall_time FROM target_hits WHERE run_id IN "
             f"(SELECT id FROM runs WHERE {where}) ORDER BY run_id, target DESC",
             tuple(filters.values()),
         ):
             hits.setdefault(h["run_id"], {})[float(h["target"])] = h["episodes"]
-        return [self._row(r, hits.get(r["id"], {})) for r in rows]
+            times.setdefault(h["run_id"], {})[float(h["target"])] = h["wall_time"]
+        return [self._row(r, hits.get(r["id"], {}), times.get(r["id"], {})) for r in rows]
 
     @staticmethod
-    def _row(r: sqlite3.Row, hits: dict[float, int | None]) -> RunRow:
+    def _row(r: sqlite3.Row, hits: dict[float, int | None],
+             hit_times: dict[float, float | None]) -> RunRow:
         values = {f: r[f] for f in SUMMARY_FIELDS}
         values["best_theta"] = _theta_array(values["best_theta"])
-        summary = RunSummary(status=r["status"], hits=hits, **values)
+        summary = RunSummary(status=r["status"], hits=hits, hit_times=hit_times, **values)
         return RunRow(id=r["id"], key=RunKey(**{f: r[f] for f in KEY_FIELDS}),
                       status=r["status"], versions=json.loads(r["versions"]),
                       started=r["started"], summary=summary)

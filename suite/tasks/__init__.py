@@ -10,25 +10,27 @@ from __future__ import annotations
 from dm_control.rl import control
 
 from suite.errors import unknown_name
-from suite.tasks import hole, viapoint
+from suite.tasks.instances import PUBLISHED, check_instance, instance_spec
 from suite.tasks.spec import ReachingSpec
 from suite.tasks.task import ArmPhysics, ReachingTask, make_environment
 
-TASKS: dict[str, ReachingSpec] = {
-    spec.name: spec for spec in (viapoint.SPEC, viapoint.NOISY_SPEC, hole.SPEC)
-}
+TASKS: dict[str, ReachingSpec] = PUBLISHED
+"""Every task by name, at instance 1 (the task as published)."""
 
 
-def get_spec(name: str) -> ReachingSpec:
-    """The constants of task ``name``; unknown names raise a ValueError with close matches."""
+def get_spec(name: str, instance: int = 1) -> ReachingSpec:
+    """The constants of instance ``instance`` of task ``name``
+    (:mod:`suite.tasks.instances`); unknown names raise a ValueError with close matches."""
     if not isinstance(name, str) or name not in TASKS:
         raise unknown_name("task", str(name), TASKS)
-    return TASKS[name]
+    return instance_spec(name, instance)
 
 
-def load(name: str, seed: int | None = None) -> control.Environment:
-    """The dm_control ``Environment`` of task ``name`` (200 steps of 0.01 s)."""
-    return make_environment(get_spec(name), seed=seed)
+def load(name: str, seed: int | None = None, instance: int = 1) -> control.Environment:
+    """The dm_control ``Environment`` of instance ``instance`` of task ``name``
+    (200 steps of 0.01 s)."""
+    return make_environment(get_spec(name, instance), seed=seed)
 
 
-__all__ = ["TASKS", "ArmPhysics", "ReachingSpec", "ReachingTask", "get_spec", "load"]
+__all__ = ["TASKS", "ArmPhysics", "ReachingSpec", "ReachingTask", "check_instance",
+           "get_spec", "load"]

@@ -24,11 +24,13 @@ FLOOR_HALF_LENGTH = 7.0  # the floor spans x in [-7, 7]
 TARGET_CLEARANCE = 0.1
 
 
-def _floor_geometry() -> dict:
-    left_end, right_end = HOLE_CENTRE_X - HOLE_WIDTH / 2, HOLE_CENTRE_X + HOLE_WIDTH / 2
+def floor_geometry(centre_x: float, width: float, depth: float) -> dict:
+    """``scene_edits`` of the floor's three boxes for a hole at ``centre_x`` of ``width``
+    and ``depth`` (the floor's top is y = 0; the slab is :data:`FLOOR_THICKNESS` deep)."""
+    left_end, right_end = centre_x - width / 2, centre_x + width / 2
     half_t = FLOOR_THICKNESS / 2
-    bottom_top = -HOLE_DEPTH
-    bottom_half = (FLOOR_THICKNESS - HOLE_DEPTH) / 2
+    bottom_top = -depth
+    bottom_half = (FLOOR_THICKNESS - depth) / 2
     return {
         "floor_left": {
             "pos": [(-FLOOR_HALF_LENGTH + left_end) / 2, -half_t, 0.0],
@@ -39,22 +41,28 @@ def _floor_geometry() -> dict:
             "size": [(FLOOR_HALF_LENGTH - right_end) / 2, half_t, 0.1],
         },
         "hole_bottom": {
-            "pos": [HOLE_CENTRE_X, bottom_top - bottom_half, 0.0],
-            "size": [HOLE_WIDTH / 2, bottom_half, 0.1],
+            "pos": [centre_x, bottom_top - bottom_half, 0.0],
+            "size": [width / 2, bottom_half, 0.1],
         },
     }
 
 
-TARGET = Waypoint(step=200, target=(HOLE_CENTRE_X, -HOLE_DEPTH + TARGET_CLEARANCE), weight=1e4)
+def hole_spec(centre_x: float, width: float, depth: float, instance: int = 1) -> ReachingSpec:
+    """The hole task with its hole at ``centre_x``, ``width`` wide and ``depth`` deep."""
+    target = Waypoint(step=200, target=(centre_x, -depth + TARGET_CLEARANCE), weight=1e4)
+    return ReachingSpec(
+        name="hole",
+        description=f"tip into the hole (x = {centre_x:.3g}, {width:.3g} wide, {depth:.3g} "
+        "deep) in the floor at step 200; touching the floor or the hole ends the episode",
+        scene="hole.xml",
+        waypoints=(target,),
+        acceleration_weight=1e-4,
+        collision_penalty=1e4,
+        contact_sensors=("self_contact", "env_contact"),
+        scene_edits=floor_geometry(centre_x, width, depth),
+        instance=instance,
+    )
 
-SPEC = ReachingSpec(
-    name="hole",
-    description="tip into the hole (x = 2, 0.25 wide, 1 deep) in the floor at step 200; "
-    "touching the floor or the hole ends the episode",
-    scene="hole.xml",
-    waypoints=(TARGET,),
-    acceleration_weight=1e-4,
-    collision_penalty=1e4,
-    contact_sensors=("self_contact", "env_contact"),
-    scene_edits=_floor_geometry(),
-)
+
+SPEC = hole_spec(HOLE_CENTRE_X, HOLE_WIDTH, HOLE_DEPTH)
+TARGET = SPEC.waypoints[0]

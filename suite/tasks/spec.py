@@ -61,6 +61,7 @@ class ReachingSpec:
     episode_steps: int = EPISODE_STEPS  # control steps per episode
     start_posture: tuple[float, ...] = START_POSTURE  # joint angles at rest at step 0
     scene_edits: dict = field(default_factory=dict)  # element name -> attributes to set
+    instance: int = 1  # the instance number (suite.tasks.instances); 1 = the task as published
 
     @property
     def scene_path(self) -> Path:

@@ -24,24 +24,39 @@ from suite.tasks.spec import ReachingSpec, Waypoint
 VIA_POINT = Waypoint(step=100, target=(1.0, 1.0), weight=1e4)
 GOAL = Waypoint(step=200, target=(5.0, 0.0), weight=1e4)
 
-SPEC = ReachingSpec(
-    name="viapoint",
-    description="tip through the via-point (1, 1) at step 100 to the goal (5, 0) at step 200; "
-    "self-collision ends the episode",
-    scene="viapoint.xml",
-    waypoints=(VIA_POINT, GOAL),
-    acceleration_weight=1e-4,
-    collision_penalty=1e4,
-    contact_sensors=("self_contact",),
-)
 
-NOISY_SPEC = dataclasses.replace(
-    SPEC,
-    name="viapoint-noisy",
-    description="viapoint with Gaussian actuation noise (std 0.005 rad on every set-point), "
-    "drawn per episode from the seed",
-    # measured on a noise-free solution (tests/renders/data/viapoint_solved.npy, return
-    # -0.72): with std 0.005 rad it solves 35 % of 200 noisy episodes, mean return -37;
-    # with 0.02 rad 0.5 %, mean -586 (too noisy to rank anything)
-    action_noise_std=0.005,
-)
+
+def viapoint_spec(via: tuple[float, float], goal: tuple[float, float],
+                  instance: int = 1) -> ReachingSpec:
+    """The via-point task through ``via`` at step 100 to ``goal`` at step 200."""
+    return ReachingSpec(
+        name="viapoint",
+        description=f"tip through the via-point ({via[0]:.3g}, {via[1]:.3g}) at step 100 to "
+        f"the goal ({goal[0]:.3g}, {goal[1]:.3g}) at step 200; self-collision ends the episode",
+        scene="viapoint.xml",
+        waypoints=(dataclasses.replace(VIA_POINT, target=tuple(via)),
+                   dataclasses.replace(GOAL, target=tuple(goal))),
+        acceleration_weight=1e-4,
+        collision_penalty=1e4,
+        contact_sensors=("self_contact",),
+        instance=instance,
+    )
+
+
+SPEC = viapoint_spec(VIA_POINT.target, GOAL.target)
+
+
+def noisy(spec: ReachingSpec) -> ReachingSpec:
+    """``spec`` with the actuation noise of ``viapoint-noisy``."""
+    return dataclasses.replace(
+        spec,
+        name="viapoint-noisy",
+        description="viapoint with Gaussian actuation noise (std 0.005 rad on every set-point), "
+        "drawn per episode from the seed",
+        # measured on a noise-free solution (tests/renders/data/viapoint_solved.npy, return
+        # -0.72): with std 0.005 rad it solves 35 % of 200 noisy episodes, mean return -37;
+        # with 0.02 rad 0.5 %, mean -586 (too noisy to rank anything)
+        action_noise_std=0.005,
+    )
+
+NOISY_SPEC = noisy(SPEC)
