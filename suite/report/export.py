@@ -8,7 +8,8 @@ function a meta file ``IOHprofiler_f<id>_<name>.json`` and a data file
 optimiser with its options, a *function* a task with its objective options (and its
 budget where a folder holds several), ``raw_y`` the target error of
 :mod:`suite.objectives.targets` (largest waypoint error in metres, or ``f - f*``;
-minimised) and a run's instance its seed (plus one: IOH counts instances from 1). A
+minimised) and a run's instance the task's instance (:mod:`suite.tasks.instances`; the
+seeds of one instance are repeated runs of it, as COCO and IOH count them). A
 line is written at every episode that improved the best error; the store keeps the best
 episode of every iteration, which is each improvement. IOH readers split runs at
 evaluation 1, so a run whose first episode was not the best of its iteration (whose error
@@ -79,12 +80,12 @@ def export_ioh(store: ResultsStore, out_dir: str | Path) -> list[Path]:
         data_rel = Path(f"data_f{fid}_{function}") / f"IOHprofiler_f{fid}_DIM{dim}.dat"
         (folder / data_rel.parent).mkdir(parents=True, exist_ok=True)
         meta_runs, blocks = [], []
-        for r in sorted(runs, key=lambda r: r.key.seed):
+        for r in sorted(runs, key=lambda r: (r.key.instance, r.key.seed)):
             steps = improvements(store.iterations(r.id))
             lines = ["evaluations raw_y"] + [f"{e} {y:.10g}" for e, y in steps]
             blocks.append("\n".join(lines))
             best_e, best_y = steps[-1]
-            meta_runs.append({"instance": int(r.key.seed) + 1,
+            meta_runs.append({"instance": int(r.key.instance),
                               "evals": int(r.summary.episodes),
                               "best": {"evals": int(best_e), "y": best_y, "x": []}})
         (folder / data_rel).write_text("\n".join(blocks) + "\n", encoding="utf-8")

@@ -2,14 +2,25 @@
 
 Runs are grouped by everything that defines them, so that nothing mixes silently: one
 board per ``(task, objective options, budget)``, one entry per ``(optimizer, options)``
-in it. For each entry over its finished runs (:mod:`suite.report.performance`):
+in it, over every (instance, seed) pair it ran, as COCO aggregates over instances (a
+board can also show one instance: ``compute_leaderboard(store, instance=k)``). For each
+entry over its finished runs (:mod:`suite.report.performance`):
 
 * success at every target of the task's ladder (:mod:`suite.objectives.targets`) and the
   aRT there; the headline target (1 cm, or ``f - f* < 1e-8``) with its bootstrap
   confidence interval, and the stragglers there (runs that missed it or took more than 3x
   the median run: stalls that the aRT averages away);
 * median [IQR] of the best error a run reached (``inf`` for a run with no collision-free
-  episode) and of its best return.
+  episode) and of its best return;
+* time as well as episodes (COCO's timing experiment): the optimiser's own CPU time per
+  episode (median over runs of its ``ask``/``tell`` CPU seconds over its episodes) and the
+  wall time to the headline target, as an aRT in seconds;
+* whether it differs significantly from the next entry (:mod:`suite.report.significance`:
+  rank-sum test on runtimes, failures last, Bonferroni over the boards).
+
+Across the boards, the pooled ranking (:mod:`suite.report.pooled`) ranks the optimisers by
+the geometric mean of their aRT relative to the best per board, a failure counting as ten
+budgets, so that failing a task costs there.
 
 Ranking: by aRT at the headline target; ties (typically: nobody there) broken by the aRT
 at the hardest target where anyone on the board succeeded, then at the next easier ones,
@@ -23,9 +34,11 @@ import html
 import io
 import json
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from datetime import UTC, datetime
 from pathlib import Path
+
+import numpy as np
 
 from suite.errors import unknown_name
 from suite.objectives.evaluation import TargetLadder
@@ -38,6 +51,8 @@ from suite.report.performance import (
     quartiles,
     stragglers,
 )
+from suite.report.pooled import FAILURE_PENALTY, BoardResult, PooledEntry, pooled_ranking
+from suite.report.significance import ALPHA, Outcome, rank_sum_p, significant
 from suite.runner.records import RunRow, options_label
 from suite.runner.store import ResultsStore, open_results
 
@@ -59,6 +74,10 @@ class Entry:
     stragglers: int  # at the headline target: runs unsolved or beyond 3x the median run
     best_error: tuple[float, float, float]  # median, 25 %, 75 %
     best_return: tuple[float, float, float]
+    outcomes: tuple[Outcome, ...] = ()  # per run, at the headline target (significance)
+    cpu_per_episode: float = math.nan  # seconds: median over runs of the optimiser's CPU
+    seconds_to_headline: float = math.inf  # aRT in wall seconds at the headline target
+    p_next: float | None = None  # corrected p of the rank-sum test against the next entry
 
     @property
     def label(self) -> str:
@@ -75,20 +94,46 @@ class Board:
     budget: int
     ladder: TargetLadder
     entries: list[Entry]
+    instances: tuple[int, ...] = (1,)
+    seeds: tuple[int, ...] = ()
 
     @property
     def title(self) -> str:
         opts = "".join(f", {k}={v}" for k, v in sorted(self.objective_options.items()))
-        return f"{self.task}{opts} (budget {self.budget:,} episodes)"
+        return (f"{self.task}{opts} (budget {self.budget:,} episodes; instances "
+                f"{compact_range(self.instances)} x seeds {compact_range(self.seeds)})")
+
+    @property
+    def name(self) -> str:
+        """The board's short name in the pooled ranking."""
+        opts = "".join(f", {k}={v}" for k, v in sorted(self.objective_options.items()))
+        return f"{self.task}{opts} @ {self.budget:,}"
 
 
 @dataclass
 class Leaderboard:
-    """Every board of a results folder, its manifest and a note on runs left out."""
+    """Every board of a results folder, its manifest, the pooled ranking across the boards
+    and a note on runs left out."""
 
     boards: list[Board]
     manifest: dict
     note: str = ""
+    pooled: list[PooledEntry] = field(default_factory=list)
+    pooled_left_out: list[str] = field(default_factory=list)
+
+
+def compact_range(values: tuple[int, ...] | list[int]) -> str:
+    """``(0, 1, 2, 5)`` -> ``"0-2,5"``."""
+    out: list[str] = []
+    vals = sorted(set(values))
+    i = 0
+    while i < len(vals):
+        j = i
+        while j + 1 < len(vals) and vals[j + 1] == vals[j] + 1:
+            j += 1
+        out.append(str(vals[i]) if i == j else f"{vals[i]}-{vals[j]}")
+        i = j + 1
+    return ",".join(out) or "-"
 
 
 def aggregate(optimizer: str, options: dict, runs: list[RunRow], lad: TargetLadder) -> Entry:
@@ -96,6 +141,10 @@ def aggregate(optimizer: str, options: dict, runs: list[RunRow], lad: TargetLadd
     spent = [int(r.summary.episodes or 0) for r in runs]
     per_target = [[r.summary.hits.get(t) for r in runs] for t in lad.targets]
     headline = per_target[lad.headline_index]
+    cpu = [r.summary.cpu_optimizer / r.summary.episodes for r in runs
+           if r.summary.cpu_optimizer is not None and r.summary.episodes]
+    seconds = [r.seconds_until(lad.headline) for r in runs]
+    solved = sum(h is not None for h in headline)
     return Entry(
         rank=0, optimizer=optimizer, options=options, runs=len(runs),
         hits=tuple(sum(h is not None for h in hs) for hs in per_target),
@@ -104,6 +153,9 @@ def aggregate(optimizer: str, options: dict, runs: list[RunRow], lad: TargetLadd
         stragglers=stragglers(headline),
         best_error=quartiles([r.best_error for r in runs]),
         best_return=quartiles([r.summary.best_return for r in runs]),
+        outcomes=tuple(Outcome(h, r.best_error) for h, r in zip(headline, runs, strict=True)),
+        cpu_per_episode=float(np.median(cpu)) if cpu else math.nan,
+        seconds_to_headline=sum(seconds) / solved if solved else math.inf,
     )
 
 
@@ -119,11 +171,17 @@ def rank_entries(entries: list[Entry], lad: TargetLadder) -> list[Entry]:
     return [replace(e, rank=i + 1) for i, e in enumerate(sorted(entries, key=key))]
 
 
-def compute_leaderboard(store: ResultsStore) -> Leaderboard:
-    """The leaderboard of every board in ``store``."""
+def mark_significance(entries: list[Entry], comparisons: int) -> list[Entry]:
+    """Ranked ``entries`` with ``p_next``: the corrected rank-sum p against the next one."""
+    return [replace(e, p_next=rank_sum_p(e.outcomes, entries[i + 1].outcomes, comparisons))
+            if i + 1 < len(entries) else e for i, e in enumerate(entries)]
+
+
+def compute_leaderboard(store: ResultsStore, instance: int | None = None) -> Leaderboard:
+    """The leaderboard of every board in ``store`` (of one ``instance`` if given)."""
     groups: dict[tuple, dict[tuple, list[RunRow]]] = {}
     left_out = 0
-    for row in store.runs():
+    for row in store.runs(instance=instance):
         if not row.finished or row.summary.best_return is None:
             left_out += 1
             continue
@@ -134,9 +192,17 @@ def compute_leaderboard(store: ResultsStore) -> Leaderboard:
         lad = ladder(task)
         ranked = rank_entries([aggregate(opt, json.loads(o), runs, lad)
                                for (opt, o), runs in entries.items()], lad)
-        boards.append(Board(task, json.loads(objective_options), budget, lad, ranked))
+        ranked = mark_significance(ranked, len(groups))
+        runs = [r for rs in entries.values() for r in rs]
+        boards.append(Board(task, json.loads(objective_options), budget, lad, ranked,
+                            tuple(sorted({r.key.instance for r in runs})),
+                            tuple(sorted({r.key.seed for r in runs}))))
     note = f"{left_out} runs failed or unfinished, left out" if left_out else ""
-    return Leaderboard(boards, store.manifest(), note)
+    pooled, pooled_left_out = pooled_ranking([
+        BoardResult(b.name, b.budget, e.label, e.art[b.ladder.headline_index],
+                    e.hits[b.ladder.headline_index], e.runs)
+        for b in boards for e in b.entries])
+    return Leaderboard(boards, store.manifest(), note, pooled, pooled_left_out)
 
 
 # -- formatting ----------------------------------------------------------------------------
@@ -160,19 +226,66 @@ def _interval(ci: tuple[float, float]) -> str:
     return "-" if math.isinf(ci[0]) else f"[{_num(ci[0])}, {_num(ci[1])}]"
 
 
+def _p(p: float | None) -> str:
+    if p is None:
+        return "-"
+    text = f"{p:.2g}" if p >= 1e-3 else "<0.001"
+    return f"{text} *" if significant(p) else f"{text} not significant"
+
+
+def _ms(seconds: float) -> str:
+    return "-" if math.isnan(seconds) else f"{seconds * 1e3:.3g}"
+
+
+def _seconds(seconds: float) -> str:
+    return "inf" if math.isinf(seconds) else f"{seconds:.3g}"
+
+
 def ranking_rows(board: Board) -> tuple[list[str], list[list[str]]]:
     """Header and cells of a board's ranking table."""
     lad, h = board.ladder, board.ladder.headline_index
     head = lad.label(lad.headline)
     header = ["rank", "optimizer", "runs", f"success ({head})", f"aRT ({head})",
-              f"{CONFIDENCE:.0%} CI of aRT", f"beyond {STRAGGLER_FACTOR:g}x median",
-              "best error median [IQR]", "best return median"]
+              f"{CONFIDENCE:.0%} CI of aRT", "vs next (p)", f"beyond {STRAGGLER_FACTOR:g}x median",
+              "best error median [IQR]", "best return median", "optimizer CPU ms/episode",
+              f"wall s to {head} (aRT)"]
     rows = [[str(e.rank), e.label, str(e.runs), f"{e.hits[h]}/{e.runs}", _num(e.art[h]),
-             _interval(e.art_interval), str(e.stragglers),
+             _interval(e.art_interval), _p(e.p_next), str(e.stragglers),
              f"{_err(e.best_error[0], lad)} [{_err(e.best_error[1], lad)}, "
-             f"{_err(e.best_error[2], lad)}]", f"{e.best_return[0]:.4g}"]
+             f"{_err(e.best_error[2], lad)}]", f"{e.best_return[0]:.4g}",
+             _ms(e.cpu_per_episode), _seconds(e.seconds_to_headline)]
             for e in board.entries]
     return header, rows
+
+
+def pooled_rows(board: Leaderboard) -> tuple[list[str], list[list[str]]]:
+    """Header and cells of the pooled ranking across the boards."""
+    names = [b.name for b in board.boards if b.name not in board.pooled_left_out]
+    header = ["rank", "optimizer", "score (geometric mean of aRT / best)", "boards solved",
+              *(f"{n}" for n in names)]
+    rows = []
+    for e in board.pooled:
+        cells = [str(e.rank) if e.rank else "-", e.label,
+                 f"{e.score:.3g}" if math.isfinite(e.score) else "not ranked",
+                 f"{e.boards_solved}/{len(names)}"]
+        cells += [f"{e.ratios[n]:.3g}" if n in e.ratios else "not run" for n in names]
+        rows.append(cells)
+    return header, rows
+
+
+def _significance_note(n_boards: int) -> str:
+    return (f"vs next: two-sided rank-sum test on the runtimes to the headline target against "
+            f"the next rank (runs that missed it rank last, by best error), Bonferroni-corrected "
+            f"over the {n_boards} boards; * p < {ALPHA:g}, else not significant.")
+
+
+def _pooled_note(board: Leaderboard) -> str:
+    left = (f" Left out (nobody reached the headline target): {', '.join(board.pooled_left_out)}."
+            if board.pooled_left_out else "")
+    return (f"Per board, aRT at the headline target divided by the board's best; an optimiser "
+            f"that never reached it counts as {FAILURE_PENALTY:g} budgets. Score: the geometric "
+            f"mean over the boards (1 = best on every board); unranked: not run on every "
+            f"board.{left}")
 
 
 def ladder_rows(board: Board, bold: tuple[str, str] = ("**", "**")
@@ -206,6 +319,11 @@ def manifest_lines(manifest: dict) -> list[str]:
     if manifest.get("command"):
         lines.append(f"command: `{manifest['command']}`")
     lines.append("versions: " + ", ".join(f"{k} {v}" for k, v in sorted(versions.items())))
+    host = manifest.get("machine")
+    if host:
+        lines.append(f"machine: {host.get('cpu')} ({host.get('architecture')}, "
+                     f"{host.get('cores')} cores), BLAS {host.get('blas')}; numbers repeat bit "
+                     "for bit on one machine, not across CPUs")
     lines.append(f"created: {created} UTC")
     return lines
 
@@ -222,8 +340,12 @@ def format_markdown(board: Leaderboard) -> str:
                   "(episodes spent over all runs / successes; interval: bootstrap of "
                   "simulated restarts); ties broken at the hardest target anyone reached.", ""]
         lines += _md_table(*ranking_rows(b)) + [""]
+        lines += [_significance_note(len(board.boards)), ""]
         lines += [f"Target ladder ({lad.measure}): aRT (runs that reached it)", ""]
         lines += _md_table(*ladder_rows(b)) + [""]
+    if len(board.boards) > 1 and board.pooled:
+        lines += ["## Pooled ranking across the boards", "", _pooled_note(board), ""]
+        lines += _md_table(*pooled_rows(board)) + [""]
     if board.note:
         lines += [f"_{board.note}_", ""]
     return "\n".join(lines)
@@ -244,9 +366,14 @@ def format_html_fragment(board: Leaderboard) -> str:
         out.append(f"<h2>{html.escape(b.title)}</h2><p>Target: {html.escape(lad.describe())}"
                    f"; ranked by aRT at {html.escape(lad.label(lad.headline))}.</p>")
         out.append(_html_table(*ranking_rows(b)))
+        out.append(f"<p>{html.escape(_significance_note(len(board.boards)))}</p>")
         out.append(f"<p>Target ladder ({html.escape(lad.measure)}): aRT (runs that reached "
                    "it)</p>")
         out.append(_html_table(*ladder_rows(b, bold=("", " (headline)"))))
+    if len(board.boards) > 1 and board.pooled:
+        out.append(f"<h2>Pooled ranking across the boards</h2><p>"
+                   f"{html.escape(_pooled_note(board))}</p>")
+        out.append(_html_table(*pooled_rows(board)))
     if board.note:
         out.append(f"<p><em>{html.escape(board.note)}</em></p>")
     return "\n".join(out)
@@ -261,7 +388,8 @@ def format_html(board: Leaderboard) -> str:
 CSV_COLUMNS = ("task", "objective_options", "budget", "rank", "optimizer", "options", "runs",
                "target", "headline", "successes", "aRT", "aRT_ci_low", "aRT_ci_high",
                "stragglers", "best_error_median", "best_error_q1", "best_error_q3",
-               "best_return_median")
+               "best_return_median", "p_vs_next", "cpu_seconds_per_episode",
+               "wall_seconds_to_headline", "instances", "seeds", "pooled_rank", "pooled_score")
 
 
 def format_csv(board: Leaderboard) -> str:
@@ -269,8 +397,10 @@ def format_csv(board: Leaderboard) -> str:
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(CSV_COLUMNS)
+    pooled = {e.label: e for e in board.pooled}
     for b in board.boards:
         for e in b.entries:
+            p = pooled.get(e.label)
             for k, t in enumerate(b.ladder.targets):
                 headline = t == b.ladder.headline
                 ci = e.art_interval if headline else ("", "")
@@ -279,7 +409,11 @@ def format_csv(board: Leaderboard) -> str:
                             e.rank, e.optimizer, json.dumps(e.options, sort_keys=True), e.runs,
                             repr(t), int(headline), e.hits[k], repr(e.art[k]),
                             *(repr(c) if c != "" else "" for c in ci), late,
-                            *map(repr, e.best_error), repr(e.best_return[0])])
+                            *map(repr, e.best_error), repr(e.best_return[0]),
+                            repr(e.p_next) if headline and e.p_next is not None else "",
+                            repr(e.cpu_per_episode), repr(e.seconds_to_headline),
+                            compact_range(b.instances), compact_range(b.seeds),
+                            p.rank if p and p.rank else "", repr(p.score) if p else ""])
     return buf.getvalue()
 
 
@@ -299,9 +433,9 @@ def write_leaderboard(store: ResultsStore, out_dir: str | Path) -> Path:
     return path
 
 
-def leaderboard_of(out_dir: str | Path, fmt: str = "md") -> str:
-    """The leaderboard text of results folder ``out_dir``."""
+def leaderboard_of(out_dir: str | Path, fmt: str = "md", instance: int | None = None) -> str:
+    """The leaderboard text of results folder ``out_dir`` (of one ``instance`` if given)."""
     if fmt not in FORMATS:
         raise unknown_name("format", str(fmt), FORMATS)
     with open_results(out_dir) as store:
-        return format_leaderboard(compute_leaderboard(store), fmt)
+        return format_leaderboard(compute_leaderboard(store, instance), fmt)

@@ -21,6 +21,7 @@ from suite.runner.config import (
     load_config,
     parse_budget,
     parse_config,
+    parse_instances,
     parse_seeds,
 )
 from suite.runner.driver import RunLoop, iterate
@@ -32,5 +33,5 @@ from suite.runner.sweep import SweepReport, check_runs, run_sweep
 __all__ = [
     "Manifest", "RunLoop", "RunResult", "RunSpec", "SweepConfig", "SweepReport",
     "apply_overrides", "check_runs", "derive_seeds", "execute_run", "iterate", "load_config",
-    "parse_budget", "parse_config", "parse_seeds", "run_sweep", "versions",
+    "parse_budget", "parse_config", "parse_instances", "parse_seeds", "run_sweep", "versions",
 ]

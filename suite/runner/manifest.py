@@ -6,15 +6,25 @@ that decide the numbers, and the command line. A later sweep into the same folde
 have the same runs and versions: then it resumes (finished runs are skipped); otherwise
 it is refused with one line, never merged. The leaderboard prints the manifest in its
 header.
+
+It also records the machine (:func:`machine`): the CPU model and the BLAS library with the
+kernels it chose at run time. Numbers repeat bit for bit on one machine; on another CPU
+the BLAS may pick other kernels, whose rounding differs, and a search that branches on
+its samples then drifts apart (same statistics, other numbers). The machine is recorded,
+not compared: a resume on another machine is allowed, and the manifest says so.
 """
 
 from __future__ import annotations
 
+import os
 import platform
 import time
 from dataclasses import asdict, dataclass, field
 from importlib import metadata
 from typing import Any
+
+import numpy  # noqa: F401 - loads the BLAS that threadpool_info reports
+from threadpoolctl import threadpool_info
 
 import suite
 from suite.errors import ReachError
@@ -34,6 +44,27 @@ def versions() -> dict[str, str]:
     return out
 
 
+def _cpu_model() -> str:
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as fh:
+            for line in fh:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def machine() -> dict[str, Any]:
+    """The CPU model, architecture, core count and the BLAS in use (library, version, the
+    kernels it chose for this CPU, threads), as ``threadpoolctl`` reads them."""
+    blas = [f"{i.get('internal_api')} {i.get('version')} ({i.get('architecture')} kernels, "
+            f"{i.get('num_threads')} threads)" for i in threadpool_info()
+            if i.get("user_api") == "blas"]
+    return {"cpu": _cpu_model(), "architecture": platform.machine(),
+            "cores": os.cpu_count() or 0, "blas": "; ".join(blas) or "unknown"}
+
+
 @dataclass(frozen=True)
 class Manifest:
     """What a sweep is: its configuration, its runs, versions and command line."""
@@ -44,6 +75,7 @@ class Manifest:
     versions: dict[str, str] = field(default_factory=versions)
     command: str = ""
     created: float = field(default_factory=time.time)
+    machine: dict[str, Any] = field(default_factory=machine)
 
     @classmethod
     def of(cls, config: str, description: str, specs: list[RunSpec],

@@ -39,9 +39,10 @@ MODEL_BASED = ["bobyqa", "ngopt"]
 
 PRESETS: dict[str, str] = {
     "quick": f"""
-description = "reaching tasks and Rosenbrock-8, MORE variants, CMA-ES, random; 3 seeds"
-seeds = "0-2"
-optimizers = {BASELINES!r}
+description = "reaching tasks and Rosenbrock-8, MORE variants, CMA-ES, BOBYQA, random; 5 instances"
+seeds = "0"
+instances = "1-5"
+optimizers = {BASELINES + ["bobyqa"]!r}
 
 [[sweep]]
 tasks = ["viapoint", "viapoint-noisy"]

@@ -166,8 +166,9 @@ def test_budget_below_one_iteration_is_refused_before_running():
 def test_presets_parse_and_cover_what_they_promise():
     quick = preset("quick").runs()
     assert {s.task for s in quick} == {"viapoint", "hole", "viapoint-noisy", "rosenbrock-8"}
-    assert {s.seed for s in quick} == {0, 1, 2}
-    assert {s.optimizer for s in quick} == {"more-rls", "more-ls", "more-blr", "cmaes", "random"}
+    assert {(s.instance, s.seed) for s in quick} == {(k, 0) for k in range(1, 6)}
+    assert {s.optimizer for s in quick} == {"more-rls", "more-ls", "more-blr", "cmaes", "random",
+                                            "bobyqa"}
     # budgets at which CMA-ES reached 1 cm on every measured seed (docs/budgets.md)
     assert {s.task: s.budget for s in quick}["viapoint"] >= 6000
     thesis = preset("thesis").runs()
@@ -233,3 +234,28 @@ def test_config_errors_name_file_key_and_expectation(tmp_path, text, match):
     with pytest.raises(ReachError, match=match) as err:
         load_config(path).runs()
     assert str(path) in str(err.value)
+
+
+def test_instances_in_a_config_and_on_the_command_line(tmp_path):
+    path = tmp_path / "inst.toml"
+    path.write_text('budget = 50\nseeds = "0-1"\ninstances = "2-3"\noptimizers = ["cmaes"]\n'
+                    '[[sweep]]\ntasks = ["viapoint"]\n[[sweep]]\ntasks = ["hole"]\n'
+                    'instances = [1]\n')
+    config = load_config(path)
+    assert sorted((s.task, s.instance, s.seed) for s in config.runs()) == [
+        ("hole", 1, 0), ("hole", 1, 1), ("viapoint", 2, 0), ("viapoint", 2, 1),
+        ("viapoint", 3, 0), ("viapoint", 3, 1)]
+    over = apply_overrides(config, instances=[5])
+    assert {s.instance for s in over.runs()} == {5}
+    assert len({s.key for s in config.runs()}) == 6  # the instance is part of the key
+    path.write_text('budget = 50\ntasks = ["viapoint"]\ninstances = "0-2"\n')
+    with pytest.raises(ReachError, match="instances.*integers >= 1"):
+        load_config(path)
+
+
+def test_a_deterministic_optimiser_has_one_run_per_instance(tmp_path):
+    specs = [RunSpec("viapoint", "bobyqa", 0, 200, instance=k) for k in (1, 2, 3)]
+    bests = [execute_run(s).summary.best_return for s in specs]
+    assert len(set(bests)) == 3  # three problems, three runs
+    again = execute_run(RunSpec("viapoint", "bobyqa", 5, 200, instance=2)).summary.best_return
+    assert again == bests[1]  # the seed does not change a deterministic search
