@@ -372,13 +372,16 @@ def open_results(out_dir: str | Path, *, create: bool = False) -> ResultsStore:
 
 
 def best_per_task(rows: Iterable[RunRow]) -> dict[tuple[str, str], RunRow]:
-    """The finished run with the best return for each ``(task, optimizer)``."""
+    """The finished run with the best result for each ``(task, optimizer)``: the smallest
+    target error (metres, or ``f - f*``: comparable across instances, where returns are
+    not), ties broken by the best return."""
     best: dict[tuple[str, str], RunRow] = {}
     for row in rows:
         if not row.finished or row.summary.best_theta is None:
             continue
         k = (row.key.task, row.key.optimizer)
-        if k not in best or row.summary.best_return > best[k].summary.best_return:
+        rank = (row.best_error, -row.summary.best_return)
+        if k not in best or rank < (best[k].best_error, -best[k].summary.best_return):
             best[k] = row
     return best
 
