@@ -2,8 +2,8 @@
 
 * ``<task>[_budget<B>].png``, one per leaderboard board: the learning curve, i.e. the
   smallest target error reached so far against episodes (both log axes), median and
-  interquartile band over seeds, one line per optimiser. For reaching tasks the error is
-  the largest waypoint error in metres (collision-free); for test functions the noise-free
+  interquartile band over the runs (its (instance, seed) pairs), one line per optimiser.
+  For reaching tasks the error is the largest waypoint error in metres (collision-free); for test functions the noise-free
   ``f - f*``; the headline target is a dashed line.
 * ``ecdf.png``: COCO's runtime distribution: for each optimiser, the fraction of
   ``(run, target)`` pairs whose target was reached within x episodes (log x), over every
@@ -76,7 +76,7 @@ def learning_curve(store: ResultsStore, key: tuple, groups: dict[str, list[RunRo
     ax.set_xscale("log")
     ax.set_yscale("log")
     unit = " (m)" if lad.unit == "m" else ""
-    ax.set_ylabel(f"{lad.measure}{unit}, best so far\n(median and IQR over seeds)")
+    ax.set_ylabel(f"{lad.measure}{unit}, best so far\n(median and IQR over instances x seeds)")
     ax.set_xlabel("episodes")
     opts = "" if objective_options == "{}" else f" {objective_options}"
     ax.set_title(f"{task}{opts}, budget {budget:,}", fontsize=9)
