@@ -3,8 +3,8 @@
 * ``<task>[_budget<B>].png``, one per leaderboard board: the learning curve, i.e. the
   smallest target error reached so far against episodes (both log axes), median and
   interquartile band over the runs (its (instance, seed) pairs), one line per optimiser.
-  For reaching tasks the error is the largest waypoint error in metres (collision-free); for test functions the noise-free
-  ``f - f*``; the headline target is a dashed line.
+  For reaching tasks the error is the largest waypoint error in metres (collision-free);
+  for test functions the noise-free ``f - f*``; the headline target is a dashed line.
 * ``ecdf.png``: COCO's runtime distribution: for each optimiser, the fraction of
   ``(run, target)`` pairs whose target was reached within x episodes (log x), over every
   target of the ladder; one panel per task and one pooled over all tasks. Because it
