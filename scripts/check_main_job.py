@@ -2,7 +2,9 @@
 
 Usage: ``python scripts/check_main_job.py results/quick``. Exit code 0 when the folder's
 viapoint board has an optimiser that reached the headline target (1 cm) in most of its
-runs and the leaderboard, plots and renders exist; otherwise 1, with the reason.
+runs, every reaching board pools at least five instances, bobyqa has a row, the pooled
+ranking ranks someone, and the leaderboard, plots and renders exist; otherwise 1, with the
+reason.
 """
 
 from __future__ import annotations
@@ -28,6 +30,14 @@ def problems(out: Path) -> list[str]:
     if not ranked:
         found.append(f"{out}: nobody reached {b.ladder.label(b.ladder.headline)} on viapoint "
                      "in most runs: the leaderboard ranks nobody")
+    for other in board.boards:
+        if other.task in ("viapoint", "viapoint-noisy", "hole") and len(other.instances) < 5:
+            found.append(f"{out}: the {other.task} board pools {len(other.instances)} "
+                         "instances (expected at least 5)")
+    if not any(e.optimizer == "bobyqa" for e in b.entries):
+        found.append(f"{out}: no bobyqa row on viapoint")
+    if not any(e.rank for e in board.pooled):
+        found.append(f"{out}: the pooled ranking ranks nobody")
     for name in ("leaderboard.md", "plots/ecdf.png", "plots/viapoint.png",
                  "renders/viapoint_sheet.png"):
         if not (out / name).is_file():
