@@ -1,7 +1,7 @@
 """How each optimiser's cost grows with the dimension (``reach bench scaling``).
 
-For every optimiser and dimension (default ``d = 8, 15, 25, 50, 100``; the 10-basis DMP
-of the 5-link arm is ``d = 50``) one run on Rosenbrock-``d`` measures
+For every optimiser and dimension (default ``d = 25, 50, 100, 200``: the arm family's
+sizes, 5 to 20 links times 5 or 10 basis functions) one run on Rosenbrock-``d`` measures
 
 * **ask+tell time**: the median (wall clock, and CPU time of the process, which is
   what a loaded machine distorts least) over ``--iterations`` iterations of the optimiser's own
@@ -16,9 +16,14 @@ of the 5-link arm is ``d = 50``) one run on Rosenbrock-``d`` measures
 
 A run that exceeds ``--max-seconds`` of timed iterations stops early (at least one
 timed iteration); one that is still running at ``--timeout`` seconds is killed and
-reported as such.  ``--efficiency`` adds the evaluations until the mean and the best
-sample reach ``f < 1e-8`` on Rosenbrock-8, -15, -25 (``--efficiency-dims``), the run
-of :func:`suite.bench.optimizers.run_one`; it is slow, hence off by default.
+reported as such. Cost grows with ``d`` for every optimiser, so once a cell of an
+optimiser was killed, failed, or took more than ``--skip-above-ms`` of CPU per ask+tell,
+its larger dimensions are **skipped for cost** and the table says so with the reason
+(the full-quadratic MORE surrogates hold ``D x D`` matrices, ``D = 1 + d + d(d+1)/2``:
+20,301 at d = 200, 3.3 GB per matrix). ``--efficiency`` adds the evaluations until the
+mean and the best sample reach ``f < 1e-8`` on Rosenbrock-8, -15, -25
+(``--efficiency-dims``), the run of :func:`suite.bench.optimizers.run_one`; it is slow,
+hence off by default.
 
 The output is a markdown document with the command, date and machine (``--out``
 writes it to a file as well).
@@ -39,7 +44,7 @@ import time
 import tracemalloc
 from typing import Any
 
-DEFAULT_DIMS = (8, 15, 25, 50, 100)
+DEFAULT_DIMS = (25, 50, 100, 200)
 EFFICIENCY_DIMS = (8, 15, 25)
 BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 MAX_DIM = 1000
@@ -129,6 +134,16 @@ def isolated(fn, args: tuple, timeout: float) -> tuple[str, Any]:
     return result
 
 
+def skip_reason(result: tuple[str, Any], dim: int, limit_ms: float) -> str | None:
+    """Why an optimiser's dimensions above ``dim`` are not worth measuring, or None."""
+    status, value = result
+    if status != "ok":
+        return f"at d={dim} it was {status} ({value})"
+    if value["cpu_ms"] > limit_ms:
+        return f"at d={dim} one ask+tell took {value['cpu_ms'] / 1e3:.3g} s of CPU"
+    return None
+
+
 def efficiency(opt_name: str, dim: int, seed: int, budget: int | None) -> dict:
     """Evaluations to ``f < 1e-8`` (mean, best sample) on Rosenbrock-``dim``."""
     from suite.bench.optimizers import _budget, run_one
@@ -190,6 +205,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument(
         "--timeout", type=float, default=300.0, help="kill a run after this (default 300 s)"
     )
+    p.add_argument("--skip-above-ms", type=float, default=5000.0,
+                   help="skip an optimiser's larger d once its CPU per ask+tell exceeds this "
+                   "(default 5000 ms)")
     p.add_argument("--efficiency", action="store_true", help="also evaluations to 1e-8 (slow)")
     p.add_argument("--efficiency-dims", default=",".join(map(str, EFFICIENCY_DIMS)))
     p.add_argument("--seeds", type=int, default=3, help="seeds of --efficiency (default 3)")
@@ -208,6 +226,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     _bounded(args.warmup, "--warmup", 1, 10_000)
     _bounded(args.max_seconds, "--max-seconds", 0.001, 86_400)
     _bounded(args.timeout, "--timeout", 1, 86_400)
+    _bounded(args.skip_above_ms, "--skip-above-ms", 0.001, 1e9)
     _bounded(args.seeds, "--seeds", 1, 1000)
     if args.budget is not None:
         _bounded(args.budget, "--budget", 1, 10**9)
@@ -276,12 +295,20 @@ def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     t_start = time.perf_counter()
     results: dict[tuple[str, int], tuple[str, Any]] = {}
-    for d in args.dims:
+    too_costly: dict[str, str] = {}  # optimiser -> why its larger dimensions are skipped
+    for d in sorted(args.dims):
         for o in args.optimizers:
-            results[(o, d)] = isolated(
-                measure, (o, d, args.iterations, args.warmup, args.max_seconds), args.timeout
-            )
+            if o in too_costly:
+                results[(o, d)] = ("skipped", f"skipped for cost: {too_costly[o]}")
+            else:
+                results[(o, d)] = isolated(
+                    measure, (o, d, args.iterations, args.warmup, args.max_seconds),
+                    args.timeout)
+                reason = skip_reason(results[(o, d)], d, args.skip_above_ms)
+                if reason:
+                    too_costly[o] = reason
             print(f"  {o} d={d}: {results[(o, d)]}", file=sys.stderr, flush=True)
+    args.dims = sorted(args.dims)
     doc = [
         "## reach bench scaling",
         "",

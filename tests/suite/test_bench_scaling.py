@@ -40,3 +40,16 @@ def test_measure_counts_timed_iterations_after_warmup():
     assert r["n"] == 3 and r["ms"] > 0 and r["cpu_ms"] >= 0 and r["peak_mib"] > 0
     # more-ls needs ceil(1.5 D) = 9 samples (D = 6) before its first fit
     assert r["warm_iters"] * r["samples"] >= 9
+
+
+def test_larger_dimensions_are_skipped_for_cost_with_the_reason(tmp_path, capsys):
+    # a limit no real ask+tell stays under: every optimiser is measured at its smallest d only
+    argv = ["--dims", "3,2", "--optimizers", "cmaes", "--iterations", "2", "--warmup", "1",
+            "--skip-above-ms", "0.001"]
+    assert scaling.main(argv) == 0
+    text = capsys.readouterr().out
+    (row,) = [ln for ln in text.splitlines() if ln.startswith("| cmaes |")][:1]
+    assert "(n=2)" in row.split("|")[2] and "skipped" in row.split("|")[3]
+    assert "cmaes, d=3: skipped for cost: at d=2 one ask+tell took" in text
+    assert scaling.skip_reason(("timeout", "killed after 5 s"), 50, 1.0) == (
+        "at d=50 it was timeout (killed after 5 s)")
