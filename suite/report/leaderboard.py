@@ -34,6 +34,7 @@ import html
 import io
 import json
 import math
+from collections.abc import Collection
 from dataclasses import dataclass, field, replace
 from datetime import UTC, datetime
 from pathlib import Path
@@ -177,11 +178,17 @@ def mark_significance(entries: list[Entry], comparisons: int) -> list[Entry]:
             if i + 1 < len(entries) else e for i, e in enumerate(entries)]
 
 
-def compute_leaderboard(store: ResultsStore, instance: int | None = None) -> Leaderboard:
-    """The leaderboard of every board in ``store`` (of one ``instance`` if given)."""
+def compute_leaderboard(store: ResultsStore,
+                        instance: int | Collection[int] | None = None) -> Leaderboard:
+    """The leaderboard of every board in ``store``; with ``instance`` (one or several), of
+    the runs on those instances only."""
     groups: dict[tuple, dict[tuple, list[RunRow]]] = {}
     left_out = 0
-    for row in store.runs(instance=instance):
+    wanted = None if instance is None else (
+        {int(instance)} if isinstance(instance, int) else {int(k) for k in instance})
+    for row in store.runs():
+        if wanted is not None and row.key.instance not in wanted:
+            continue
         if not row.finished or row.summary.best_return is None:
             left_out += 1
             continue
