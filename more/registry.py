@@ -29,6 +29,8 @@ name           defaults
                docs/more-tuning.md)
 ``cmaes``      population_size N (cmaes.CMA default); IPOP restarts (max_restarts
                unlimited, restart_growth 2; :mod:`more.cma`)
+``lq-cmaes``   pycma's lq-CMA-ES (Hansen 2019): popsize N, 1 to a few points per ask, no
+               restarts of its own (stop() gives pycma's conditions); :mod:`more.lq_cmaes`
 ``random``     samples N
 ``bobyqa``     nlopt's BOBYQA (Powell 2009), one point per ask, initial step sigma,
                restarts from the best point when nlopt finishes (max_restarts unlimited),
@@ -93,6 +95,7 @@ from more.cma import CMAES
 from more.core import MORE, default_samples
 from more.features import n_features
 from more.kf import KF, AdaptiveNoiseKF
+from more.lq_cmaes import LQ_CMAES_OPTIONS, LQ_CMAES_TYPES, lq_cmaes
 from more.ls import LS
 from more.ngopt import NGOpt
 from more.random_search import RandomSearch
@@ -431,6 +434,14 @@ OPTIMIZERS: dict[str, OptimizerSpec] = {
         ("population_size", "max_restarts", "restart_growth"),
         lambda d: {"population_size": default_samples(d)},
         CMAES,
+    ),
+    "lq-cmaes": OptimizerSpec(
+        "lq-cmaes",
+        "lq-CMA-ES (Hansen 2019, pycma): CMA-ES with a linear-quadratic global surrogate",
+        LQ_CMAES_OPTIONS,
+        lambda d: {},
+        lq_cmaes,
+        types=LQ_CMAES_TYPES,
     ),
     "random": OptimizerSpec(
         "random",

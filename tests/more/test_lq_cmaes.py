@@ -191,3 +191,17 @@ def test_single_threaded_blas_inside_ask_and_tell_only():
     assert _blas_threads() == before
     free = LQCMAES(6, seed=0, blas_threads=None)
     assert free._blas is None
+
+
+def test_registered_with_its_options():
+    from more import make_optimizer
+
+    opt = make_optimizer("lq-cmaes", dim=3, mean=np.zeros(3), sigma=0.5, seed=2,
+                         population_size=8)
+    assert isinstance(opt, LQCMAES) and opt.popsize == 8
+    ref = LQCMAES(3, np.zeros(3), 0.5, seed=2, population_size=8)
+    assert np.array_equal(opt.ask(), ref.ask())
+    with pytest.raises(ValueError, match=r"option 'population_size' of lq-cmaes: expected an"):
+        make_optimizer("lq-cmaes", dim=3, population_size="8")
+    with pytest.raises(ValueError, match=r"unknown option for lq-cmaes 'popsize'"):
+        make_optimizer("lq-cmaes", dim=3, popsize=8)

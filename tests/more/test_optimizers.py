@@ -32,7 +32,7 @@ def minimise(name, function, dim, mean, sigma, budget, seed=0, **options):
 def test_registry_names():
     assert set(OPTIMIZERS) == {
         "more-rls", "more-ls", "more-blr", "more-blr-published", "more-kf", "more-kf-noise",
-        "cmaes", "random", "bobyqa", "ngopt",
+        "cmaes", "lq-cmaes", "random", "bobyqa", "ngopt",
     }  # fmt: skip
 
 
