@@ -9,7 +9,8 @@ quick      the README's main job (minutes on 2 cores): viapoint and viapoint-noi
 thesis     the thesis's comparison at its scale: rosenbrock-15 (20,000 evaluations),
            rosenbrock-8 (10,000) and viapoint (10,000 episodes); seeds 0-9; the MORE
            variants (with the pool-free Kalman more-kf), CMA-ES, random search and the
-           model-based baselines users would pick (BOBYQA, NGOpt)
+           model-based baselines users would pick (BOBYQA, NGOpt,
+           lq-CMA-ES)
 full       every reaching task (10,000 episodes), rosenbrock-8, its noisy variant
            (10,000) and rosenbrock-15 (20,000), sphere-10 (2,000); seeds 0-9; as thesis,
            plus more-kf-noise (learned measurement noise) and more-blr-published
@@ -35,7 +36,7 @@ from suite.runner.config import SweepConfig, parse_config
 
 BASELINES = ["more-rls", "more-ls", "more-blr", "cmaes", "random"]
 THESIS_FUTURE_WORK = ["more-kf"]  # the pool-free Kalman surrogate (thesis 6.2)
-MODEL_BASED = ["bobyqa", "ngopt"]
+MODEL_BASED = ["bobyqa", "ngopt", "lq-cmaes"]
 
 PRESETS: dict[str, str] = {
     "quick": f"""
