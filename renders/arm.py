@@ -1,4 +1,7 @@
-"""The arm renderer: postures of a task's arm seen from a fixed camera, off-screen.
+"""The arm renderer: postures of a model's arm seen from a fixed camera, off-screen.
+
+The arm is what moves: by default the geoms of every body that is not welded to the
+world (any number of links, any joint layout); a caller may name the bodies instead.
 
 :class:`ArmRenderer` owns its ``MjData`` and its ``mujoco.Renderer`` (GL context): it
 never touches the data of an objective, so rendering cannot change simulation results.
@@ -19,7 +22,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from renders.camera import CameraProjection
-from renders.gl import import_mujoco, open_renderer
+from renders.gl import RenderError, import_mujoco, open_renderer
 
 POSTURE_LIFT = 0.003  # metres between overlaid postures; 13 postures: 0.3 % of the distance
 OVERLAY_Z = 0.15  # overlaid arms are drawn at this height: above the floor slabs (top 0.1)
@@ -27,28 +30,29 @@ TRAIL_WIDTH = 3.0  # pixels: the tip's trail in video frames (lines: cheaper tha
 
 
 class ArmRenderer:
-    """Renders postures (joint angles) of ``model``'s arm from camera ``camera``.
+    """Renders postures (joint positions) of ``model``'s arm from camera ``camera``.
 
     Args:
-        model: a task's ``MjModel`` (read only).
+        model: an ``MjModel`` (read only), e.g. a task's scene with its arm.
         width, height: image size in pixels.
-        camera: a fixed camera of the model; ``top`` frames the workspace top-down.
+        camera: a fixed camera of the model; the project's ``top`` frames the workspace
+            top-down.
         shadows: render shadows. Off by default: the scene's light shines straight down,
             so from the top camera shadows hide under the arm, and on Mesa's CPU renderer
             they cost about 60 % of the frame time (16 vs 42 frames/s at 480x480).
+        arm_bodies: names of the bodies whose geoms form the arm (recoloured in overlays,
+            reported by :meth:`arm_mask`); default: every body not welded to the world.
     """
 
     def __init__(self, model, width: int = 640, height: int = 480, camera: str = "top",
-                 shadows: bool = False) -> None:
+                 shadows: bool = False, arm_bodies: Sequence[str] | None = None) -> None:
         mujoco = import_mujoco()
         self._mj = mujoco
         self.model = model
         try:
             self.camera_id = model.camera(camera).id
         except KeyError:
-            from suite.errors import ReachError
-
-            raise ReachError(f"camera: the model has no camera named {camera!r}") from None
+            raise RenderError(f"camera: the model has no camera named {camera!r}") from None
         self.width, self.height = int(width), int(height)
         self.data = mujoco.MjData(model)
         self._renderer = open_renderer(model, self.width, self.height)
@@ -58,12 +62,20 @@ class ArmRenderer:
         self._camera.fixedcamid = self.camera_id
         self._option = mujoco.MjvOption()
         self._perturb = mujoco.MjvPerturb()
-        arm_bodies = [model.body(f"link{i}").id for i in range(1, 6)]
-        self.arm_geoms = np.array(
-            [g for g in range(model.ngeom) if model.geom_bodyid[g] in arm_bodies], dtype=np.int64
-        )
+        self.arm_geoms = np.flatnonzero(np.isin(model.geom_bodyid, self._arm_body_ids(arm_bodies)))
         self.set_posture(np.asarray(model.qpos0))
         self.camera = CameraProjection.from_data(model, self.data, camera, self.width, self.height)
+
+    def _arm_body_ids(self, names: Sequence[str] | None) -> np.ndarray:
+        if names is None:
+            return np.flatnonzero(np.asarray(self.model.body_weldid) != 0)
+        ids = []
+        for name in names:
+            try:
+                ids.append(self.model.body(name).id)
+            except KeyError:
+                raise RenderError(f"arm_bodies: the model has no body named {name!r}") from None
+        return np.asarray(ids, dtype=np.int64)
 
     # -- state ---------------------------------------------------------------------------
     def set_posture(self, qpos) -> None:

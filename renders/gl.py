@@ -19,8 +19,6 @@ import sys
 import warnings
 from types import ModuleType
 
-from suite.errors import ReachError
-
 DEFAULT_BACKEND = "egl"
 BACKEND_HINT = (
     "set MUJOCO_GL=egl (EGL, e.g. Mesa's libEGL: no display or GPU needed) "
@@ -30,8 +28,13 @@ _GL_CONTEXT_MODULE = "mujoco.rendering.classic.gl_context"
 _backend_warnings: list[str] = []  # what the GL backend warned while loading (GLFW: no display)
 
 
-class RenderError(ReachError):
-    """Rendering cannot start: no working GL backend, or an image size the model refuses."""
+class RenderError(ValueError):
+    """Rendering cannot go on: no working GL backend, an image size the model refuses, a
+    camera the model lacks, an output folder that cannot be written.
+
+    A ``ValueError``, like every user error of the project (its CLI turns it into one
+    line and exit code 2); ``renders`` imports nothing of the suite that uses it.
+    """
 
 
 def select_backend() -> str:

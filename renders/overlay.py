@@ -3,9 +3,10 @@
 :func:`render_overlay` renders the postures at evenly spaced instants into one scene of
 the task's top camera, coloured along a ramp from light (start) to dark (end), and keeps
 the camera and the arm's pixel mask. :func:`draw_overlay` draws it on a matplotlib axes
-with the tip's path, the via-points, the goal and the collision (tip position and step)
-projected through the camera; :func:`overlay_figure` / :func:`save_overlay` make the
-titled figure.
+with the tip's path, the movement's targets (via-points, goal) and the collision (tip
+position and step) projected through the camera; :func:`overlay_figure` /
+:func:`save_overlay` make the titled figure. What is drawn comes from the
+:class:`~renders.movement.Movement` the caller hands over.
 """
 
 from __future__ import annotations
@@ -17,6 +18,8 @@ import numpy as np
 
 from renders.arm import OVERLAY_Z, ArmRenderer
 from renders.camera import CameraProjection
+from renders.movement import Movement
+from renders.output import writing
 
 DEFAULT_INSTANTS = 12  # intervals: 13 postures (start, every 1/12 of the episode, end)
 RAMP = ("#c6dbef", "#08306b")  # light to dark blue: early to late
@@ -72,40 +75,41 @@ def ramp_colours(k: int) -> np.ndarray:
 
 def render_overlay(
     model,
-    episode,
+    movement: Movement,
     *,
     width: int = 600,
     height: int = 600,
     intervals: int = DEFAULT_INSTANTS,
     renderer: ArmRenderer | None = None,
 ) -> Overlay:
-    """Render the postures of ``episode`` (a :class:`~suite.objectives.Episode`) at 13 instants.
+    """Render the postures of ``movement`` at 13 instants (by default) into one image.
 
     Args:
-        model: the task's ``MjModel`` (``obj.model``); only read.
-        episode: the episode; its ``qpos`` rows are the states 0..n.
+        model: the ``MjModel`` whose arm moved (e.g. a task's ``obj.model``); only read.
+        movement: its ``qpos`` rows are the states 0..n.
         width, height: image size (ignored when ``renderer`` is given).
-        intervals: the episode is cut into this many equal parts (``intervals + 1`` postures).
+        intervals: the movement is cut into this many equal parts (``intervals + 1``
+            postures).
         renderer: an open :class:`ArmRenderer` to reuse (it stays open).
     """
-    steps = instants(len(episode.qpos) - 1, intervals)
+    steps = instants(len(movement.qpos) - 1, intervals)
     colours = ramp_colours(len(steps))
-    if episode.collision_step is not None:
+    if movement.collision_step is not None:
         colours[-1] = COLLISION_RGBA  # the last state is the one that collided
     own = renderer is None
     arm = ArmRenderer(model, width, height) if own else renderer
     try:
-        image = arm.overlay([episode.qpos[s] for s in steps], colours)
+        image = arm.overlay([movement.qpos[s] for s in steps], colours)
         mask = arm.arm_mask()
         camera = arm.camera
     finally:
         if own:
             arm.close()
     return Overlay(image=image, arm_mask=mask, steps=steps, colours=colours, camera=camera,
-                   dt=float(model.opt.timestep))
+                   dt=float(movement.dt))
 
 
-def draw_overlay(ax, overlay: Overlay, episode, *, title: str | None = None,
+def draw_overlay(ax, overlay: Overlay, movement: Movement, *, title: str | None = None,
                  legend: bool = True, colourbar: bool = True) -> None:
     """Draw ``overlay`` on matplotlib axes ``ax`` with the tip path, targets and collision.
 
@@ -114,30 +118,26 @@ def draw_overlay(ax, overlay: Overlay, episode, *, title: str | None = None,
     from matplotlib.cm import ScalarMappable
     from matplotlib.colors import LinearSegmentedColormap, Normalize
 
-    from suite.tasks import get_spec
-
     cam = overlay.camera
     ax.imshow(overlay.image, extent=(0, cam.width, cam.height, 0), interpolation="antialiased")
-    path = overlay.project(episode.tip)
+    path = overlay.project(movement.tip)
     ax.plot(path[:, 0], path[:, 1], color=PATH_COLOUR, lw=1.6, label="tip path", zorder=3)
     tips = path[list(overlay.steps)]
     ax.scatter(tips[:, 0], tips[:, 1], s=10, c=overlay.colours, edgecolors="k",
                linewidths=0.4, zorder=4)
-    waypoints = get_spec(episode.task).waypoints
-    for k, wp in enumerate(waypoints):
-        u, v = overlay.project([wp.target])[0]
-        last = k == len(waypoints) - 1
-        ax.scatter([u], [v], s=150 if last else 110, marker="*" if last else "o",
-                   facecolors=GOAL_COLOUR if last else "none",
-                   edgecolors="k" if last else VIA_COLOUR, linewidths=0.8 if last else 2.2,
-                   zorder=7, label=(f"goal (step {wp.step})" if last
-                                    else f"via-point (step {wp.step})"))
-    if episode.collision_step is not None:
+    for target in movement.targets:
+        u, v = overlay.project([target.position])[0]
+        goal = target.final
+        ax.scatter([u], [v], s=150 if goal else 110, marker="*" if goal else "o",
+                   facecolors=GOAL_COLOUR if goal else "none",
+                   edgecolors="k" if goal else VIA_COLOUR, linewidths=0.8 if goal else 2.2,
+                   zorder=7, label=target.label)
+    if movement.collision_step is not None:
         u, v = path[-1]
         ax.scatter([u], [v], s=170, marker="X", c=[COLLISION_RGBA], edgecolors="k",
                    linewidths=0.8, zorder=6,
-                   label=f"collision (step {episode.collision_step}, "
-                         f"{episode.collision_step * overlay.dt:.2f} s)")
+                   label=f"collision (step {movement.collision_step}, "
+                         f"{movement.collision_step * overlay.dt:.2f} s)")
     ax.set_xlim(0, cam.width)
     ax.set_ylim(cam.height, 0)
     ax.set_axis_off()
@@ -148,20 +148,11 @@ def draw_overlay(ax, overlay: Overlay, episode, *, title: str | None = None,
     if colourbar:
         cmap = LinearSegmentedColormap.from_list("ramp", list(RAMP))
         cax = ax.inset_axes([0.62, 0.06, 0.34, 0.025])
-        duration = (len(episode.qpos) - 1) * overlay.dt
+        duration = (len(movement.qpos) - 1) * overlay.dt
         bar = ax.figure.colorbar(ScalarMappable(Normalize(0, duration), cmap), cax=cax,
                                  orientation="horizontal")
         bar.set_label("time of posture (s)", fontsize=7)
         bar.ax.tick_params(labelsize=6)
-
-
-def episode_title(episode, label: str | None = None) -> str:
-    """``task [label]: return R (solved | collision at step c | ...)``."""
-    state = "solved" if episode.success else (
-        f"collision at step {episode.collision_step}" if episode.collision_step is not None
-        else "unstable" if episode.unstable else "not solved")
-    head = f"{episode.task} / {label}" if label else episode.task
-    return f"{head}: return {episode.episode_return:.4g} ({state})"
 
 
 def figure_to_array(fig) -> np.ndarray:
@@ -173,8 +164,8 @@ def figure_to_array(fig) -> np.ndarray:
     return np.asarray(canvas.buffer_rgba())[..., :3].copy()
 
 
-def overlay_figure(overlay: Overlay, episode, title: str | None = None) -> np.ndarray:
-    """RGB image of the annotated overlay with ``title`` above it (default: task and return)."""
+def overlay_figure(overlay: Overlay, movement: Movement, title: str | None = None) -> np.ndarray:
+    """RGB image of the annotated overlay with ``title`` above it (default: the movement's)."""
     from matplotlib.figure import Figure
 
     dpi = 100
@@ -182,15 +173,18 @@ def overlay_figure(overlay: Overlay, episode, title: str | None = None) -> np.nd
     head = 0.35  # inches for the title
     fig = Figure(figsize=(cam.width / dpi, cam.height / dpi + head), dpi=dpi)
     ax = fig.add_axes((0.0, 0.0, 1.0, cam.height / (cam.height + head * dpi)))
-    draw_overlay(ax, overlay, episode)
-    fig.suptitle(title or episode_title(episode), fontsize=10, y=1 - 0.12 * head)
+    draw_overlay(ax, overlay, movement)
+    fig.suptitle(title or movement.title, fontsize=10, y=1 - 0.12 * head)
     return figure_to_array(fig)
 
 
-def save_overlay(path: str | Path, overlay: Overlay, episode, title: str | None = None) -> Path:
-    """Write the annotated overlay as a PNG; returns its path."""
+def save_overlay(path: str | Path, overlay: Overlay, movement: Movement,
+                 title: str | None = None) -> Path:
+    """Write the annotated overlay as a PNG (complete or not at all); returns its path."""
     import imageio.v3 as iio
 
     path = Path(path)
-    iio.imwrite(path, overlay_figure(overlay, episode, title), extension=".png")
+    image = overlay_figure(overlay, movement, title)
+    with writing(path) as tmp:
+        iio.imwrite(tmp, image, extension=".png")
     return path

@@ -1,7 +1,8 @@
-"""The side-by-side sheet of a task: the best episode of each optimiser, one panel each.
+"""The side-by-side sheet of a task: one movement per panel (the suite: the best of each
+optimiser).
 
 :func:`render_sheet` lays the overlays out in a grid (up to :data:`MAX_COLUMNS` per row),
-each titled with the optimiser and its return, and returns the image together with the
+each titled with its label and the movement's caption, and returns the image together with the
 pixel box of every panel (:attr:`Sheet.boxes`), so callers and tests know the layout.
 """
 
@@ -14,7 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from renders.overlay import Overlay, draw_overlay, episode_title, figure_to_array
+from renders.movement import Movement
+from renders.output import writing
+from renders.overlay import Overlay, draw_overlay, figure_to_array
 
 MAX_COLUMNS = 4
 PANEL_INCHES = 3.2
@@ -23,11 +26,11 @@ DPI = 100
 
 @dataclass(frozen=True)
 class SheetPanel:
-    """One panel: a label (the optimiser), its rendered overlay and the episode."""
+    """One panel: a label (e.g. the optimiser), its rendered overlay and the movement."""
 
     label: str
     overlay: Overlay
-    episode: object
+    movement: Movement
 
 
 @dataclass(frozen=True)
@@ -39,21 +42,25 @@ class Sheet:
     labels: tuple[str, ...]
 
     def save(self, path: str | Path) -> Path:
-        """Write the sheet as a PNG."""
+        """Write the sheet as a PNG (complete or not at all)."""
         import imageio.v3 as iio
 
         path = Path(path)
-        iio.imwrite(path, self.image, extension=".png")
+        with writing(path) as tmp:
+            iio.imwrite(tmp, self.image, extension=".png")
         return path
 
 
-def panel_title(label: str, episode) -> str:
-    """``label`` and the episode's return, on two lines."""
-    return f"{label}\n{episode_title(episode).split(': ', 1)[1]}"
+def panel_title(label: str, movement: Movement) -> str:
+    """``label`` and the movement's caption, on two lines."""
+    return f"{label}\n{movement.caption}" if movement.caption else label
 
 
 def render_sheet(panels: Sequence[SheetPanel], title: str | None = None) -> Sheet:
-    """One image with a panel per entry of ``panels`` (same task), in a grid."""
+    """One image with a panel per entry of ``panels`` (one scene), in a grid.
+
+    ``title`` defaults to ``"<name of the first movement>: best episode of each optimiser"``.
+    """
     from matplotlib.figure import Figure
 
     if not panels:
@@ -68,12 +75,12 @@ def render_sheet(panels: Sequence[SheetPanel], title: str | None = None) -> Shee
     axes = []
     for k, panel in enumerate(panels):
         ax = fig.add_subplot(grid[k // cols, k % cols])
-        draw_overlay(ax, panel.overlay, panel.episode,
-                     title=panel_title(panel.label, panel.episode),
+        draw_overlay(ax, panel.overlay, panel.movement,
+                     title=panel_title(panel.label, panel.movement),
                      legend=k == 0, colourbar=k == 0)
         axes.append(ax)
-    task = getattr(panels[0].episode, "task", "")
-    fig.suptitle(title or f"{task}: best episode of each optimiser", fontsize=12,
+    name = panels[0].movement.name
+    fig.suptitle(title or f"{name}: best episode of each optimiser", fontsize=12,
                  y=1 - 0.12 / height_in, va="top")
     image = figure_to_array(fig)
     height = image.shape[0]

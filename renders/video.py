@@ -1,9 +1,11 @@
-"""Videos of an episode: an H.264 MP4 in real time and a small looping GIF.
+"""Videos of a movement: an H.264 MP4 in real time and a small looping GIF.
 
-Frames are the states of ``episode.qpos`` (0.01 s apart) rendered from the top camera
-with the tip's trail so far. The MP4 keeps every ``stride``-th state and plays at
-``1 / (stride dt)`` frames per second (default 50 fps: real time); the GIF keeps every
-second MP4 frame, at half the size (25 fps, real time too).
+Frames are the states of ``movement.qpos`` (``movement.dt`` apart; the suite's tasks:
+0.01 s) rendered from the top camera with the tip's trail so far. The MP4 keeps every
+``stride``-th state and plays at ``1 / (stride dt)`` frames per second (default 50 fps:
+real time); the GIF keeps every second MP4 frame, at half the size (25 fps, real time
+too). Both files appear under their names only when complete
+(:func:`renders.output.writing`).
 """
 
 from __future__ import annotations
@@ -14,7 +16,9 @@ from pathlib import Path
 import numpy as np
 
 from renders.arm import ArmRenderer
-from suite.errors import ReachError
+from renders.gl import RenderError
+from renders.movement import Movement
+from renders.output import writing
 
 DEFAULT_FPS = 50
 GIF_EVERY = 2  # GIF frame = every 2nd video frame
@@ -26,7 +30,7 @@ def frame_stride(dt: float, fps: int) -> int:
     stride = 1.0 / (dt * fps)
     if fps <= 0 or abs(stride - round(stride)) > 1e-9 or round(stride) < 1:
         allowed = [int(round(1 / (dt * s))) for s in (1, 2, 4, 5, 10)]
-        raise ReachError(f"fps: expected a whole divisor of {round(1 / dt)} fps "
+        raise RenderError(f"fps: expected a whole divisor of {round(1 / dt)} fps "
                          f"(e.g. {allowed}), got {fps}")
     return int(round(stride))
 
@@ -36,10 +40,11 @@ def frame_states(n_states: int, stride: int) -> range:
     return range(0, n_states, stride)
 
 
-def episode_frames(renderer: ArmRenderer, episode, stride: int = 2) -> Iterator[np.ndarray]:
-    """RGB frames of ``episode``: every ``stride``-th state, with the tip's trail so far."""
-    for s in frame_states(len(episode.qpos), stride):
-        yield renderer.frame(episode.qpos[s], trail=episode.tip[: s + 1])
+def movement_frames(renderer: ArmRenderer, movement: Movement,
+                    stride: int = 2) -> Iterator[np.ndarray]:
+    """RGB frames of ``movement``: every ``stride``-th state, with the tip's trail so far."""
+    for s in frame_states(len(movement.qpos), stride):
+        yield renderer.frame(movement.qpos[s], trail=movement.tip[: s + 1])
 
 
 def shrink(frame: np.ndarray, factor: int) -> np.ndarray:
@@ -51,7 +56,7 @@ def shrink(frame: np.ndarray, factor: int) -> np.ndarray:
 
 def save_video(
     model,
-    episode,
+    movement: Movement,
     mp4_path: str | Path,
     gif_path: str | Path | None = None,
     *,
@@ -60,7 +65,7 @@ def save_video(
     fps: int = DEFAULT_FPS,
     renderer: ArmRenderer | None = None,
 ) -> list[Path]:
-    """Write ``episode`` as an MP4 (H.264, yuv420p) and optionally a GIF; returns the paths.
+    """Write ``movement`` as an MP4 (H.264, yuv420p) and optionally a GIF; returns the paths.
 
     ``width`` and ``height`` must be even (H.264 in yuv420p); they are ignored when an
     open ``renderer`` is given.
@@ -71,25 +76,26 @@ def save_video(
     if renderer is not None:
         width, height = renderer.width, renderer.height
     if width % 2 or height % 2:
-        raise ReachError(f"video size: expected even width and height, got {width} x {height}")
-    dt = float(model.opt.timestep)
+        raise RenderError(f"video size: expected even width and height, got {width} x {height}")
+    dt = float(movement.dt)
     stride = frame_stride(dt, fps)
     own = renderer is None
     arm = ArmRenderer(model, width, height) if own else renderer
     gif_frames: list[np.ndarray] = []
     mp4_path = Path(mp4_path)
     try:
-        writer = imageio.get_writer(
-            mp4_path, format="FFMPEG", mode="I", fps=fps, codec="libx264", quality=7,
-            pixelformat="yuv420p", macro_block_size=2, ffmpeg_log_level="error",
-        )
-        try:
-            for k, frame in enumerate(episode_frames(arm, episode, stride)):
-                writer.append_data(frame)
-                if gif_path is not None and k % GIF_EVERY == 0:
-                    gif_frames.append(shrink(frame, GIF_SHRINK))
-        finally:
-            writer.close()
+        with writing(mp4_path) as tmp:
+            writer = imageio.get_writer(
+                tmp, format="FFMPEG", mode="I", fps=fps, codec="libx264", quality=7,
+                pixelformat="yuv420p", macro_block_size=2, ffmpeg_log_level="error",
+            )
+            try:
+                for k, frame in enumerate(movement_frames(arm, movement, stride)):
+                    writer.append_data(frame)
+                    if gif_path is not None and k % GIF_EVERY == 0:
+                        gif_frames.append(shrink(frame, GIF_SHRINK))
+            finally:
+                writer.close()
     finally:
         if own:
             arm.close()
@@ -97,6 +103,7 @@ def save_video(
     if gif_path is not None:
         gif_path = Path(gif_path)
         ms = int(round(1000 * stride * GIF_EVERY * dt))
-        iio.imwrite(gif_path, np.stack(gif_frames), extension=".gif", duration=ms, loop=0)
+        with writing(gif_path) as tmp:
+            iio.imwrite(tmp, np.stack(gif_frames), extension=".gif", duration=ms, loop=0)
         paths.append(gif_path)
     return paths

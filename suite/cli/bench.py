@@ -5,7 +5,7 @@
 * ``optimizers``: sample efficiency and step time of every optimiser
   (:mod:`suite.bench.optimizers`);
 * ``rendering``: frames per second of the renderer vs raw ``mujoco.Renderer``
-  (:mod:`renders.bench`).
+  (:mod:`suite.bench.rendering`).
 
 Options after KIND go to that benchmark (``reach bench throughput --help``).
 """
@@ -18,7 +18,7 @@ import importlib
 BENCHMARKS = {
     "throughput": "suite.bench.throughput",
     "optimizers": "suite.bench.optimizers",
-    "rendering": "renders.bench",
+    "rendering": "suite.bench.rendering",
     "scaling": "suite.bench.scaling",
 }
 

@@ -14,6 +14,11 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from suite.errors import int_in
+
+# = suite.runner.config.MAX_SEED; that module loads MuJoCo, which must wait for the GL check
+MAX_SEED = 2**32 - 1
+
 
 def _size(text: str) -> tuple[int, int]:
     try:
@@ -36,8 +41,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="overlay image size in pixels (default 600x600)")
     parser.add_argument("--video-size", type=_size, default=(480, 480), metavar="WxH",
                         help="video frame size in pixels, even numbers (default 480x480)")
-    parser.add_argument("--seed", type=int, default=None,
-                        help="noise seed of a noisy task (with --theta)")
+    parser.add_argument("--seed", type=int_in("--seed", 0, MAX_SEED), default=None,
+                        help=f"noise seed of a noisy task (with --theta; 0-{MAX_SEED}); the runs "
+                             "of a results folder replay their own seeds")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -52,13 +58,16 @@ def run(args: argparse.Namespace) -> int:
         raise ReachError(f"render: give either DIR ({args.dir}) or --theta, not both")
     if args.theta is not None and args.task is None:
         raise ReachError("--theta: needs --task (the task the weights are for)")
+    if args.dir is not None and args.seed is not None:
+        raise ReachError(f"--seed: only with --theta; the runs of {args.dir} replay their own "
+                         f"seeds (got --seed {args.seed})")
     from renders.gl import check_backend
 
     check_backend()  # a GL backend that does not work is one line here, before any work
     sizes = {"overlay_size": args.overlay_size, "video_size": args.video_size}
     video = not args.no_video
     if args.theta is not None:
-        from renders.results import load_theta, render_theta
+        from suite.report.movies import load_theta, render_theta
 
         theta_path = Path(args.theta)
         theta = load_theta(theta_path)
@@ -71,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
                 raise ReachError(f"--theta {theta_path}: {str(exc)[len('theta: '):]}") from None
             raise
     else:
-        from renders.results import render_results
+        from suite.report.movies import render_results
 
         paths = render_results(args.dir, task=args.task, optimizer=args.optimizer,
                                videos="all" if video else "none", renders_dir=args.out, **sizes)

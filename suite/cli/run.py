@@ -104,7 +104,7 @@ def _check_out_dir(out: Path) -> None:
 def render(out_dir: Path, videos: str) -> None:
     """Render the best runs of ``out_dir``; a failure (e.g. no GL) is one line, not fatal."""
     try:
-        from renders import render_results  # imports the GL stack: only when rendering
+        from suite.report.movies import render_results  # the GL stack: only when rendering
     except ImportError as exc:
         print(f"reach: rendering skipped ({exc})", file=sys.stderr)
         return

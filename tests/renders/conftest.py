@@ -1,7 +1,9 @@
 """Shared fixtures of the rendering tests: the via-point objective and two episodes.
 
 ``data/viapoint_solved.npy`` solves the via-point task (CMA-ES, return -0.72);
-``data/viapoint_collision.npy`` collides with itself at step 87.
+``data/viapoint_collision.npy`` collides with itself at step 87. ``solved`` and
+``collided`` are what the renderer is handed: :class:`renders.Movement`, gathered by the
+suite from the episodes (:func:`suite.report.movies.movement`).
 """
 
 from __future__ import annotations
@@ -38,12 +40,16 @@ def collision_theta() -> np.ndarray:
 
 @pytest.fixture(scope="session")
 def solved(obj, solved_theta):
-    return obj.episode(solved_theta)
+    from suite.report.movies import movement
+
+    return movement(obj, obj.episode(solved_theta))
 
 
 @pytest.fixture(scope="session")
 def collided(obj, collision_theta):
-    return obj.episode(collision_theta)
+    from suite.report.movies import movement
+
+    return movement(obj, obj.episode(collision_theta))
 
 
 @pytest.fixture(scope="session")

@@ -56,7 +56,7 @@ def test_render_results_folder(tmp_path, solved_theta, collision_theta, capsys):
     red = lambda img: ((img[..., 0] > 180) & (img[..., 1] < 60) & (img[..., 2] < 60)).sum()  # noqa: E731
     assert red(rls) > red(cmaes) + 50  # the collision posture is red
     # filters; the function API
-    from renders import render_results
+    from suite.report.movies import render_results
 
     only = render_results(results, optimizer="more-rls", videos="none", overlay_size=(96, 96))
     assert [p.name for p in only] == ["viapoint_more-rls_overlay.png", "viapoint_sheet.png"]

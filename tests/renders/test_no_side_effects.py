@@ -6,6 +6,7 @@ import numpy as np
 
 from renders.overlay import render_overlay
 from renders.video import save_video
+from suite.report.movies import movement
 
 
 def test_rendering_leaves_returns_and_model_alone(obj, solved_theta, collision_theta, tmp_path):
@@ -15,8 +16,8 @@ def test_rendering_leaves_returns_and_model_alone(obj, solved_theta, collision_t
     model_before = {k: getattr(obj.model, k).copy() for k in
                     ("geom_rgba", "geom_pos", "geom_size", "body_pos", "qpos0", "site_pos",
                      "cam_pos", "actuator_gainprm")}
-    overlay = render_overlay(obj.model, episode, width=64, height=64)
-    save_video(obj.model, episode, tmp_path / "v.mp4", width=32, height=32, fps=10)
+    overlay = render_overlay(obj.model, movement(obj, episode), width=64, height=64)
+    save_video(obj.model, movement(obj, episode), tmp_path / "v.mp4", width=32, height=32, fps=10)
     assert overlay.image.any()
     after = obj(thetas)
     assert np.array_equal(before, after)

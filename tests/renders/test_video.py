@@ -6,8 +6,8 @@ import imageio.v2 as imageio
 import imageio.v3 as iio
 import pytest
 
+from renders.gl import RenderError
 from renders.video import frame_stride, save_video
-from suite.errors import ReachError
 
 
 @pytest.mark.parametrize("episode_name", ["solved", "collided"])
@@ -40,7 +40,7 @@ def test_video_frames_move(obj, solved, tmp_path):
 
 def test_bad_video_settings(obj, solved, tmp_path):
     assert frame_stride(0.01, 100) == 1 and frame_stride(0.01, 25) == 4
-    with pytest.raises(ReachError, match="fps"):
+    with pytest.raises(RenderError, match="fps"):
         save_video(obj.model, solved, tmp_path / "x.mp4", width=64, height=64, fps=30)
-    with pytest.raises(ReachError, match="even"):
+    with pytest.raises(RenderError, match="even"):
         save_video(obj.model, solved, tmp_path / "x.mp4", width=65, height=64)

@@ -11,7 +11,7 @@ moving through a 200-step episode):
 * seconds to produce the annotated overlay PNG of a 200-step episode (render + figure).
 
 Run: ``reach bench rendering [--frames N] [--size 640x480]`` or
-``python -m renders.bench``.
+``python -m suite.bench.rendering``.
 """
 
 from __future__ import annotations
@@ -23,13 +23,18 @@ from pathlib import Path
 
 import numpy as np
 
+import suite
+from renders.arm import ArmRenderer
+from renders.gl import import_mujoco
+from renders.overlay import render_overlay, save_overlay
+from suite.errors import OneLineArgumentParser, bounded_int, int_in
+from suite.report.movies import movement
+
 MAX_FRAMES = 100_000
 MAX_SIDE = 4096  # pixels per side of the off-screen frame
 
 
 def _raw_fps(model, qpos: np.ndarray, width: int, height: int, shadows: bool) -> float:
-    from renders.gl import import_mujoco
-
     mujoco = import_mujoco()
     renderer = mujoco.Renderer(model, height=height, width=width)
     data = mujoco.MjData(model)
@@ -51,8 +56,6 @@ def _raw_fps(model, qpos: np.ndarray, width: int, height: int, shadows: bool) ->
 
 
 def _ours_fps(model, qpos: np.ndarray, width: int, height: int) -> float:
-    from renders.arm import ArmRenderer
-
     with ArmRenderer(model, width, height) as arm:
         arm.frame(qpos[0])  # warm-up
         start = time.perf_counter()
@@ -73,12 +76,9 @@ def _episode(obj):
 
 def measure(frames: int = 100, width: int = 640, height: int = 480, repeats: int = 3) -> dict:
     """The numbers of the benchmark as a dict (best of ``repeats`` for each loop)."""
-    import suite
-    from renders.overlay import render_overlay, save_overlay
-
     obj = suite.objective("viapoint", nthread=1)
     try:
-        ep = _episode(obj)
+        ep = movement(obj, _episode(obj))
         idx = np.linspace(0, len(ep.qpos) - 1, frames).round().astype(int)
         qpos = ep.qpos[idx]
         out = {"size": f"{width}x{height}", "frames": frames}
@@ -104,9 +104,16 @@ def measure(frames: int = 100, width: int = 640, height: int = 480, repeats: int
         obj.close()
 
 
-def _size(text: str) -> tuple[int, int]:
-    from renders.results import parse_size
+def parse_size(text: str) -> tuple[int, int]:
+    """``"640x480"`` -> ``(640, 480)``; anything else is a ValueError naming the input."""
+    try:
+        w, h = (int(x) for x in str(text).lower().split("x"))
+    except ValueError:
+        raise ValueError(f"size: expected WIDTHxHEIGHT like 640x480, got {text!r}") from None
+    return w, h
 
+
+def _size(text: str) -> tuple[int, int]:
     try:
         return parse_size(text)
     except ValueError as exc:
@@ -115,8 +122,6 @@ def _size(text: str) -> tuple[int, int]:
 
 def main(argv: list[str] | None = None) -> int:
     """Print the rendering benchmark; returns the exit code."""
-    from suite.errors import OneLineArgumentParser, bounded_int, int_in
-
     parser = OneLineArgumentParser(prog="reach bench rendering",
                                    description=__doc__.split("\n")[0])
     parser.add_argument("--frames", type=int_in("--frames", 1, MAX_FRAMES), default=100,
@@ -138,3 +143,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"  overlay PNG of a {r['overlay_steps']}-step episode: {r['overlay_s']:.2f} s")
     return 0
 
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

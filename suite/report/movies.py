@@ -1,9 +1,16 @@
-"""Render episodes to files: one weight vector, or the best runs of a results folder.
+"""The movies of a results folder or of one weight vector: the suite gathers, renders draws.
 
-Files of one episode (``stem`` = ``<task>_<optimiser>`` for results):
-``<stem>_overlay.png`` (the movement overlay), ``<stem>.mp4`` (real time, H.264) and
-``<stem>.gif`` (small, for a README); plus one ``<task>_sheet.png`` per task of a results
-folder. Test-function runs (no arm, no episode) are skipped without a word.
+This module replays episodes (each with its run's task, objective options and seed),
+turns each into a :class:`renders.Movement` (joint and tip paths, the targets of the
+task instance that produced it, labels) and hands it to :mod:`renders`, which knows no
+task. Files: ``<task>_<optimiser>_overlay.png``, ``.mp4`` and ``.gif`` per (task,
+optimiser) of a results folder and one ``<task>_sheet.png`` per task; for one weight
+vector ``<stem>_overlay.png``, ``.mp4``, ``.gif``. Test-function runs (no arm, no
+episode) are skipped without a word.
+
+>>> from suite.report.movies import render_results, render_theta
+>>> render_results("results/quick")          # best run of every (task, optimiser)
+>>> render_theta("viapoint", theta, "out")   # one weight vector
 """
 
 from __future__ import annotations
@@ -14,31 +21,55 @@ import numpy as np
 
 import suite
 from renders.arm import ArmRenderer
-from renders.overlay import episode_title, render_overlay, save_overlay
-from renders.paths import prepare_out_dir
+from renders.files import OVERLAY_SIZE, VIDEO_SIZE, render_movement
+from renders.movement import Movement, Target
+from renders.output import prepare_out_dir
 from renders.sheet import SheetPanel, render_sheet
 from renders.video import save_video
-from suite.errors import ReachError, unknown_name
-from suite.objectives import ReachingObjective
+from suite.errors import ReachError, as_finite_array, unknown_name
+from suite.objectives import Episode, ReachingObjective
 from suite.report.files import safe_name
 from suite.runner.store import best_per_task, open_results
 from suite.tasks import TASKS, get_spec
 
 RENDERS_DIR = "renders"
-OVERLAY_SIZE = (600, 600)
-VIDEO_SIZE = (480, 480)
+VIDEO_CHOICES = ("all", "best", "none")
 
 
-def parse_size(text: str) -> tuple[int, int]:
-    """``"640x480"`` -> ``(640, 480)``; anything else is a ValueError naming the input."""
-    try:
-        w, h = (int(x) for x in str(text).lower().split("x"))
-    except ValueError:
-        raise ValueError(f"size: expected WIDTHxHEIGHT like 640x480, got {text!r}") from None
-    return w, h
+def episode_caption(episode: Episode) -> str:
+    """``return R (solved | collision at step c | unstable | not solved)``."""
+    state = "solved" if episode.success else (
+        f"collision at step {episode.collision_step}" if episode.collision_step is not None
+        else "unstable" if episode.unstable else "not solved")
+    return f"return {episode.episode_return:.4g} ({state})"
 
 
-def task_objective(task: str, dim: int, seed: int | None = None):
+def episode_title(episode: Episode, label: str | None = None) -> str:
+    """``task [/ label]: return R (state)``."""
+    head = f"{episode.task} / {label}" if label else episode.task
+    return f"{head}: {episode_caption(episode)}"
+
+
+def movement(obj: ReachingObjective, episode: Episode) -> Movement:
+    """What the renderer draws of ``episode`` of ``obj``: its paths and its task's targets.
+
+    The targets are the waypoints of the objective's own task (``obj.spec``), so an episode
+    is drawn with the targets it was scored against.
+    """
+    waypoints = obj.spec.waypoints
+    targets = tuple(
+        Target(position=tuple(map(float, wp.target)),
+               label=(f"goal (step {wp.step})" if k == len(waypoints) - 1
+                      else f"via-point (step {wp.step})"),
+               final=k == len(waypoints) - 1)
+        for k, wp in enumerate(waypoints)
+    )
+    return Movement(qpos=episode.qpos, tip=episode.tip, dt=obj.spec.control_timestep,
+                    targets=targets, collision_step=episode.collision_step,
+                    name=episode.task, caption=episode_caption(episode))
+
+
+def task_objective(task: str, dim: int, seed: int | None = None) -> ReachingObjective:
     """The objective of ``task`` for a weight vector of ``dim`` numbers (learned goal or not).
 
     Only for a bare weight vector (``reach render --theta``): runs of a results folder
@@ -59,45 +90,12 @@ def task_objective(task: str, dim: int, seed: int | None = None):
     )
 
 
-def render_episode(
-    model,
-    episode,
-    out_dir: str | Path,
-    stem: str,
-    *,
-    title: str | None = None,
-    video: bool = True,
-    overlay_size: tuple[int, int] = OVERLAY_SIZE,
-    video_size: tuple[int, int] = VIDEO_SIZE,
-    renderers: dict | None = None,
-):
-    """Write the overlay PNG (and the MP4 + GIF) of ``episode``; returns ``(paths, overlay)``.
-
-    ``renderers`` (optional) caches open :class:`ArmRenderer` by size; the caller closes them.
-    """
-    out_dir = Path(out_dir)
-    cache = {} if renderers is None else renderers
-
-    def renderer(size: tuple[int, int]) -> ArmRenderer:
-        if size not in cache:
-            cache[size] = ArmRenderer(model, *size)
-        return cache[size]
-
-    try:
-        overlay = render_overlay(model, episode, renderer=renderer(tuple(overlay_size)))
-        paths = [save_overlay(out_dir / f"{stem}_overlay.png", overlay, episode, title)]
-        if video:
-            paths += save_video(model, episode, out_dir / f"{stem}.mp4", out_dir / f"{stem}.gif",
-                                renderer=renderer(tuple(video_size)))
-    finally:
-        if renderers is None:
-            for r in cache.values():
-                r.close()
-    return paths, overlay
-
-
 def load_theta(path: str | Path) -> np.ndarray:
-    """A weight vector from a ``.npy`` file (any shape with one row of numbers)."""
+    """A weight vector from a ``.npy`` file (any shape with one row of real, finite numbers).
+
+    Complex arrays are refused, as everywhere in the suite: converting them would drop the
+    imaginary part and render another vector than the one given.
+    """
     path = Path(path)
     try:
         theta = np.load(path, allow_pickle=False)
@@ -106,10 +104,10 @@ def load_theta(path: str | Path) -> np.ndarray:
     theta = np.asarray(theta)
     if theta.ndim == 2 and 1 in theta.shape:
         theta = theta.ravel()
-    if theta.ndim != 1 or not np.issubdtype(theta.dtype, np.number):
+    if theta.ndim != 1:
         raise ReachError(f"--theta {path}: expected a vector of numbers, got shape {theta.shape} "
                          f"of {theta.dtype}")
-    return theta.astype(np.float64)
+    return as_finite_array(theta, f"--theta {path}", (None,))
 
 
 def render_theta(
@@ -134,19 +132,17 @@ def render_theta(
         seed: seeds the actuation noise of noisy tasks.
     """
     get_spec(task)  # unknown task: a clear error before anything else
-    theta = np.asarray(theta, dtype=np.float64).ravel()
+    theta = as_finite_array(np.ravel(theta), "theta", (None,))
     obj = task_objective(task, theta.size, seed=seed)
     try:
         episode = obj.episode(theta)
         out_dir = prepare_out_dir(out_dir)
-        paths, _ = render_episode(obj.model, episode, out_dir, safe_name(stem or task),
-                                  video=video, overlay_size=overlay_size, video_size=video_size)
+        paths, _ = render_movement(obj.model, movement(obj, episode), out_dir,
+                                   safe_name(stem or task), video=video,
+                                   overlay_size=overlay_size, video_size=video_size)
     finally:
         obj.close()
     return paths
-
-
-VIDEO_CHOICES = ("all", "best", "none")
 
 
 def render_results(
@@ -206,9 +202,10 @@ def _render_task(task, runs, target: Path, videos, overlay_size, video_size) -> 
                                                   **run.key.objective_options_dict)
             obj = objectives[key]
             episode = obj.episode(run.summary.best_theta)
+            drawn = movement(obj, episode)
             stem = f"{safe_name(task)}_{safe_name(run.key.optimizer)}"
-            paths, overlay = render_episode(
-                obj.model, episode, target, stem,
+            paths, overlay = render_movement(
+                obj.model, drawn, target, stem,
                 title=episode_title(episode, f"{run.key.optimizer} (seed {run.key.seed})"),
                 video=videos == "all", overlay_size=overlay_size, video_size=video_size,
                 renderers=renderers.setdefault(key, {}),
@@ -218,10 +215,10 @@ def _render_task(task, runs, target: Path, videos, overlay_size, video_size) -> 
                 size = tuple(video_size)
                 if size not in cache:
                     cache[size] = ArmRenderer(obj.model, *size)
-                paths += save_video(obj.model, episode, target / f"{stem}.mp4",
+                paths += save_video(obj.model, drawn, target / f"{stem}.mp4",
                                     renderer=cache[size])
             written += paths
-            panels.append(SheetPanel(label=run.key.optimizer, overlay=overlay, episode=episode))
+            panels.append(SheetPanel(label=run.key.optimizer, overlay=overlay, movement=drawn))
         written.append(render_sheet(panels).save(target / f"{safe_name(task)}_sheet.png"))
     finally:
         for cache in renderers.values():
