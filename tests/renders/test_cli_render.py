@@ -122,3 +122,89 @@ def test_no_working_gl_backend(tmp_path, solved_theta, backend):
     assert len(lines) == 1, result.stderr
     assert "MUJOCO_GL=egl" in lines[0] and "osmesa" in lines[0] and backend in lines[0]
     assert not (tmp_path / "o").exists() or not any((tmp_path / "o").iterdir())
+
+
+def test_render_dir_refuses_a_seed(tmp_path, solved_theta, capsys):
+    results = _results_folder(tmp_path / "res", [("viapoint", "cmaes", 0, solved_theta, -0.7)])
+    err = _one_line_error(capsys, main(["render", str(results), "--seed", "-1"]))
+    assert "--seed" in err and "-1" in err
+    # a valid seed is refused too: the runs of a folder replay their own seeds
+    err = _one_line_error(capsys, main(["render", str(results), "--seed", "3"]))
+    assert "--seed" in err and "own seeds" in err
+    assert not (results / "renders").exists()
+
+
+def test_negative_seed_with_theta_is_refused(tmp_path, solved_theta, capsys):
+    theta = tmp_path / "w.npy"
+    np.save(theta, solved_theta)
+    err = _one_line_error(capsys, main(["render", "--task", "viapoint-noisy", "--theta",
+                                        str(theta), "--seed", "-1"]))
+    assert "--seed" in err and "-1" in err
+
+
+def test_render_seed_limit_is_the_sweeps():
+    from suite.cli.render import MAX_SEED
+    from suite.runner.config import MAX_SEED as SWEEP_MAX_SEED
+
+    assert MAX_SEED == SWEEP_MAX_SEED
+
+
+@pytest.mark.parametrize("imag", [1e-3, 0.0])
+def test_complex_theta_is_refused(tmp_path, solved_theta, capsys, imag):
+    theta = tmp_path / "c.npy"
+    np.save(theta, solved_theta + 1j * imag)
+    err = _one_line_error(capsys, main(["render", "--task", "viapoint", "--theta", str(theta),
+                                        "--out", str(tmp_path / "o"), *SMALL]))
+    assert "c.npy" in err and "complex" in err
+    assert not (tmp_path / "o").exists()
+
+
+def _complete(path) -> bool:
+    """The file reads back whole: every frame of a video, every pixel of an image."""
+    import imageio.v2 as imageio
+    import imageio.v3 as iio
+
+    if path.suffix == ".mp4":
+        reader = imageio.get_reader(path, format="FFMPEG")
+        try:
+            return reader.count_frames() == 101  # 201 states at 50 fps
+        finally:
+            reader.close()
+    if path.suffix == ".gif":
+        return len(iio.imread(path, index=None)) == 51
+    return iio.imread(path).size > 0
+
+
+def test_interrupted_render_leaves_no_partial_file(tmp_path, solved_theta):
+    """Ctrl-C (SIGINT to the process group, ffmpeg included) in the middle of a video."""
+    import signal
+    import time
+    from pathlib import Path
+
+    results = _results_folder(tmp_path / "res", [("viapoint", "cmaes", 0, solved_theta, -0.7)])
+    renders = results / "renders"
+    root = Path(__file__).resolve().parents[2]
+    proc = subprocess.Popen([sys.executable, "-m", "suite.cli", "render", str(results)],
+                            cwd=root, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 120
+        while not (renders.is_dir() and any(".mp4" in p.name for p in renders.iterdir())):
+            assert proc.poll() is None, proc.communicate()
+            assert time.monotonic() < deadline, "the video was never started"
+            time.sleep(0.02)
+        time.sleep(0.3)  # some frames in: the MP4 is being written
+        os.killpg(proc.pid, signal.SIGINT)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    assert proc.returncode == 130, err
+    assert "index.html" not in out  # interrupted, not finished
+    left = sorted(renders.iterdir())
+    assert "viapoint_cmaes.mp4" not in [p.name for p in left] or _complete(
+        renders / "viapoint_cmaes.mp4")
+    incomplete = [p.name for p in left if not p.name.startswith(".") and not _complete(p)]
+    assert not incomplete, f"files under their final names but incomplete: {incomplete}"
+    assert not [p.name for p in left if p.name.startswith(".")], "temporary files left behind"
