@@ -14,8 +14,8 @@ import sys
 
 from suite.errors import ReachError
 from suite.runner import RunSpec, derive_seeds
-from suite.runner.driver import iterate
 from suite.runner.execute import build_objective, build_optimizer
+from suite.runner.loop import iterate
 
 
 def activity(task: str, optimizer: str, seed: int, budget: int) -> tuple[int, float, float]:

@@ -30,8 +30,8 @@ from more.core import MORE, kendall_tau
 from more.features import quadratic_features
 from suite.errors import ReachError
 from suite.runner import RunSpec, derive_seeds
-from suite.runner.driver import iterate
 from suite.runner.execute import build_objective, build_optimizer
+from suite.runner.loop import iterate
 
 
 def _setup(task: str, optimizer: str, seed: int, budget: int, options: dict):

@@ -26,7 +26,7 @@ from more import OPTIMIZERS, make_optimizer
 from suite.errors import ReachError
 from suite.objectives.testfunctions import make_test_function
 from suite.runner.config import MAX_BUDGET, MAX_SEED
-from suite.runner.driver import iterate
+from suite.runner.loop import iterate
 from suite.runner.spec import derive_seeds
 
 THRESHOLDS = (1.0, 1e-2, 1e-4, 1e-8)
@@ -40,7 +40,7 @@ def _budget(dim: int, budget: int | None) -> int:
 def run_one(task: tuple[str, str, int, int]) -> dict:
     """One run: evaluations to each threshold (mean and best sample), time per iteration.
 
-    The run is the runner's: :func:`suite.runner.driver.iterate`, with the optimiser seeded
+    The run is the runner's: :func:`suite.runner.loop.iterate`, with the optimiser seeded
     by ``derive_seeds(seed)`` exactly as ``reach run --seeds`` seeds it, so seed ``s`` here
     is the optimiser stream of seed ``s`` in a sweep.
     """

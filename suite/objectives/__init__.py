@@ -4,7 +4,8 @@
 >>> obj = suite.objective("viapoint")          # or "rosenbrock-15", "sphere-10-noisy", ...
 >>> obj.dim, obj.initial_mean, obj.initial_sigma
 >>> returns = obj(thetas)                     # (B, dim) -> (B,), higher is better
->>> returns, solved = obj.evaluate(thetas)    # solved: the objective's target is reached
+>>> ev = obj.evaluate(thetas)                # ev.returns, ev.errors (target error), ev.solved
+>>> obj.ladder                                # its targets, easy to final; also ladder(name)
 >>> ep = obj.episode(theta)                   # reaching tasks only: the whole episode
 """
 
@@ -16,12 +17,27 @@ from suite import tasks
 from suite.errors import ReachError
 from suite.objectives import testfunctions
 from suite.objectives.episode import Episode
+from suite.objectives.evaluation import Evaluation
 from suite.objectives.reaching import UNSTABLE_RETURN, ReachingObjective
+from suite.objectives.targets import TargetLadder, reaching_ladder
 
 
 def objective_names() -> list[str]:
     """Names accepted by :func:`objective` (test functions as ``<function>-<dim>[-noisy]``)."""
     return list(tasks.TASKS) + [f"{n}-<dim>[-noisy]" for n in testfunctions.FUNCTIONS]
+
+
+def ladder(name: str) -> TargetLadder:
+    """The target ladder of objective ``name`` (without building a reaching objective).
+
+    Reaching tasks: :func:`~suite.objectives.targets.reaching_ladder` of the task; test
+    functions: :data:`~suite.objectives.testfunctions.LADDER`. Unknown names raise a
+    ValueError with close matches.
+    """
+    if name in tasks.TASKS:
+        return reaching_ladder(tasks.get_spec(name))
+    objective(name)  # validates the name (close matches); a test function is cheap to make
+    return testfunctions.LADDER
 
 
 def objective(name: str, seed: int | None = None, instance: int = 1, **options):
@@ -52,4 +68,5 @@ def objective(name: str, seed: int | None = None, instance: int = 1, **options):
     raise ReachError(f"unknown objective {name!r}{hint} (known: {', '.join(objective_names())})")
 
 
-__all__ = ["Episode", "ReachingObjective", "UNSTABLE_RETURN", "objective", "objective_names"]
+__all__ = ["Episode", "Evaluation", "ReachingObjective", "TargetLadder", "UNSTABLE_RETURN",
+           "ladder", "objective", "objective_names"]

@@ -49,7 +49,7 @@ from suite.errors import ReachError, as_finite_array
 from suite.objectives.demonstrations import DEMONSTRATIONS
 from suite.objectives.episode import Episode
 from suite.objectives.evaluation import Evaluation
-from suite.objectives.targets import TargetLadder, ladder
+from suite.objectives.targets import TargetLadder, reaching_ladder
 from suite.tasks import get_spec, scene
 from suite.tasks.spec import MAX_JOINT_SPEED, UNSTABLE_RETURN, step_terms, waypoint_errors
 
@@ -163,7 +163,7 @@ class ReachingObjective:
     @property
     def ladder(self) -> TargetLadder:
         """The task's target ladder (largest waypoint error, 30 cm ... 1 mm)."""
-        return ladder(self.name)
+        return reaching_ladder(self.spec)
 
     @property
     def noisy(self) -> bool:

@@ -24,13 +24,62 @@ optimisers that converge from those that merely get inside the headline target.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from suite import tasks
-from suite.objectives import testfunctions
-from suite.objectives.evaluation import TargetLadder
+from suite.errors import ReachError
+from suite.tasks.spec import ReachingSpec
 
 REACHING_LADDER = (0.3, 0.1, 0.03, 0.01, 0.003, 0.001)  # metres
+
+
+@dataclass(frozen=True)
+class TargetLadder:
+    """Targets on an episode's error, from the easiest (largest) to the final one.
+
+    Attributes:
+        measure: what the error is, in words (for table headers and plot axes).
+        unit: ``"m"`` for distances, ``""`` for function values.
+        targets: strictly decreasing positive values.
+        headline: the target that ranks the leaderboard (one of ``targets``).
+    """
+
+    measure: str
+    unit: str
+    targets: tuple[float, ...]
+    headline: float
+
+    def __post_init__(self) -> None:
+        t = np.asarray(self.targets, dtype=np.float64)
+        if t.size == 0 or np.any(~np.isfinite(t)) or np.any(t <= 0) or np.any(np.diff(t) >= 0):
+            raise ReachError(
+                f"targets: expected strictly decreasing positive numbers, got {self.targets}"
+            )
+        if self.headline not in self.targets:
+            raise ReachError(f"headline: expected one of {self.targets}, got {self.headline}")
+
+    @property
+    def headline_index(self) -> int:
+        return self.targets.index(self.headline)
+
+    def reached(self, errors: np.ndarray) -> np.ndarray:
+        """``(..., n_targets)`` booleans: which targets each error is at or below."""
+        errors = np.asarray(errors, dtype=np.float64)
+        return errors[..., None] <= np.asarray(self.targets)
+
+    def label(self, value: float) -> str:
+        """``30 cm``, ``3 mm``, ``1e-08``: a target as the tables print it."""
+        if self.unit == "m":
+            if value >= 0.01 - 1e-12:
+                return f"{value * 100:g} cm"
+            return f"{value * 1000:g} mm"
+        return f"{value:.0e}"
+
+    def describe(self) -> str:
+        """One line: the measure and the headline target."""
+        return f"{self.measure} <= {self.label(self.headline)}"
 
 
 def is_reaching_task(task: str) -> bool:
@@ -38,14 +87,11 @@ def is_reaching_task(task: str) -> bool:
     return task in tasks.TASKS
 
 
-def ladder(task: str) -> TargetLadder:
-    """The target ladder of objective ``task`` (without building the objective)."""
-    if is_reaching_task(task):
-        tol = tasks.TASKS[task].success_tolerance
-        targets = tuple(sorted(set(REACHING_LADDER) | {tol}, reverse=True))
-        return TargetLadder("largest waypoint error, collision-free", "m", targets, tol)
-    testfunctions.make_test_function(task)  # validates the name (close matches)
-    return testfunctions.LADDER
+def reaching_ladder(spec: ReachingSpec) -> TargetLadder:
+    """The ladder of a reaching task: :data:`REACHING_LADDER` with its success tolerance."""
+    tol = spec.success_tolerance
+    targets = tuple(sorted(set(REACHING_LADDER) | {tol}, reverse=True))
+    return TargetLadder("largest waypoint error, collision-free", "m", targets, tol)
 
 
 def first_hits(errors: np.ndarray, ladder_: TargetLadder, offset: int = 0) -> list[int | None]:

@@ -34,7 +34,8 @@ from collections.abc import Callable
 import numpy as np
 
 from suite.errors import ReachError, as_finite_array, unknown_name
-from suite.objectives.evaluation import Evaluation, TargetLadder
+from suite.objectives.evaluation import Evaluation
+from suite.objectives.targets import TargetLadder
 from suite.tasks.instances import check_instance
 
 NOISE_STD = 0.1

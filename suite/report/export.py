@@ -26,7 +26,7 @@ import math
 from dataclasses import fields
 from pathlib import Path
 
-from suite.objectives.targets import ladder
+from suite.objectives import ladder
 from suite.report.files import safe_name
 from suite.runner.records import IterationRecord, RunRow
 from suite.runner.store import KEY_FIELDS, ResultsStore

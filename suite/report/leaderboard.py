@@ -42,8 +42,8 @@ from pathlib import Path
 import numpy as np
 
 from suite.errors import unknown_name
-from suite.objectives.evaluation import TargetLadder
-from suite.objectives.targets import ladder
+from suite.objectives import ladder
+from suite.objectives.targets import TargetLadder
 from suite.report.performance import (
     CONFIDENCE,
     STRAGGLER_FACTOR,

@@ -21,7 +21,7 @@ matplotlib.use("Agg", force=True)
 import matplotlib.pyplot as plt  # noqa: E402 - the backend must be chosen first
 import numpy as np  # noqa: E402
 
-from suite.objectives.targets import ladder  # noqa: E402
+from suite.objectives import ladder  # noqa: E402
 from suite.report.files import safe_name  # noqa: E402
 from suite.runner.records import RunRow  # noqa: E402
 from suite.runner.store import ResultsStore  # noqa: E402

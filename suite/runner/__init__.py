@@ -7,7 +7,7 @@
 
 Modules, one job each: :mod:`~suite.runner.spec` (what a run is, its seeds),
 :mod:`~suite.runner.config` (presets and TOML files, overrides),
-:mod:`~suite.runner.driver` (the one ask/evaluate/tell loop),
+:mod:`~suite.runner.loop` (the one ask/evaluate/tell loop),
 :mod:`~suite.runner.records` and :mod:`~suite.runner.store` (what is stored, SQLite),
 :mod:`~suite.runner.manifest` (what produced a folder),
 :mod:`~suite.runner.execute` (one run, in a worker), :mod:`~suite.runner.engines`
@@ -24,8 +24,8 @@ from suite.runner.config import (
     parse_instances,
     parse_seeds,
 )
-from suite.runner.driver import RunLoop, iterate
 from suite.runner.execute import RunResult, execute_run
+from suite.runner.loop import RunLoop, iterate
 from suite.runner.manifest import Manifest, versions
 from suite.runner.spec import RunSpec, derive_seeds
 from suite.runner.sweep import SweepReport, check_runs, run_sweep

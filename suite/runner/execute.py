@@ -1,6 +1,6 @@
 """One run, start to end, in the process that executes it (a worker or Ray task).
 
-The run is :func:`suite.runner.driver.iterate` over the spec's optimiser and objective,
+The run is :func:`suite.runner.loop.iterate` over the spec's optimiser and objective,
 both seeded from the run's one seed (:func:`~suite.runner.spec.derive_seeds`). A budget
 smaller than the first iteration is refused before a sweep starts
 (:func:`first_iteration_size`).
@@ -22,7 +22,7 @@ import numpy as np
 import suite
 from more import make_optimizer
 from suite.objectives.targets import is_reaching_task
-from suite.runner.driver import RunLoop, iterate
+from suite.runner.loop import RunLoop, iterate
 from suite.runner.records import IterationRecord, RunKey, RunSummary
 from suite.runner.spec import RunSpec, derive_seeds
 

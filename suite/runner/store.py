@@ -43,7 +43,7 @@ from typing import Any
 import numpy as np
 
 from suite.errors import ReachError
-from suite.runner.records import IterationRecord, RunKey, RunRow, RunSummary, canonical_options
+from suite.runner.records import IterationRecord, RunKey, RunRow, RunSummary
 
 SCHEMA_VERSION = 3  # 3: instances in the run key, CPU time, wall time per hit
 RESULTS_FILE = "results.sqlite"
@@ -386,7 +386,8 @@ def best_per_task(rows: Iterable[RunRow]) -> dict[tuple[str, str], RunRow]:
     return best
 
 
+# the record classes are imported from suite.runner.records, not re-exported from here
 __all__ = [
-    "IterationRecord", "RESULTS_FILE", "ResultsStore", "RunKey", "RunRow", "RunSummary",
-    "SCHEMA_VERSION", "best_per_task", "canonical_options", "open_results", "results_path",
+    "EXPECTED_COLUMNS", "KEY_FIELDS", "RESULTS_FILE", "ResultsStore", "SCHEMA_VERSION",
+    "best_per_task", "open_results", "results_path",
 ]

@@ -30,8 +30,9 @@ from suite.runner.execute import build_objective, first_iteration_size
 from suite.runner.lock import lock_folder
 from suite.runner.manifest import Manifest, check_compatible, versions
 from suite.runner.progress import Progress
+from suite.runner.records import RunKey
 from suite.runner.spec import RunSpec
-from suite.runner.store import ResultsStore, RunKey, open_results
+from suite.runner.store import ResultsStore, open_results
 
 POLL_SECONDS = 0.2
 

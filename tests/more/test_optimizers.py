@@ -6,7 +6,7 @@ import pytest
 from more import OPTIMIZERS, make_optimizer
 from more.registry import is_available
 from suite.objectives.testfunctions import make_test_function
-from suite.runner.driver import iterate
+from suite.runner.loop import iterate
 
 # every built-in whose optional extra is installed (ngopt needs nevergrad)
 AVAILABLE = sorted(n for n in OPTIMIZERS if is_available(n))

@@ -9,7 +9,7 @@ from more import make_optimizer
 from more.core import MORE
 from more.ls import LS
 from suite.objectives.testfunctions import make_test_function
-from suite.runner.driver import iterate
+from suite.runner.loop import iterate
 from suite.runner.spec import derive_seeds
 
 

@@ -16,7 +16,8 @@ SMALL = ["--overlay-size", "160x160", "--video-size", "64x64"]
 
 def _results_folder(path, runs):
     """A results folder made through the store API: finished runs (task, opt, seed, theta, R)."""
-    from suite.runner.store import RunKey, RunSummary, canonical_options, open_results
+    from suite.runner.records import RunKey, RunSummary, canonical_options
+    from suite.runner.store import open_results
 
     with open_results(path, create=True) as store:
         for task, optimizer, seed, theta, ret in runs:

@@ -11,7 +11,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from suite.objectives.targets import ladder
+from suite.objectives import ladder
 from suite.report import plots
 from suite.report.leaderboard import (
     compute_leaderboard,

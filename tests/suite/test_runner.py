@@ -60,7 +60,7 @@ def test_a_run_stops_in_the_iteration_that_reaches_the_final_target():
     """COCO's rule: the runner stops once the hardest target of the ladder is reached; the
     plain loop (``stop_at_final_target`` off, as the benchmarks use it) goes on."""
     from more import make_optimizer
-    from suite.runner.driver import iterate
+    from suite.runner.loop import iterate
 
     spec = RunSpec("sphere-2", "cmaes", 0, 5000)
     result = execute_run(spec)

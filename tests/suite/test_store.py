@@ -9,15 +9,13 @@ import numpy as np
 import pytest
 
 from suite.errors import ReachError
+from suite.runner import records, store
+from suite.runner.records import IterationRecord, RunKey, RunSummary, canonical_options
 from suite.runner.store import (
     EXPECTED_COLUMNS,
     SCHEMA_VERSION,
-    IterationRecord,
     ResultsStore,
-    RunKey,
-    RunSummary,
     best_per_task,
-    canonical_options,
     open_results,
     results_path,
 )
@@ -183,3 +181,10 @@ def test_missing_results_folder_is_a_clear_error(tmp_path):
         open_results(tmp_path / "nowhere")
     with pytest.raises(ReachError, match="no results file"):
         open_results(tmp_path)
+
+
+def test_store_exports_no_record_class():
+    """The records live in suite.runner.records; the store names only what it defines."""
+    assert not set(store.__all__) & set(records.__all__)
+    assert all(getattr(store, name).__module__ == store.__name__ for name in store.__all__
+               if callable(getattr(store, name)))

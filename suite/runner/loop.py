@@ -25,8 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from suite.objectives.evaluation import TargetLadder
-from suite.objectives.targets import first_hits
+from suite.objectives.targets import TargetLadder, first_hits
 from suite.runner.records import IterationRecord
 
 
