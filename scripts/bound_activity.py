@@ -5,7 +5,7 @@ Usage: ``python scripts/bound_activity.py TASK OPTIMIZER SEED BUDGET``, e.g.
 (``derive_seeds``, ``build_optimizer``, stop at the ladder's final target). An update counts
 as KL-bound when its KL is at least 0.99 epsilon, as entropy-bound when the new entropy is
 within 1e-3 nats of the bound beta. When both bind in nearly every update, the trust regions,
-not the surrogate, set the search's speed (``docs/more-tuning.md``).
+not the surrogate, set the search's speed (``docs/lab/more-tuning.md``).
 """
 
 from __future__ import annotations

@@ -14,7 +14,7 @@ ranks) and ranks the other 300 (tau printed): is the objective quadratic at the 
 the search distribution?
 
 Example: ``python scripts/model_validity.py rank viapoint more-rls 100 6000`` and
-``python scripts/model_validity.py fit viapoint 100 300,1000,2000`` (``docs/more-tuning.md``,
+``python scripts/model_validity.py fit viapoint 100 300,1000,2000`` (``docs/lab/more-tuning.md``,
 "The model's validity").
 """
 

@@ -39,7 +39,7 @@ from suite.objectives.targets import TargetLadder
 from suite.tasks.instances import check_instance
 
 NOISE_STD = 0.1
-MAX_DIM = 10_000  # a MORE surrogate at d = 100 already needs 0.5 GB (docs/bench-scaling.md)
+MAX_DIM = 10_000  # a MORE surrogate at d = 100 already needs 0.5 GB (docs/results/bench-scaling.md)
 TARGET_F = 1e-8
 """A test function counts as solved by an evaluated point with noise-free ``f < TARGET_F``."""
 LADDER = TargetLadder("f - f*", "", tuple(10.0 ** -k for k in range(-1, 9)), TARGET_F)

@@ -18,7 +18,7 @@ full       every reaching task (10,000 episodes), rosenbrock-8, its noisy varian
 
 Budgets come from measurement: each gives every reaching task a budget at which CMA-ES
 reaches the headline target (1 cm) in most seeds, so that the leaderboard ranks. Measured
-with today's defaults (``docs/budgets.md`` has the tables and commands): on viapoint
+with today's defaults (``docs/results/budgets.md`` has the tables and commands): on viapoint
 CMA-ES reached 1 cm in 20 of 20 seeds within 10,000 episodes (median 3,710, at most
 4,501), so 6,000 leaves room and 10,000 more; with 8,000 episodes on seeds 0-2 every MORE
 variant and CMA-ES solved viapoint (at most 4,501 episodes), viapoint-noisy (at most

@@ -169,7 +169,7 @@ def test_presets_parse_and_cover_what_they_promise():
     assert {(s.instance, s.seed) for s in quick} == {(k, 0) for k in range(1, 6)}
     assert {s.optimizer for s in quick} == {"more-rls", "more-ls", "more-blr", "cmaes", "random",
                                             "bobyqa"}
-    # budgets at which CMA-ES reached 1 cm on every measured seed (docs/budgets.md)
+    # budgets at which CMA-ES reached 1 cm on every measured seed (docs/results/budgets.md)
     assert {s.task: s.budget for s in quick}["viapoint"] >= 6000
     thesis = preset("thesis").runs()
     budgets = {s.task: s.budget for s in thesis}
