@@ -1,0 +1,122 @@
+"""The user docs hold together: every relative link resolves, and the paths readers need
+are short.
+
+Links are read with the markdown grammar's inline form ``[text](target)`` and
+``![alt](target)`` (code spans and fenced blocks skipped); a target may carry a
+``#fragment``, which must be a heading of the target page (GitHub's anchors). Paths of
+the repository written as code (``docs/...``, ``scripts/...``) must exist too: the
+README and the lab notebook cite files that way.
+"""
+
+from __future__ import annotations
+
+import re
+from collections import deque
+from pathlib import Path
+from urllib.parse import unquote
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PAGES = sorted([ROOT / "README.md", *(ROOT / "docs").rglob("*.md")])
+FENCE = re.compile(r"^(```|~~~).*?^\1", re.S | re.M)
+CODE = re.compile(r"`[^`\n]+`")
+LINK = re.compile(r"!?\[(?:[^\[\]]|\[[^\]]*\])*\]\(\s*<?([^)\s>]+)>?(?:\s+\"[^\"]*\")?\s*\)")
+REPO_PATH = re.compile(r"`((?:docs|scripts|suite|more|dmp|renders|models|tests)/[^`\s*<>]+"
+                       r"\.(?:md|toml|py|xml|png|npy|sh))`")
+
+
+def _prose(text: str) -> str:
+    """The text without fenced code blocks (links there are examples, not links)."""
+    return FENCE.sub("", text)
+
+
+def links(page: Path) -> list[str]:
+    """The link targets of ``page``, code spans inside link texts included."""
+    return LINK.findall(_prose(page.read_text(encoding="utf-8")))
+
+
+def anchors(page: Path) -> set[str]:
+    """GitHub's anchors of the headings of ``page``."""
+    out = set()
+    for line in _prose(page.read_text(encoding="utf-8")).splitlines():
+        if m := re.match(r"#{1,6}\s+(.*?)\s*#*\s*$", line):
+            slug = re.sub(r"[^\w\- ]", "", m.group(1).strip().lower()).replace(" ", "-")
+            out.add(slug)
+    return out
+
+
+def resolve(page: Path, target: str) -> tuple[Path, str] | None:
+    """The file and fragment a relative link of ``page`` points at (None: not relative)."""
+    if re.match(r"^[a-z][a-z0-9+.-]*:", target):  # http:, https:, mailto:
+        return None
+    path, _, fragment = target.partition("#")
+    file = (page.parent / unquote(path)).resolve() if path else page
+    return file, fragment
+
+
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: str(p.relative_to(ROOT)))
+def test_relative_links_resolve(page):
+    bad = []
+    for target in links(page):
+        where = resolve(page, target)
+        if where is None:
+            continue
+        file, fragment = where
+        if not file.exists():
+            bad.append(f"{target}: no such file")
+        elif fragment and file.suffix == ".md" and fragment not in anchors(file):
+            bad.append(f"{target}: no heading #{fragment} in {file.relative_to(ROOT)}")
+    assert not bad, f"{page.relative_to(ROOT)}: {bad}"
+
+
+@pytest.mark.parametrize("page", PAGES, ids=lambda p: str(p.relative_to(ROOT)))
+def test_cited_repository_paths_exist(page):
+    text = _prose(page.read_text(encoding="utf-8"))
+    missing = sorted({p for p in REPO_PATH.findall(text) if not (ROOT / p).exists()})
+    assert not missing, f"{page.relative_to(ROOT)} cites missing files: {missing}"
+
+
+def test_every_doc_page_is_reachable_from_the_readme():
+    depth = clicks_from_readme()
+    unreached = [str(p.relative_to(ROOT)) for p in PAGES if p not in depth]
+    assert not unreached, unreached
+
+
+def clicks_from_readme() -> dict[Path, int]:
+    """Each page reachable from the README by links, with the fewest clicks to it."""
+    start = ROOT / "README.md"
+    depth = {start: 0}
+    todo = deque([start])
+    while todo:
+        page = todo.popleft()
+        for target in links(page):
+            where = resolve(page, target)
+            if where and where[0].suffix == ".md" and where[0].exists() \
+                    and where[0] not in depth:
+                depth[where[0]] = depth[page] + 1
+                todo.append(where[0])
+    return depth
+
+
+@pytest.mark.parametrize("page", ["docs/howto/ray.md", "docs/howto/own-optimizer.md",
+                                  "docs/howto/sweep.md", "docs/index.md"])
+def test_readers_path_is_at_most_two_clicks(page):
+    assert clicks_from_readme().get(ROOT / page, 99) <= 2
+
+
+def test_cli_reference_documents_every_flag():
+    from suite.cli import COMMANDS, build_parser
+
+    text = (ROOT / "docs" / "reference" / "cli.md").read_text(encoding="utf-8")
+    missing = []
+    for command in COMMANDS:
+        parser = build_parser(command)
+        sub = next(a for a in parser._actions if a.dest == "command").choices[command]
+        if f"## `reach {command}" not in text:
+            missing.append(f"section reach {command}")
+        for action in sub._actions:
+            for flag in action.option_strings:
+                if flag not in ("-h", "--help") and f"`{flag}" not in text:
+                    missing.append(f"reach {command} {flag}")
+    assert not missing, missing
