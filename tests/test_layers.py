@@ -2,7 +2,7 @@
 
 ``dmp``, ``more`` and ``renders`` are stand-alone libraries: they import nothing of the
 project (``renders`` draws what it is given, as ``mujoco.Renderer`` stands below
-dm_control). Then suite.errors -> suite.kinematics, suite.tasks -> suite.objectives ->
+dm_control). Then suite.errors, suite.kinematics -> suite.tasks -> suite.objectives ->
 the ``suite`` facade (with suite.envs) -> suite.runner -> suite.report -> suite.bench ->
 suite.cli (design.md, "Layout"). Every import counts, also those inside functions, and
 the packages' import graph has no loop: :func:`test_package_order_has_no_loop` prints
@@ -28,7 +28,7 @@ LAYERS = [
     (0, "more"),
     (0, "renders"),
     (1, "suite.errors"),
-    (2, "suite.kinematics"),
+    (1, "suite.kinematics"),
     (2, "suite.tasks"),
     (3, "suite.objectives"),
     (3.5, "suite"),  # the package facade (suite.load, suite.objective) and suite.envs

@@ -2,8 +2,9 @@
 
 * ``reach render DIR [--task T] [--optimizer O]``: the best run of each (task, optimiser)
   of results folder DIR -> ``DIR/renders/`` (overlay PNG, MP4, GIF each; a sheet per task).
-* ``reach render --task T --theta FILE.npy [--out OUT]``: one weight vector -> OUT
-  (default: the folder of FILE), files ``<FILE stem>_overlay.png``, ``.mp4``, ``.gif``.
+* ``reach render --task T [--instance K] --theta FILE.npy [--out OUT]``: one weight vector
+  in instance K of task T -> OUT (default: the folder of FILE), files
+  ``<FILE stem>_overlay.png``, ``.mp4``, ``.gif``.
 
 Rendering uses MuJoCo's renderer on EGL (``MUJOCO_GL=egl`` unless set); a GL backend that
 does not work is one line on stderr and exit code 2, like every user error.
@@ -16,8 +17,10 @@ from pathlib import Path
 
 from suite.errors import int_in
 
-# = suite.runner.config.MAX_SEED; that module loads MuJoCo, which must wait for the GL check
+# = suite.runner.config.MAX_SEED and suite.tasks.instances.MAX_INSTANCE; those modules load
+# MuJoCo, which must wait for the GL check
 MAX_SEED = 2**32 - 1
+MAX_INSTANCE = 1_000_000
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -44,6 +47,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int_in("--seed", 0, MAX_SEED), default=None,
                         help=f"noise seed of a noisy task (with --theta; 0-{MAX_SEED}); the runs "
                              "of a results folder replay their own seeds")
+    parser.add_argument("--instance", type=int_in("--instance", 1, MAX_INSTANCE), default=None,
+                        metavar="K", help="the task's instance (with --theta; default 1: the "
+                        "task as published); the runs of a results folder replay their own")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -58,9 +64,10 @@ def run(args: argparse.Namespace) -> int:
         raise ReachError(f"render: give either DIR ({args.dir}) or --theta, not both")
     if args.theta is not None and args.task is None:
         raise ReachError("--theta: needs --task (the task the weights are for)")
-    if args.dir is not None and args.seed is not None:
-        raise ReachError(f"--seed: only with --theta; the runs of {args.dir} replay their own "
-                         f"seeds (got --seed {args.seed})")
+    for flag, value in (("seed", args.seed), ("instance", args.instance)):
+        if args.dir is not None and value is not None:
+            raise ReachError(f"--{flag}: only with --theta; the runs of {args.dir} replay their "
+                             f"own {flag}s (got --{flag} {value})")
     from renders.gl import check_backend
 
     check_backend()  # a GL backend that does not work is one line here, before any work
@@ -74,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
         out = Path(args.out) if args.out else theta_path.parent
         try:
             paths = render_theta(args.task, theta, out, stem=theta_path.stem, video=video,
-                                 seed=args.seed, **sizes)
+                                 seed=args.seed, instance=args.instance or 1, **sizes)
         except ReachError as exc:
             if str(exc).startswith("theta:"):
                 raise ReachError(f"--theta {theta_path}: {str(exc)[len('theta: '):]}") from None

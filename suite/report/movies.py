@@ -1,6 +1,7 @@
 """The movies of a results folder or of one weight vector: the suite gathers, renders draws.
 
-This module replays episodes (each with its run's task, objective options and seed),
+This module replays episodes (each with its run's task, instance, objective options and
+seed),
 turns each into a :class:`renders.Movement` (joint and tip paths, the targets of the
 task instance that produced it, labels) and hands it to :mod:`renders`, which knows no
 task. Files: ``<task>_<optimiser>_overlay.png``, ``.mp4`` and ``.gif`` per (task,
@@ -53,8 +54,8 @@ def episode_title(episode: Episode, label: str | None = None) -> str:
 def movement(obj: ReachingObjective, episode: Episode) -> Movement:
     """What the renderer draws of ``episode`` of ``obj``: its paths and its task's targets.
 
-    The targets are the waypoints of the objective's own task (``obj.spec``), so an episode
-    is drawn with the targets it was scored against.
+    The targets are the waypoints of the objective's own task instance (``obj.spec``), so
+    an episode is drawn with the targets it was scored against.
     """
     waypoints = obj.spec.waypoints
     targets = tuple(
@@ -69,16 +70,18 @@ def movement(obj: ReachingObjective, episode: Episode) -> Movement:
                     name=episode.task, caption=episode_caption(episode))
 
 
-def task_objective(task: str, dim: int, seed: int | None = None) -> ReachingObjective:
+def task_objective(task: str, dim: int, seed: int | None = None,
+                   instance: int = 1) -> ReachingObjective:
     """The objective of ``task`` for a weight vector of ``dim`` numbers (learned goal or not).
 
     Only for a bare weight vector (``reach render --theta``): runs of a results folder
     carry their objective options and are replayed with them.
     """
-    base = suite.objective(task, seed=seed, nthread=1)
+    base = suite.objective(task, seed=seed, instance=instance, nthread=1)
     if dim == base.dim:
         return base
-    with_goal = ReachingObjective(task, seed=seed, nthread=1, learn_goal=True)
+    with_goal = ReachingObjective(task, seed=seed, instance=instance, nthread=1,
+                                  learn_goal=True)
     if dim == with_goal.dim:
         base.close()
         return with_goal
@@ -118,6 +121,7 @@ def render_theta(
     stem: str | None = None,
     video: bool = True,
     seed: int | None = None,
+    instance: int = 1,
     overlay_size: tuple[int, int] = OVERLAY_SIZE,
     video_size: tuple[int, int] = VIDEO_SIZE,
 ) -> list[Path]:
@@ -130,10 +134,11 @@ def render_theta(
         stem: file-name stem (default ``<task>``).
         video: also write the MP4 and the GIF.
         seed: seeds the actuation noise of noisy tasks.
+        instance: the task's instance (its targets and scene; 1: as published).
     """
-    get_spec(task)  # unknown task: a clear error before anything else
+    get_spec(task, instance)  # unknown task or instance: a clear error before anything else
     theta = as_finite_array(np.ravel(theta), "theta", (None,))
-    obj = task_objective(task, theta.size, seed=seed)
+    obj = task_objective(task, theta.size, seed=seed, instance=instance)
     try:
         episode = obj.episode(theta)
         out_dir = prepare_out_dir(out_dir)
@@ -161,8 +166,10 @@ def render_results(
     overlay PNG and per task a sheet with one panel per optimiser; videos by ``videos``:
     ``all`` an MP4 and a GIF per (task, optimiser), ``best`` one MP4 of the best run per
     task (what a quick sweep needs; ``reach render DIR`` does the rest), ``none`` none.
-    Episodes are replayed with the run's objective options; noisy tasks replay one episode
-    with the run's seed. Runs of test functions are skipped. Returns the files written.
+    The best run is the one with the smallest target error (comparable across instances).
+    Episodes are replayed in the run's instance with its objective options; noisy tasks
+    replay one episode with the run's seed. Runs of test functions are skipped. Returns the
+    files written.
 
     Raises:
         ReachError: no such results folder, or no finished run (matching the filters).
@@ -196,9 +203,10 @@ def _render_task(task, runs, target: Path, videos, overlay_size, video_size) -> 
     objectives: dict = {}
     try:
         for i, run in enumerate(runs):
-            key = (run.key.objective_options, run.key.seed)
+            key = (run.key.instance, run.key.objective_options, run.key.seed)
             if key not in objectives:
-                objectives[key] = suite.objective(task, seed=run.key.seed, nthread=1,
+                objectives[key] = suite.objective(task, seed=run.key.seed,
+                                                  instance=run.key.instance, nthread=1,
                                                   **run.key.objective_options_dict)
             obj = objectives[key]
             episode = obj.episode(run.summary.best_theta)
@@ -206,7 +214,8 @@ def _render_task(task, runs, target: Path, videos, overlay_size, video_size) -> 
             stem = f"{safe_name(task)}_{safe_name(run.key.optimizer)}"
             paths, overlay = render_movement(
                 obj.model, drawn, target, stem,
-                title=episode_title(episode, f"{run.key.optimizer} (seed {run.key.seed})"),
+                title=episode_title(episode, f"{run.key.optimizer} (instance "
+                                             f"{run.key.instance}, seed {run.key.seed})"),
                 video=videos == "all", overlay_size=overlay_size, video_size=video_size,
                 renderers=renderers.setdefault(key, {}),
             )

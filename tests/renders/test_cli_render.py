@@ -14,14 +14,15 @@ from suite.cli import main
 SMALL = ["--overlay-size", "160x160", "--video-size", "64x64"]
 
 
-def _results_folder(path, runs):
+def _results_folder(path, runs, instance: int = 1):
     """A results folder made through the store API: finished runs (task, opt, seed, theta, R)."""
     from suite.runner.records import RunKey, RunSummary, canonical_options
     from suite.runner.store import open_results
 
     with open_results(path, create=True) as store:
         for task, optimizer, seed, theta, ret in runs:
-            key = RunKey(task, optimizer, canonical_options({}), canonical_options({}), seed, 100)
+            key = RunKey(task, optimizer, canonical_options({}), canonical_options({}), seed, 100,
+                         instance)
             run_id = store.start_run(key, {"suite": "test"})
             store.finish_run(run_id, RunSummary(status="finished", dim=theta.size, episodes=100,
                                                 iterations=10, best_return=ret, best_theta=theta))
@@ -143,11 +144,53 @@ def test_negative_seed_with_theta_is_refused(tmp_path, solved_theta, capsys):
     assert "--seed" in err and "-1" in err
 
 
-def test_render_seed_limit_is_the_sweeps():
-    from suite.cli.render import MAX_SEED
+def test_render_limits_are_the_sweeps():
+    from suite.cli.render import MAX_INSTANCE, MAX_SEED
     from suite.runner.config import MAX_SEED as SWEEP_MAX_SEED
+    from suite.tasks.instances import MAX_INSTANCE as TASK_MAX_INSTANCE
 
-    assert MAX_SEED == SWEEP_MAX_SEED
+    assert (MAX_SEED, MAX_INSTANCE) == (SWEEP_MAX_SEED, TASK_MAX_INSTANCE)
+
+
+def _goal_drawn_at(png, model, goal) -> bool:
+    """Whether the overlay figure ``png`` has the goal's red star where ``goal`` projects."""
+    import imageio.v3 as iio
+
+    from renders.arm import OVERLAY_Z, ArmRenderer
+    from renders.overlay import GOAL_COLOUR
+
+    figure = iio.imread(png)[..., :3]
+    with ArmRenderer(model, figure.shape[1], figure.shape[1]) as arm:
+        u, v = arm.camera.project([(*goal, OVERLAY_Z)])[0]
+    head = figure.shape[0] - figure.shape[1]  # the title band above the square render
+    red = np.array([int(GOAL_COLOUR[i:i + 2], 16) for i in (1, 3, 5)])
+    r, c = head + int(v), int(u)
+    patch = figure[r - 2 : r + 3, c - 2 : c + 3].astype(int)
+    return bool((np.abs(patch - red).sum(-1) < 60).any())
+
+
+def test_runs_are_drawn_in_their_own_instance(tmp_path, solved_theta, capsys):
+    import suite
+    from suite.tasks import get_spec
+
+    results = _results_folder(tmp_path / "res", [("viapoint", "cmaes", 0, solved_theta, -9.0)],
+                              instance=4)
+    assert main(["render", str(results), "--no-video", *SMALL]) == 0
+    png = results / "renders" / "viapoint_cmaes_overlay.png"
+    goal_4, goal_1 = get_spec("viapoint", 4).waypoints[-1].target, (5.0, 0.0)
+    assert np.hypot(*np.subtract(goal_4, goal_1)) > 0.5
+    with suite.objective("viapoint", instance=4, nthread=1) as obj:
+        assert _goal_drawn_at(png, obj.model, goal_4)
+        assert not _goal_drawn_at(png, obj.model, goal_1)
+    # one weight vector, in the instance asked for
+    theta = tmp_path / "w.npy"
+    np.save(theta, solved_theta)
+    assert main(["render", "--task", "viapoint", "--instance", "4", "--theta", str(theta),
+                 "--out", str(tmp_path / "o"), "--no-video", *SMALL]) == 0
+    with suite.objective("viapoint", instance=4, nthread=1) as obj:
+        assert _goal_drawn_at(tmp_path / "o" / "w_overlay.png", obj.model, goal_4)
+    err = _one_line_error(capsys, main(["render", str(results), "--instance", "2"]))
+    assert "--instance" in err and "own instances" in err
 
 
 @pytest.mark.parametrize("imag", [1e-3, 0.0])
