@@ -1,7 +1,7 @@
-"""Movement overlays (thesis Figure 5.3): a dozen postures of one episode in one image.
+"""Movement overlays (thesis Figure 5.3): a dozen postures of one movement in one image.
 
 :func:`render_overlay` renders the postures at evenly spaced instants into one scene of
-the task's top camera, coloured along a ramp from light (start) to dark (end), and keeps
+the model's top camera, coloured along a ramp from light (start) to dark (end), and keeps
 the camera and the arm's pixel mask. :func:`draw_overlay` draws it on a matplotlib axes
 with the tip's path, the movement's targets (via-points, goal) and the collision (tip
 position and step) projected through the camera; :func:`overlay_figure` /
@@ -21,7 +21,7 @@ from renders.camera import CameraProjection
 from renders.movement import Movement
 from renders.output import writing
 
-DEFAULT_INSTANTS = 12  # intervals: 13 postures (start, every 1/12 of the episode, end)
+DEFAULT_INSTANTS = 12  # intervals: 13 postures (start, every 1/12 of the movement, end)
 RAMP = ("#c6dbef", "#08306b")  # light to dark blue: early to late
 COLLISION_RGBA = (0.85, 0.1, 0.1, 1.0)
 PATH_COLOUR = "#ff8c00"
@@ -31,12 +31,12 @@ GOAL_COLOUR = "#d7191c"
 
 @dataclass(frozen=True)
 class Overlay:
-    """The rendered postures of one episode, in the camera's pixels.
+    """The rendered postures of one movement, in the camera's pixels.
 
     Attributes:
         image: ``(H, W, 3)`` uint8 render with every posture.
         arm_mask: ``(H, W)`` bool, pixels showing the arm in any posture.
-        steps: the instants drawn (state indices 0..n of ``episode.qpos``).
+        steps: the instants drawn (state indices 0..n of ``movement.qpos``).
         colours: ``(K, 4)`` RGBA of each instant's posture.
         camera: the camera's projection (world -> pixels of ``image``).
         dt: seconds per step.

@@ -1,5 +1,5 @@
-"""The side-by-side sheet of a task: one movement per panel (the suite: the best of each
-optimiser).
+"""The side-by-side sheet of one scene: one movement per panel (the suite puts the best
+episode of each optimiser on a task's sheet).
 
 :func:`render_sheet` lays the overlays out in a grid (up to :data:`MAX_COLUMNS` per row),
 each titled with its label and the movement's caption, and returns the image together with the
@@ -59,7 +59,7 @@ def panel_title(label: str, movement: Movement) -> str:
 def render_sheet(panels: Sequence[SheetPanel], title: str | None = None) -> Sheet:
     """One image with a panel per entry of ``panels`` (one scene), in a grid.
 
-    ``title`` defaults to ``"<name of the first movement>: best episode of each optimiser"``.
+    ``title`` defaults to the name of the first movement.
     """
     from matplotlib.figure import Figure
 
@@ -80,7 +80,7 @@ def render_sheet(panels: Sequence[SheetPanel], title: str | None = None) -> Shee
                      legend=k == 0, colourbar=k == 0)
         axes.append(ax)
     name = panels[0].movement.name
-    fig.suptitle(title or f"{name}: best episode of each optimiser", fontsize=12,
+    fig.suptitle(title or name, fontsize=12,
                  y=1 - 0.12 / height_in, va="top")
     image = figure_to_array(fig)
     height = image.shape[0]

@@ -228,7 +228,8 @@ def _render_task(task, runs, target: Path, videos, overlay_size, video_size) -> 
                                     renderer=cache[size])
             written += paths
             panels.append(SheetPanel(label=run.key.optimizer, overlay=overlay, movement=drawn))
-        written.append(render_sheet(panels).save(target / f"{safe_name(task)}_sheet.png"))
+        sheet = render_sheet(panels, title=f"{task}: best episode of each optimiser")
+        written.append(sheet.save(target / f"{safe_name(task)}_sheet.png"))
     finally:
         for cache in renderers.values():
             for r in cache.values():
