@@ -161,7 +161,8 @@ def test_plugin_through_reach_run_and_leaderboard(tmp_path):
     out = tmp_path / "out"
     run = subprocess.run(
         [*reach, "run", "--optimizers", "hillclimb_plugin:make", "random", "--tasks", "sphere-2",
-         "--budget", "120", "--seeds", "0-1", "--workers", "1", "--out", str(out),
+         "--budget", "120", "--seeds", "0-1", "--instances", "1", "--workers", "1",
+         "--out", str(out),
          "--no-render"],
         env=env, cwd=Path(__file__).resolve().parents[2], capture_output=True, text=True,
         timeout=300,

@@ -13,7 +13,8 @@ from suite.report.export import CSV_COLUMNS, improvements
 from suite.runner import RunSpec, run_sweep
 from suite.runner.store import open_results
 
-SPECS = [RunSpec(task, opt, seed, budget)
+# one seed on each of two instances: IOH's instance is the task's instance
+SPECS = [RunSpec(task, opt, seed, budget, instance=seed + 1)
          for task, budget in (("sphere-3", 300), ("hole", 120))
          for opt in ("cmaes", "more-rls") for seed in (0, 1)]
 
@@ -40,7 +41,7 @@ def test_ioh_export_reads_back_with_iohinspector(results, capsys):
             mine = data.filter(
                 (data["algorithm_name"] == row.key.optimizer)
                 & (data["function_name"] == row.key.task)
-                & (data["instance"] == row.key.seed + 1))
+                & (data["instance"] == row.key.instance))
             # the last improvement is the run's best error, at the episode that had it
             assert mine["raw_y"].to_list()[-1] == pytest.approx(row.best_error, rel=1e-9)
             assert mine["evaluations"].to_list()[0] == 1

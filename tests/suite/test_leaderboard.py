@@ -22,7 +22,7 @@ from suite.report.leaderboard import (
 )
 from suite.report.performance import art, art_interval, stragglers
 from suite.runner import RunSpec, run_sweep
-from suite.runner.records import RunKey, RunSummary
+from suite.runner.records import RunKey, RunRow, RunSummary
 from suite.runner.store import open_results, results_path
 
 
@@ -76,8 +76,8 @@ def _entry_runs(task, optimizer, hits_per_run, spent, budget=1000):
         summary = RunSummary("finished", dim=2, episodes=e, iterations=1, best_return=-1.0,
                              final_return=-1.0, best_error=1.0,
                              hits=dict(zip(lad.targets, hits, strict=True)))
-        rows.append(type("Row", (), {"summary": summary, "best_error": 1.0,
-                                     "key": RunKey(task, optimizer, "{}", "{}", seed, budget)}))
+        rows.append(RunRow(seed, RunKey(task, optimizer, "{}", "{}", seed, budget), "finished",
+                           {}, 0.0, summary))
     return rows
 
 
@@ -169,7 +169,8 @@ def test_printed_csv_and_markdown_carry_the_same_numbers(results):
     md = (results / "leaderboard.md").read_text()
     with open_results(results) as store:
         assert md == format_leaderboard(compute_leaderboard(store), "md")
-    assert "## sphere-2 (budget 250 episodes)" in md and "**1e-08**" in md
+    assert "## sphere-2 (budget 250 episodes; instances 1 x seeds 0-2)" in md
+    assert "**1e-08**" in md
     assert "configuration: unnamed (36 runs)" in md and "mujoco" in md
 
 

@@ -25,7 +25,7 @@ tasks = ["sphere-4"]
 budget = 400
 """
 
-_NOT_NUMBERS = ("id", "started", "ended", "versions", "wall_time")
+_NOT_NUMBERS = ("id", "started", "ended", "versions", "wall_time", "cpu_optimizer")
 
 
 def stored_numbers(out_dir) -> dict[str, list]:
@@ -46,7 +46,7 @@ def stored_numbers(out_dir) -> dict[str, list]:
             rows = []
             for row in cursor:
                 key = keys.get(row[run]) if run is not None else ()
-                if table == "manifest" and row[0] in ("command", "created"):
+                if table == "manifest" and row[0] in ("command", "created", "machine"):
                     continue
                 rows.append((repr(key), *(repr(row[i]) for i in keep)))
             out[table] = sorted(rows)

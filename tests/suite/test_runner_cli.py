@@ -81,7 +81,8 @@ def test_run_then_leaderboard_in_every_format(tmp_path):
     out = tmp_path / "ok"
     cmd = [sys.executable, "-m", "suite.cli"]
     run = subprocess.run([*cmd, "run", "--tasks", "sphere-2", "--optimizers", "cmaes", "random",
-                          "--seeds", "0,1", "--budget", "60", "--workers", "1", "--no-render",
+                          "--seeds", "0,1", "--instances", "1", "--budget", "60", "--workers", "1",
+                          "--no-render",
                           "--out", str(out)], capture_output=True, text=True, timeout=120)
     assert run.returncode == 0, run.stderr
     assert "[4/4]" in run.stderr  # plain progress lines: stderr is not a terminal
