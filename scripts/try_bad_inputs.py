@@ -1,19 +1,44 @@
-"""Feed ``reach`` bad inputs, as a new user or a tester would, and print each outcome.
+"""Feed ``reach``, the library API and the gymnasium envs bad inputs and faults; print each outcome.
 
-Usage: ``python scripts/try_bad_inputs.py [WORKDIR]``. Every case runs ``reach`` in a
-subprocess; the table shows its exit code, whether a traceback appeared and the first
-line of stderr. A case passes when the exit code is 2 (or 0 where noted), stderr has no
-traceback and the error is one line (the help of a bare ``reach`` excepted). Exit code 1
-when any case fails.
+Usage: ``python scripts/try_bad_inputs.py [WORKDIR]`` from the repository root (the
+packages are imported from the working directory). Three kinds of case:
+
+* ``cli``: ``python -m suite.cli ARGS`` in a subprocess (some through a shell pipe, as a
+  user without write permission, or under a memory limit);
+* ``api``: a snippet of library code (``suite.objective``, ``make_optimizer``, the runner,
+  the store) in a subprocess; a ``ValueError`` it raises becomes one line and exit 2;
+* ``gym``: the same for the gymnasium environments of :mod:`suite.envs` (gymnasium's own
+  ``gymnasium.error.Error`` counts as a refusal too).
+
+Each case has the exit code it should give (2: refused, 0: accepted) and, for refusals, a
+word the one-line message must contain (the argument it names). Outcomes, in order:
+
+``hang``      still running at the case's deadline (killed);
+``crash``     killed by a signal or an exit code other than 0, 1, 2, 130, 143;
+``traceback`` a Python traceback on stderr or stdout;
+``silent``    exit 0 where a refusal was due (silently wrong), or a wrong answer;
+``unclear``   refused, but not in one line, with another exit code, or without the word;
+``ok``        as it should be.
+
+Prints a markdown table and the counts per outcome; exit code 1 when any case is not ok.
 """
 
 from __future__ import annotations
 
 import os
+import pwd
+import resource
+import shlex
+import socket
 import sqlite3
 import subprocess
 import sys
 import tempfile
+import textwrap
+import threading
+import time
+from collections import Counter
+from dataclasses import dataclass, field
 from pathlib import Path
 
 REACH = [sys.executable, "-m", "suite.cli"]
@@ -87,6 +112,58 @@ def make_fixtures(work: Path) -> dict[str, Path]:
     f["theta_nan"] = nan
     (work / "theta_text.npy").write_text("not numpy")
     f["theta_text"] = work / "theta_text.npy"
+    np.save(work / "theta_complex.npy", np.full(25, 0.1 + 0.5j))
+    f["theta_complex"] = work / "theta_complex.npy"
+    np.save(work / "theta_zero.npy", np.zeros(25))
+    f["theta_zero"] = work / "theta_zero.npy"
+    # issue 23: config values that only the optimiser refuses, a config that is not UTF-8
+    for name, text in {
+        "opt_nan_epsilon": ('budget = 50\ntasks = ["sphere-2"]\n'
+                            'optimizers = ["cmaes", {name = "more-rls", options = '
+                            '{epsilon = nan}}]\n'),
+        "objective_str": 'budget = 50\ntasks = ["viapoint"]\nobjective = { learn_goal = "no" }\n',
+    }.items():
+        (work / f"{name}.toml").write_text(text)
+        f[name] = work / f"{name}.toml"
+    (work / "latin1.toml").write_bytes(b'description = "caf\xe9 \xff"\nbudget = 50\n'
+                                       b'tasks = ["sphere-2"]\n')
+    f["latin1"] = work / "latin1.toml"
+    zero = work / "zero"
+    zero.mkdir()
+    (zero / "results.sqlite").write_bytes(b"")
+    f["zero"] = zero
+    # plug-ins that crash, exit, hang or fail in ask() or at import
+    (work / "badplug.py").write_text(textwrap.dedent("""
+        import ctypes, os, time
+        import numpy as np
+
+        class _Opt:
+            def __init__(self, dim, mean, sigma, seed, how):
+                self.dim, self.how = dim, how
+                self.mean, self.cov = np.zeros(dim), np.eye(dim)
+            def ask(self):
+                if self.how == "segv":
+                    ctypes.string_at(0)
+                if self.how == "exit":
+                    os._exit(7)
+                if self.how == "hang":
+                    time.sleep(3600)
+                if self.how == "raise":
+                    raise RuntimeError("plug-in broke in ask")
+                return np.zeros((4, self.dim))
+            def tell(self, X, r):
+                pass
+            def stop(self):
+                return None
+
+        def segv(dim, mean, sigma, seed): return _Opt(dim, mean, sigma, seed, "segv")
+        def exit7(dim, mean, sigma, seed): return _Opt(dim, mean, sigma, seed, "exit")
+        def hang(dim, mean, sigma, seed): return _Opt(dim, mean, sigma, seed, "hang")
+        def broken(dim, mean, sigma, seed): return _Opt(dim, mean, sigma, seed, "raise")
+    """))
+    (work / "segvimport.py").write_text(
+        "import ctypes\nctypes.string_at(0)\n"
+        "def make(dim, mean, sigma, seed):\n    raise AssertionError\n")
     return f
 
 
@@ -212,29 +289,326 @@ def cases(f: dict[str, Path], work: Path) -> list[tuple[str, list[str], int]]:
     return c
 
 
+
+@dataclass
+class Case:
+    """One input: what to run, the exit code it should give and the word its message needs."""
+
+    label: str
+    kind: str  # cli, api, gym
+    argv: list[str] = field(default_factory=list)  # cli: reach's arguments
+    code: str = ""  # api/gym: Python code
+    want: int = 2
+    expect: str | None = None  # a word the first line of stderr must contain
+    shell: str | None = None  # cli through a shell pipeline (REACH is prefixed)
+    user: str | None = None  # run as this user (a reader without write permission)
+    memory: int | None = None  # RLIMIT_AS in bytes
+    timeout: float = 300.0
+    check: str | None = None  # api: a line stdout must contain when want == 0
+
+
+def result_folder(work: Path) -> Path:
+    """A small finished sweep (sphere-2, cmaes, 50 episodes) for the read commands."""
+    good = work / "good"
+    if not (good / "results.sqlite").is_file():
+        subprocess.run([*REACH, "run", "--tasks", "sphere-2", "--optimizers", "cmaes",
+                        "--seeds", "0", "--budget", "50", "--no-render", "--out", str(good)],
+                       capture_output=True, text=True, timeout=300, check=True)
+    return good
+
+
+class Listener:
+    """A loopback TCP server for the Ray address cases: ``http`` (HTTP/1 answers) or ``silent``."""
+
+    def __init__(self, mode: str) -> None:
+        self.sock = socket.socket()
+        self.sock.bind(("127.0.0.1", 0))
+        self.sock.listen(16)
+        self.port = self.sock.getsockname()[1]
+        self.mode = mode
+        self._held: list[socket.socket] = []
+        threading.Thread(target=self._serve, daemon=True).start()
+
+    def _serve(self) -> None:
+        while True:
+            try:
+                conn, _ = self.sock.accept()
+            except OSError:
+                return
+            if self.mode == "http":
+                try:
+                    conn.settimeout(2)
+                    conn.recv(4096)
+                    conn.sendall(b"HTTP/1.0 400 Bad request\r\nContent-Length: 0\r\n\r\n")
+                except OSError:
+                    pass
+                conn.close()
+            else:
+                self._held.append(conn)  # accepted, never answered
+
+
+def issue23_cases(f: dict[str, Path], work: Path, http: Listener, silent: Listener) -> list[Case]:
+    """Issue 23 and what was found beside it: CLI, library API, gymnasium envs."""
+    out = str(work / "out23")
+    run = ["run", "--out", out, "--no-render"]
+    sphere = [*run, "--tasks", "sphere-2", "--budget", "50"]
+    good = str(result_folder(work))
+    c = [
+        Case("run: a task given as PRESET", "cli", ["run", "viapoint", "--out", out],
+             expect="--tasks viapoint"),
+        Case("run: a test function given as PRESET", "cli", ["run", "sphere-3", "--out", out],
+             expect="--tasks sphere-3"),
+        Case("run: --out empty", "cli", ["run", "--tasks", "sphere-2", "--budget", "50",
+                                         "--no-render", "--out", ""], expect="--out"),
+        Case("run: --config empty", "cli", [*run, "--config", ""], expect="--config"),
+        Case("run: --optimizers empty", "cli", [*sphere, "--optimizers", ""],
+             expect="--optimizers"),
+        Case("run: --address empty with ray", "cli", [*sphere, "--engine", "ray", "--address", ""],
+             expect="--address"),
+        Case("run: config epsilon = nan names file and key", "cli",
+             [*run, "--config", str(f["opt_nan_epsilon"])], expect="optimizers[1]"),
+        Case("run: config epsilon = -1 names the file", "cli",
+             [*run, "--config", str(f["opt_neg_epsilon"])], expect="opt_neg_epsilon.toml"),
+        Case("run: config learn_goal = 'no'", "cli", [*run, "--config", str(f["objective_str"])],
+             expect="learn_goal"),
+        Case("run: config not UTF-8", "cli", [*run, "--config", str(f["latin1"])],
+             expect="UTF-8"),
+        Case("run: zero-byte results.sqlite", "cli",
+             ["run", "--tasks", "sphere-2", "--budget", "50", "--no-render",
+              "--out", str(f["zero"])], expect="results.sqlite"),
+        Case("leaderboard: zero-byte results.sqlite", "cli", ["leaderboard", str(f["zero"])],
+             expect="results.sqlite"),
+        Case("run: plug-in segfaults in ask()", "cli", [*sphere, "--optimizers", "badplug:segv"],
+             expect="badplug:segv"),
+        Case("run: plug-in calls os._exit(7) in ask()", "cli",
+             [*sphere, "--optimizers", "badplug:exit7"], expect="badplug:exit7"),
+        Case("run: plug-in raises in ask()", "cli", [*sphere, "--optimizers", "badplug:broken"],
+             expect="plug-in broke in ask"),
+        Case("run: plug-in segfaults at import", "cli",
+             [*sphere, "--optimizers", "segvimport:make"], expect="segvimport:make"),
+        Case("run: sphere-10000 cmaes under a 4 GB memory limit", "cli",
+             [*run, "--tasks", "sphere-10000", "--optimizers", "cmaes", "--budget", "100000"],
+             expect="memory", memory=4 * 2**30, timeout=600),
+        Case("run: --address an HTTP server (loopback)", "cli",
+             [*sphere, "--engine", "ray", "--address", f"127.0.0.1:{http.port}"],
+             expect="Ray", timeout=120),
+        Case("run: --address a server that never answers (loopback)", "cli",
+             [*sphere, "--engine", "ray", "--address", f"127.0.0.1:{silent.port}"],
+             expect="Ray", timeout=120),
+        Case("run: --warnings loud", "cli", [*sphere, "--warnings", "loud"], expect="--warnings"),
+        Case("tasks --all | head -1 (closed pipe)", "cli", shell="tasks --all | head -1",
+             want=0),
+        Case("leaderboard DIR | head -1 (closed pipe)", "cli",
+             shell=f"leaderboard {shlex.quote(good)} | head -1", want=0),
+        Case("leaderboard: folder without write permission", "cli", ["leaderboard", good],
+             want=0, user="nobody"),
+        Case("export: folder without write permission, --out elsewhere", "cli",
+             ["export", good, "--format", "csv", "--out", str(work / "pub" / "it.csv")],
+             want=0, user="nobody"),
+        Case("export: --out empty", "cli", ["export", good, "--out", ""], expect="--out"),
+        Case("render: --theta complex", "cli",
+             ["render", "--task", "viapoint", "--theta", str(f["theta_complex"]), "--out",
+              str(work / "r"), "--no-video"], expect="complex"),
+        Case("render: --theta --seed -1", "cli",
+             ["render", "--task", "viapoint-noisy", "--theta", str(f["theta_zero"]), "--seed",
+              "-1", "--out", str(work / "r"), "--no-video"], expect="--seed"),
+        Case("render: DIR --seed -1", "cli", ["render", good, "--seed", "-1"], expect="--seed"),
+    ]
+    api = [
+        ("suite.objective learn_goal='no'",
+         "suite.objective('viapoint', learn_goal='no')", "learn_goal"),
+        ("suite.objective learn_goal='false'",
+         "suite.objective('viapoint', learn_goal='false')", "learn_goal"),
+        ("suite.objective learn_goal=1", "suite.objective('viapoint', learn_goal=1)",
+         "learn_goal"),
+        ("suite.objective seed=-1", "suite.objective('viapoint', seed=-1)", "seed"),
+        ("suite.objective seed='a'", "suite.objective('viapoint-noisy', seed='a')", "seed"),
+        ("suite.objective seed=1.5", "suite.objective('sphere-3-noisy', seed=1.5)", "seed"),
+        ("suite.objective sphere seed=-1", "suite.objective('sphere-3', seed=-1)", "seed"),
+        ("suite.objective nthread=2.5", "suite.objective('viapoint', nthread=2.5)", "nthread"),
+        ("suite.objective nthread=True", "suite.objective('viapoint', nthread=True)",
+         "nthread"),
+        ("suite.objective name=5", "suite.objective(5)", "objective"),
+        ("suite.load seed=-1", "suite.load('viapoint', seed=-1)", "seed"),
+        ("make_optimizer seed=-1", "more.make_optimizer('cmaes', dim=2, seed=-1)", "seed"),
+        ("make_optimizer seed='a'", "more.make_optimizer('more-rls', dim=2, seed='a')", "seed"),
+        ("make_optimizer sigma='1'", "more.make_optimizer('cmaes', dim=2, sigma='1')", "sigma"),
+        *[(f"{name}: tell() before ask()",
+           f"o = more.make_optimizer({name!r}, dim=3, seed=0)\n"
+           "o.tell(np.zeros((6, 3)), np.zeros(6))", "ask")
+          for name in ("more-rls", "more-ls", "more-blr", "more-kf", "more-kf-noise",
+                       "random", "cmaes", "ngopt")],
+        ("bobyqa: interpreter exit after make_optimizer",
+         "o = more.make_optimizer('bobyqa', dim=5, seed=0)\nprint('made')", None),
+        ("bobyqa: exit after ask() and close()",
+         "o = more.make_optimizer('bobyqa', dim=5, seed=0)\no.ask()\no.close()\nprint('made')",
+         None),
+        ("iterate budget=0", "iterate(more.make_optimizer('cmaes', dim=2, seed=0), "
+         "suite.objective('sphere-2'), budget=0)", "budget"),
+        ("RunSpec seed=-1 through check_runs", "check_runs([RunSpec('sphere-2', 'cmaes', -1, 50)])",
+         "seed"),
+        ("RunSpec budget=0 through check_runs", "check_runs([RunSpec('sphere-2', 'cmaes', 0, 0)])",
+         "budget"),
+        ("check_runs: plug-in hangs in ask(), deadline 5 s",
+         "check_runs([RunSpec('sphere-2', 'badplug:hang', 0, 50)], probe_timeout=5)", "5 s"),
+        ("check_runs: plug-in segfaults in ask()",
+         "check_runs([RunSpec('sphere-2', 'badplug:segv', 0, 50)])", "badplug:segv"),
+        ("run_sweep out_dir=''", "run_sweep([RunSpec('sphere-2', 'cmaes', 0, 50)], '')",
+         "out_dir"),
+        ("open_results('')", "open_results('')", "out_dir"),
+        ("open_results: zero-byte file, create=True",
+         f"open_results({str(f['zero'])!r}, create=True)", "results.sqlite"),
+        ("ResultsStore readonly on a folder without write permission",
+         f"s = open_results({good!r})\nprint(len(s.runs()))", None),
+    ]
+    for label, code, expect in api:
+        case = Case(label, "api", code=code, expect=expect, want=2 if expect else 0)
+        if "without write permission" in label:
+            case.user = "nobody"
+        c.append(case)
+    step = "import gymnasium as gym, suite.envs\nenv = gym.make('reach/ViaPoint-v0')\n"
+    dmpenv = "import gymnasium as gym, suite.envs\nenv = gym.make('reach/ViaPoint-DMP-v0')\n"
+    gym = [
+        ("step env: step after the 200-step truncation",
+         step + "env.reset(seed=0)\nfor _ in range(200):\n"
+         "    o, r, term, trunc, _ = env.step(env.action_space.sample() * 0)\n"
+         "assert trunc\nenv.step(np.zeros(5))", "reset"),
+        ("step env: step after a collision (terminated)",
+         step + "env.reset(seed=0)\nfor _ in range(200):\n"
+         "    o, r, term, trunc, _ = env.step(np.array([0, 3.0, 3.0, 3.0, 3.0]))\n"
+         "    if term or trunc: break\nassert term, 'no collision'\nenv.step(np.zeros(5))",
+         "reset"),
+        ("step env: complex action", step + "env.reset(seed=0)\nenv.step(np.zeros(5) + 1j)",
+         "action"),
+        ("step env: NaN action", step + "env.reset(seed=0)\nenv.step(np.full(5, np.nan))",
+         "action"),
+        ("step env: action of 4 numbers", step + "env.reset(seed=0)\nenv.step(np.zeros(4))",
+         "action"),
+        ("step env: step before reset", step + "env.step(np.zeros(5))", "reset"),
+        ("step env: reset(seed=-1)", step + "env.reset(seed=-1)", "seed"),
+        ("step env: unknown task", "import suite.envs.step as s\ns.ReachingEnv('nope')", "task"),
+        ("DMP env: complex action", dmpenv + "env.reset(seed=0)\nenv.step(np.zeros(25) + 1j)",
+         "action"),
+        ("DMP env: NaN action", dmpenv + "env.reset(seed=0)\nenv.step(np.full(25, np.nan))",
+         "action"),
+        ("DMP env: reset(seed=-1)", dmpenv + "env.reset(seed=-1)", "seed"),
+        ("DMP env: learn_goal='no'",
+         "import gymnasium as gym, suite.envs\n"
+         "gym.make('reach/ViaPoint-DMP-v0', learn_goal='no')", "learn_goal"),
+        ("step env: valid episode (control)", step + "env.reset(seed=0)\nn = 0\n"
+         "while True:\n    o, r, term, trunc, _ = env.step(np.zeros(5)); n += 1\n"
+         "    if term or trunc: break\nprint('steps', n)", None),
+    ]
+    for label, code, expect in gym:
+        c.append(Case(label, "gym", code=code, expect=expect, want=2 if expect else 0,
+                      check="steps 200" if "control" in label else None))
+    return c
+
+
+SNIPPET = """\
+import sys, warnings
+import numpy as np
+import more, suite
+from suite.runner import check_runs, iterate, run_sweep, RunSpec
+from suite.runner.store import open_results
+refusals = (ValueError,)
+try:
+    import gymnasium
+    refusals = (ValueError, gymnasium.error.Error)
+except ImportError:
+    pass
+try:
+{body}
+except refusals as exc:
+    print(f"error: {{type(exc).__name__}}: {{exc}}", file=sys.stderr)
+    sys.exit(2)
+"""
+
+
+def _preexec(case: Case):
+    def setup() -> None:
+        if case.memory is not None:
+            resource.setrlimit(resource.RLIMIT_AS, (case.memory, case.memory))
+        if case.user is not None and os.getuid() == 0:
+            user = pwd.getpwnam(case.user)
+            os.setgid(user.pw_gid)
+            os.setuid(user.pw_uid)
+    return setup
+
+
+def outcome(case: Case, work: Path, env: dict[str, str]) -> tuple[str, int | None, str]:
+    """(outcome, exit code, first line of stderr) of one case."""
+    if case.kind == "cli" and case.shell:
+        argv = ["bash", "-c", f"{shlex.join(REACH)} {case.shell}; exit ${{PIPESTATUS[0]}}"]
+    elif case.kind == "cli":
+        argv = [*REACH, *case.argv]
+    else:
+        argv = [sys.executable, "-c",
+                SNIPPET.format(body=textwrap.indent(case.code, "    "))]
+    if case.user is not None:
+        (work / "pub").mkdir(exist_ok=True)
+        os.chmod(work / "pub", 0o777)
+    try:
+        res = subprocess.run(argv, capture_output=True, text=True, env=env, timeout=case.timeout,
+                             cwd=work if case.user else None, preexec_fn=_preexec(case),
+                             start_new_session=True)
+    except subprocess.TimeoutExpired:
+        return "hang", None, f"(still running after {case.timeout:g} s)"
+    err = [line for line in res.stderr.splitlines()
+           if line.strip() and "GLFWError" not in line and "warnings.warn(message, GLFWError)"
+           not in line]
+    first = err[0][:160] if err else ""
+    code = res.returncode
+    if code < 0 or code not in (0, 1, 2, 130, 143):
+        return "crash", code, first or f"(exit {code}, no message)"
+    if "Traceback" in res.stderr + res.stdout:
+        return "traceback", code, first
+    want = abs(case.want)
+    if code == 0 and want != 0:
+        return "silent", code, first or "(accepted)"
+    if want == 0 and case.check is not None and case.check not in res.stdout:
+        return "silent", code, f"(stdout lacks {case.check!r})"
+    if code != want:
+        return "unclear", code, first
+    if want == 2 and case.want != -2:
+        if len(err) != 1 or (case.expect is not None and case.expect not in err[0]):
+            return "unclear", code, first
+    if want == 0 and err and case.shell:  # a closed pipe must be quiet
+        return "unclear", code, first
+    return "ok", code, first
+
+
 def main(argv: list[str]) -> int:
     work = Path(argv[1]) if len(argv) > 1 else Path(tempfile.mkdtemp(prefix="reach-bad-"))
     work.mkdir(parents=True, exist_ok=True)
+    os.chmod(work, 0o755)
     fixtures = make_fixtures(work)
-    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
-    failures = 0
-    rows = []
-    for i, (label, args, want) in enumerate(cases(fixtures, work), start=1):
-        res = subprocess.run([*REACH, *args], capture_output=True, text=True, env=env,
-                             timeout=300)
-        err = [line for line in res.stderr.splitlines() if line.strip()]
-        traceback = "Traceback" in res.stderr + res.stdout
-        one_line = want in (0, -2) or len(err) == 1
-        want = abs(want)
-        ok = res.returncode == want and not traceback and one_line
-        failures += not ok
-        first = err[0][:150] if err else ""
-        rows.append(f"| {i} | {label} | {res.returncode} | {'ok' if ok else 'FAIL'} | {first} |")
-    print("| # | input | exit | verdict | stderr (first line) |")
-    print("|---:|---|---:|---|---|")
+    repo = str(Path.cwd())
+    env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"),
+           "PYTHONPATH": os.pathsep.join([repo, str(work)])}
+    only = os.environ.get("REACH_BAD_ONLY")  # a substring of labels, to rerun a few cases
+    http, silent = Listener("http"), Listener("silent")
+    all_cases = [Case(label, "cli", args, want=want) for label, args, want in cases(fixtures, work)]
+    all_cases += issue23_cases(fixtures, work, http, silent)
+    for path in work.rglob("*"):  # the unprivileged cases read the fixtures
+        os.chmod(path, 0o755 if path.is_dir() else 0o644)
+    rows, counts = [], Counter()
+    for i, case in enumerate(all_cases, start=1):
+        if only and only not in case.label:
+            continue
+        t0 = time.monotonic()
+        verdict, code, first = outcome(case, work, env)
+        counts[verdict] += 1
+        first = first.replace(str(work), "WORK").replace("|", "\\\\|")
+        rows.append(f"| {i} | {case.kind} | {case.label} | {'' if code is None else code} | "
+                    f"{verdict} | {first} |")
+        print(f"{i} {verdict} {time.monotonic() - t0:.1f}s {case.label}", file=sys.stderr)
+    print("| # | kind | input | exit | outcome | stderr (first line) |")
+    print("|---:|---|---|---:|---|---|")
     print("\n".join(rows))
-    print(f"\n{len(rows)} cases, {failures} failed")
-    return 1 if failures else 0
+    order = ("ok", "traceback", "crash", "hang", "silent", "unclear")
+    print(f"\n{len(rows)} cases: " + ", ".join(f"{counts[k]} {k}" for k in order))
+    return 0 if counts["ok"] == len(rows) else 1
 
 
 if __name__ == "__main__":

@@ -147,3 +147,30 @@ class OneLineArgumentParser(argparse.ArgumentParser):
 
     def error(self, message: str):  # noqa: D102 - argparse API
         raise ReachError(f"{self.prog}: {message}")
+
+
+MAX_SEED = 2**32 - 1  # numpy's SeedSequence entropy word (as the runner's seeds)
+
+
+def seed_value(seed, name: str = "seed") -> int | None:
+    """``seed`` as an int in ``[0, MAX_SEED]``, or None; anything else names ``name``.
+
+    numpy would refuse -1 or 'a' with a message of its own that names no argument, and
+    take 1.5 or True without a word.
+    """
+    if seed is None:
+        return None
+    if isinstance(seed, bool | np.bool_) or not isinstance(seed, int | np.integer):
+        raise ReachError(f"{name}: expected an integer in [0, {MAX_SEED}] or None, got "
+                         f"{seed!r} ({type(seed).__name__})")
+    if not 0 <= int(seed) <= MAX_SEED:
+        raise ReachError(f"{name}: expected an integer in [0, {MAX_SEED}] or None, got {seed}")
+    return int(seed)
+
+
+def boolean(value, name: str) -> bool:
+    """``value`` if it is a bool; 'no', 'false', 0 or 1 are refused (they are all truthy or
+    falsy by accident, and a config file refuses them too)."""
+    if isinstance(value, bool | np.bool_):
+        return bool(value)
+    raise ReachError(f"{name}: expected True or False, got {value!r} ({type(value).__name__})")

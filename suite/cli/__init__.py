@@ -1,13 +1,18 @@
 """The ``reach`` command line: one sub-command per job.
 
 Every user error (``ValueError`` from validation, bad paths) becomes one line on stderr
-and exit code 2; argparse errors too (usage is one ``--help`` away).
+and exit code 2; argparse errors too (usage is one ``--help`` away). A closed pipe on
+stdout (``reach tasks --all | head -1``) ends the command quietly with exit code 141
+(128 + SIGPIPE), as a command killed by the signal reports in a shell.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
+import select
+import signal
 import sys
 
 # sub-command -> (module, one-line help). Each module defines
@@ -53,8 +58,38 @@ def build_parser(command: str | None = None) -> OneLineParser:
     return parser
 
 
+def _reader_gone(stream) -> bool:
+    """Whether ``stream`` is a pipe whose reading end was closed (poll reports an error)."""
+    try:
+        poller = select.poll()
+        poller.register(stream.fileno(), select.POLLOUT)
+        return any(ev & (select.POLLERR | select.POLLHUP) for _, ev in poller.poll(0))
+    except (OSError, ValueError, AttributeError):  # not a file (captured output)
+        return False
+
+
+def _closed_pipe() -> int:
+    """Quiet end on a closed stdout: later writes (the interpreter's flush) go nowhere."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):  # stdout is not a file (captured): nothing to redirect
+        pass
+    return 128 + signal.SIGPIPE
+
+
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
+    try:
+        try:
+            return _main(argv)
+        finally:
+            sys.stdout.flush()  # a closed pipe shows here, while it can still be handled
+    except BrokenPipeError:
+        return _closed_pipe()
+
+
+def _main(argv: list[str]) -> int:
     try:
         command = next((a for a in argv if not a.startswith("-")), None)
         parser = build_parser(command if command in COMMANDS else None)
@@ -66,6 +101,11 @@ def main(argv: list[str] | None = None) -> int:
         return int(args._run(args) or 0)
     except UserError as exc:
         print(str(exc), file=sys.stderr)
+        return 2
+    except BrokenPipeError:
+        if _reader_gone(sys.stdout) or _reader_gone(sys.stderr):
+            raise  # handled by main(): quiet
+        print("reach: error: a pipe closed under the command (Broken pipe)", file=sys.stderr)
         return 2
     except (ValueError, OSError, ImportError, RuntimeError) as exc:
         message = str(exc)

@@ -26,6 +26,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Write the export and print what was written."""
+    if args.out is not None and not args.out.strip():  # "" would mean the default
+        raise ReachError("--out: expected a path, got an empty string")
     out_dir = Path(args.dir)
     default = out_dir / ("ioh" if args.format == "ioh" else "iterations.csv")
     target = Path(args.out) if args.out else default

@@ -40,15 +40,25 @@ from suite.runner.engines import interrupt_on_sigterm
 from suite.runner.manifest import Manifest
 from suite.runner.presets import PRESETS, preset
 from suite.runner.store import open_results
-from suite.runner.sweep import run_sweep
+from suite.runner.sweep import WARNING_MODES, WARNINGS_LOG, run_sweep
 
 DEFAULT_PRESET = "quick"
 
 
-def _names(values: list[str] | None) -> list[str] | None:
+def _names(values: list[str] | None, flag: str = "--tasks") -> list[str] | None:
     if values is None:
         return None
-    return [n for v in values for n in v.split(",") if n]
+    names = [n for v in values for n in v.split(",") if n]
+    if not names and flag != "--tasks":  # an empty --tasks is "the sweep has no runs"
+        raise ReachError(f"{flag}: expected names, got {' '.join(map(repr, values))}")
+    return names
+
+
+def _given(value: str | None, flag: str, what: str) -> str | None:
+    """``value`` of a path-like flag; an empty one is refused (it would mean 'the default')."""
+    if value is not None and not value.strip():
+        raise ReachError(f"{flag}: expected {what}, got an empty string")
+    return value
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -76,6 +86,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--videos", choices=("best", "all", "none"), default="best",
                         help="videos rendered at the end: one MP4 of the best run per task "
                         "(default), MP4 and GIF of every optimiser, or none")
+    parser.add_argument("--warnings", choices=WARNING_MODES, default="log",
+                        help="warnings raised in the runs: counted on each run's line, text "
+                        f"in DIR/{WARNINGS_LOG} (log, default), or also printed (show)")
 
 
 def _budget(text: str | None) -> int | None:
@@ -138,6 +151,9 @@ def _interrupted(exc: KeyboardInterrupt, out: Path) -> int:
 
 def run(args: argparse.Namespace) -> int:
     """Plan, check and execute the sweep."""
+    for flag, what in (("config", "a TOML file"), ("out", "a folder"),
+                       ("address", "HOST:PORT or ray://HOST:PORT")):
+        _given(getattr(args, flag), f"--{flag}", what)
     if args.preset and args.config:
         raise ReachError(f"give a PRESET or --config, not both (got {args.preset!r} and "
                          f"--config {args.config})")
@@ -150,7 +166,7 @@ def run(args: argparse.Namespace) -> int:
     if args.address and args.engine != "ray":
         raise ReachError("--address: only with --engine ray")
     config = apply_overrides(
-        config, tasks=_names(args.tasks), optimizers=_names(args.optimizers),
+        config, tasks=_names(args.tasks), optimizers=_names(args.optimizers, "--optimizers"),
         seeds=parse_seeds(args.seeds, "--seeds") if args.seeds is not None else None,
         instances=(parse_instances(args.instances, "--instances")
                    if args.instances is not None else None),
@@ -169,7 +185,8 @@ def run(args: argparse.Namespace) -> int:
         with interrupt_on_sigterm():  # SIGTERM is handled like Ctrl-C
             report = run_sweep(specs, out, engine=args.engine, workers=args.workers or None,
                                address=args.address, manifest=manifest,
-                               on_run_stored=lambda store: write_leaderboard(store, out))
+                               on_run_stored=lambda store: write_leaderboard(store, out),
+                               origin=config.origin, warnings=args.warnings)
     except KeyboardInterrupt as exc:
         return _interrupted(exc, out)
     print(f"{report.planned} runs: {report.skipped} already finished, {report.finished} "

@@ -23,7 +23,7 @@ import numpy as np
 from gymnasium import spaces
 
 import suite
-from suite.errors import as_finite_array
+from suite.errors import as_finite_array, seed_value
 
 
 class DMPEpisodeEnv(gymnasium.Env):
@@ -60,6 +60,7 @@ class DMPEpisodeEnv(gymnasium.Env):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
+        seed = seed_value(seed)
         super().reset(seed=seed)
         if seed is not None and self.objective.noisy:
             self.objective.close()

@@ -14,7 +14,7 @@ from __future__ import annotations
 import difflib
 
 from suite import tasks
-from suite.errors import ReachError
+from suite.errors import ReachError, seed_value
 from suite.objectives import testfunctions
 from suite.objectives.episode import Episode
 from suite.objectives.evaluation import Evaluation
@@ -51,6 +51,7 @@ def objective(name: str, seed: int | None = None, instance: int = 1, **options):
             :mod:`suite.tasks.instances` and, for test functions, :mod:`.testfunctions`).
         options: task options (``nthread``, ``learn_goal``, ``start``); test functions take none.
     """
+    seed = seed_value(seed)
     if name in tasks.TASKS:
         return ReachingObjective(name, seed=seed, instance=instance, **options)
     base = name.split("-")[0] if isinstance(name, str) else ""

@@ -45,7 +45,7 @@ import numpy as np
 from mujoco import rollout
 
 import dmp
-from suite.errors import ReachError, as_finite_array
+from suite.errors import ReachError, as_finite_array, boolean, bounded_int, seed_value
 from suite.objectives.demonstrations import DEMONSTRATIONS
 from suite.objectives.episode import Episode
 from suite.objectives.evaluation import Evaluation
@@ -116,9 +116,11 @@ class ReachingObjective:
         self.spec = get_spec(task, instance)
         self.name = task
         self.instance = self.spec.instance
-        self.nthread = int(nthread) if nthread is not None else (os.cpu_count() or 1)
-        if self.nthread < 1:
-            raise ReachError(f"nthread: expected a positive integer, got {nthread!r}")
+        # checked, not converted: bool('no') is True, int(2.5) is 2 (issue 23)
+        learn_goal = boolean(learn_goal, "learn_goal")
+        seed = seed_value(seed)
+        self.nthread = (bounded_int(nthread, "nthread", 1, 4096) if nthread is not None
+                        else (os.cpu_count() or 1))
         self.dmp = dmp.arm_dmp(start=self.spec.start_posture, dt=self.spec.control_timestep,
                                n_steps=self.spec.episode_steps, learn_goal=bool(learn_goal))
         self._offset, self._gain = self.dmp.linear_map()  # pos = offset + gain @ theta

@@ -33,7 +33,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from suite.errors import ReachError, as_finite_array, unknown_name
+from suite.errors import ReachError, as_finite_array, seed_value, unknown_name
 from suite.objectives.evaluation import Evaluation
 from suite.objectives.targets import TargetLadder
 from suite.tasks.instances import check_instance
@@ -114,7 +114,7 @@ class TestFunction:
         self._fn = fn
         self.initial_mean = np.full(self.dim, mean)
         self.initial_sigma = sigma
-        self._rng = np.random.default_rng(seed) if self.noisy else None
+        self._rng = np.random.default_rng(seed_value(seed)) if self.noisy else None
         self.instance = check_instance(instance)
         self.shift = (np.zeros(self.dim) if self.instance == 1
                       else np.random.default_rng(self.instance).uniform(-1.0, 1.0, self.dim))

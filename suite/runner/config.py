@@ -34,6 +34,7 @@ from typing import Any
 from more import OPTIMIZERS
 from more.registry import is_available
 from suite.errors import ReachError
+from suite.runner.records import canonical_options
 from suite.runner.spec import RunSpec
 from suite.tasks.instances import MAX_INSTANCE
 
@@ -53,6 +54,7 @@ class OptimizerChoice:
 
     name: str
     options: dict[str, Any] = field(default_factory=dict, hash=False)
+    where: str = field(default="", compare=False)  # "FILE: key 'optimizers[1]'", for errors
 
 
 @dataclass
@@ -76,6 +78,18 @@ class SweepConfig:
     description: str = ""
     groups: list[Group] = field(default_factory=list)
     default_budget: int | None = None
+
+    def origin(self, spec: RunSpec) -> str:
+        """``"FILE: key 'optimizers[1]': "``: where ``spec``'s optimiser was given, as the
+        prefix of an error that only building the optimiser finds (``epsilon = nan``)."""
+        options = canonical_options(spec.options)
+        for group in self.groups:
+            if spec.task not in group.tasks:
+                continue
+            for choice in group.optimizers:
+                if choice.name == spec.optimizer and canonical_options(choice.options) == options:
+                    return f"{choice.where or self.source}: "
+        return f"{self.source}: "
 
     def runs(self) -> list[RunSpec]:
         """Every run of the sweep (duplicates removed), grouped by task, instance-major, then
@@ -202,10 +216,10 @@ def _optimizers(value: Any, source: str, key: str) -> list[OptimizerChoice]:
         )
     out = []
     for i, item in enumerate(value):
-        if isinstance(item, str):
-            out.append(OptimizerChoice(item))
-            continue
         where = f"{key}[{i}]"
+        if isinstance(item, str):
+            out.append(OptimizerChoice(item, where=f"{source}: key {where!r}"))
+            continue
         if not isinstance(item, dict):
             raise ReachError(
                 f"{source}: key {where!r}: expected an optimiser name or a table "
@@ -221,7 +235,7 @@ def _optimizers(value: Any, source: str, key: str) -> list[OptimizerChoice]:
             raise ReachError(
                 f"{source}: key '{where}.options': expected a table of options, got {options!r}"
             )
-        out.append(OptimizerChoice(name, dict(options)))
+        out.append(OptimizerChoice(name, dict(options), where=f"{source}: key {where!r}"))
     return out
 
 
@@ -283,6 +297,10 @@ def load_config(path: str | Path) -> SweepConfig:
         text = path.read_text(encoding="utf-8")
     except OSError as exc:
         raise ReachError(f"--config {path}: cannot read it ({exc.strerror or exc})") from exc
+    except UnicodeDecodeError as exc:  # TOML is UTF-8 (TOML 1.0, "Spec")
+        line = exc.object[:exc.start].count(b"\n") + 1
+        raise ReachError(f"{path}: not UTF-8 text (byte 0x{exc.object[exc.start]:02x} on line "
+                         f"{line}); TOML files are UTF-8") from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

@@ -22,7 +22,15 @@ process that kills whatever of them is left once the driver is gone, however it 
 
 Workers are capped by the CPUs this process may use and by the available memory
 (:data:`WORKER_MEMORY_BYTES` each), with a one-line warning; ``--engine ray --address``
-is checked with a TCP connection of :data:`CONNECT_TIMEOUT_SECONDS` before Ray is asked.
+is checked before Ray is asked, within :data:`CONNECT_TIMEOUT_SECONDS`: a TCP connection,
+then the HTTP/2 handshake that every gRPC server (Ray's GCS and its client server) answers
+with a SETTINGS frame, so that another kind of server there (a web server, one that never
+answers) is refused in one line instead of leaving ``ray.init`` waiting without end.
+
+``engine.call(fn, *args, timeout=...)`` runs one function in a worker and returns its
+result: the driver's way to run optimiser code (the budget check) outside its own
+process. A worker that dies raises :class:`WorkerLost`, one past the deadline is killed
+and raises :class:`WorkerTimeout`; both say what happened.
 """
 
 from __future__ import annotations
@@ -59,6 +67,14 @@ Batch = tuple[Any, list]
 WORKER_MEMORY_BYTES = 256 * 2**20  # resident size of one worker (MuJoCo, numpy, optimiser)
 CONNECT_TIMEOUT_SECONDS = 10.0  # --address: how long to wait for the cluster to answer
 _PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+
+class WorkerLost(Exception):
+    """The worker of an :meth:`Engine.call` died (``reason``: the signal or exit code)."""
+
+
+class WorkerTimeout(Exception):
+    """An :meth:`Engine.call` gave no answer within its deadline; its worker was killed."""
 
 
 # -- process lifecycle -----------------------------------------------------------------------
@@ -155,6 +171,7 @@ class Engine(Protocol):
     slots: int
 
     def submit(self, spec: RunSpec, token: int) -> None: ...
+    def call(self, fn: Any, *args: Any, timeout: float) -> Any: ...
     def poll(self, timeout: float) -> tuple[list[Batch], list[tuple[int, RunResult]]]: ...
     def close(self) -> None: ...
 
@@ -195,6 +212,18 @@ def _run_in_worker(spec: RunSpec, token: int) -> RunResult:
     return execute_run(spec, _SINK, token)
 
 
+def _death(code: int | None) -> str:
+    """``killed by SIGSEGV`` / ``exit code 7``: how a worker process ended."""
+    if code is None:
+        return "its worker process died"
+    if code < 0:
+        try:
+            return f"its worker process was killed by {signal.Signals(-code).name}"
+        except ValueError:
+            return f"its worker process was killed by signal {-code}"
+    return f"its worker process exited with code {code}"
+
+
 def _drain(q: Any, empty: type[Exception]) -> list[Batch]:
     out: list[Batch] = []
     while True:
@@ -219,6 +248,7 @@ class LocalEngine:
         self._queue = self._ctx.Queue()
         self._pool: cf.ProcessPoolExecutor | None = None
         self._futures: dict[cf.Future, tuple[int, RunSpec]] = {}
+        self._call: cf.Future | None = None
 
     def _executor(self) -> cf.ProcessPoolExecutor:
         if self._pool is None:
@@ -232,6 +262,35 @@ class LocalEngine:
         with _environment(SINGLE_THREAD_ENV):  # the workers start here, on demand
             future = self._executor().submit(_run_in_worker, spec, token)
         self._futures[future] = (token, spec)
+
+    def call(self, fn: Any, *args: Any, timeout: float) -> Any:
+        """``fn(*args)`` in a worker, within ``timeout`` seconds (see the module doc).
+
+        Used with no run in flight (before the sweep starts), so a crash or a kill here
+        costs no run; the pool is started afresh for what follows.
+        """
+        with _environment(SINGLE_THREAD_ENV):
+            future = self._executor().submit(fn, *args)
+        processes = list((getattr(self._pool, "_processes", None) or {}).values())
+        self._call = future  # close() during the call (Ctrl-C) kills its worker
+        try:
+            return future.result(timeout=timeout)
+        except cf.TimeoutError:
+            self._kill_workers()
+            self._reset_pool()
+            raise WorkerTimeout(f"no answer within {timeout:g} s; its worker was killed") \
+                from None
+        except cf.process.BrokenProcessPool:
+            for process in processes:
+                process.join(timeout=5)  # the exit code is set once it is reaped
+            codes = [p.exitcode for p in processes if p.exitcode not in (None, 0)]
+            self._reset_pool()
+            raise WorkerLost(_death(codes[0] if codes else None)) from None
+
+    def _reset_pool(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=False, cancel_futures=True)
+            self._pool = None
 
     def poll(self, timeout: float) -> tuple[list[Batch], list[tuple[int, RunResult]]]:
         done: set[cf.Future] = set()
@@ -266,11 +325,13 @@ class LocalEngine:
     def close(self) -> None:
         """Shut the pool down; with runs still in flight (an abort) kill the workers first."""
         if self._pool is not None:
-            if any(not f.done() for f in self._futures):
+            if any(not f.done() for f in self._futures) or (
+                    self._call is not None and not self._call.done()):
                 self._kill_workers()
             self._pool.shutdown(wait=True, cancel_futures=True)
             self._pool = None
         self._futures.clear()
+        self._call = None
         self._queue.close()
         self._queue.cancel_join_thread()  # records of killed runs are not waited for
 
@@ -358,19 +419,54 @@ def _address_endpoint(address: str) -> tuple[str, int] | None:
     return host, port
 
 
+# the client connection preface of HTTP/2 (RFC 9113, 3.4) and an empty SETTINGS frame
+_H2_PREFACE = b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n" + b"\x00\x00\x00\x04\x00\x00\x00\x00\x00"
+_H2_SETTINGS = 0x4  # frame type; a server's first frame must be SETTINGS (RFC 9113, 3.4)
+
+
+def _speaks_grpc(sock: socket.socket, deadline: float) -> str | None:
+    """None if the server behind ``sock`` answers the HTTP/2 preface as gRPC servers do,
+    else what it did instead."""
+    sock.sendall(_H2_PREFACE)
+    head = b""
+    while len(head) < 9:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            return "it accepted the connection but sent nothing"
+        sock.settimeout(left)
+        try:
+            chunk = sock.recv(9 - len(head))
+        except TimeoutError:
+            return "it accepted the connection but sent nothing"
+        if not chunk:
+            return "it closed the connection without an HTTP/2 answer"
+        head += chunk
+    if head[3] != _H2_SETTINGS:
+        shown = head.split(b"\r\n")[0].decode("ascii", "replace")
+        return f"it answered {shown!r}, not HTTP/2 (gRPC)"
+    return None
+
+
 def check_address(address: str, timeout: float = CONNECT_TIMEOUT_SECONDS) -> None:
-    """Refuse, within ``timeout`` seconds, a Ray address where nothing accepts connections."""
+    """Refuse, within ``timeout`` seconds, a Ray address where no gRPC server answers.
+
+    Ray's GCS (``HOST:6379``) and its client server (``ray://HOST:10001``) are gRPC
+    servers; ``ray.init`` given anything else may wait without end (issue 23: a web server
+    at the address kept a sweep waiting past 100 s).
+    """
     endpoint = _address_endpoint(address)
     if endpoint is None:
         return
+    where = f"address {address}: no Ray cluster answers at {endpoint[0]}:{endpoint[1]}"
+    deadline = time.monotonic() + timeout
     try:
-        socket.create_connection(endpoint, timeout=timeout).close()
+        with socket.create_connection(endpoint, timeout=timeout) as sock:
+            problem = _speaks_grpc(sock, deadline)
     except OSError as exc:
         reason = "timed out" if isinstance(exc, TimeoutError) else (exc.strerror or str(exc))
-        raise ReachError(
-            f"address {address}: no Ray cluster answers at {endpoint[0]}:{endpoint[1]} "
-            f"({reason} after at most {timeout:g} s)"
-        ) from None
+        raise ReachError(f"{where} ({reason} after at most {timeout:g} s)") from None
+    if problem is not None:
+        raise ReachError(f"{where} ({problem}; waited at most {timeout:g} s)")
 
 
 def _ray_execute(spec: RunSpec, token: int, sink: Any) -> RunResult:
@@ -424,6 +520,19 @@ class RayEngine:
     def submit(self, spec: RunSpec, token: int) -> None:
         ref = self._remote.remote(spec, token, self._queue)
         self._refs[ref] = (token, spec)
+
+    def call(self, fn: Any, *args: Any, timeout: float) -> Any:
+        """``fn(*args)`` as a Ray task, within ``timeout`` seconds (see the module doc)."""
+        ref = self._ray.remote(num_cpus=1, max_retries=0)(fn).remote(*args)
+        try:
+            return self._ray.get(ref, timeout=timeout)
+        except self._ray.exceptions.GetTimeoutError:
+            self._ray.cancel(ref, force=True)
+            raise WorkerTimeout(f"no answer within {timeout:g} s; its task was cancelled") \
+                from None
+        except self._ray.exceptions.RayError as exc:
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+            raise WorkerLost(f"its Ray task failed ({type(exc).__name__}: {first})") from None
 
     def _batches(self) -> list[Batch]:
         n = self._queue.qsize()

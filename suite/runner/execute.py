@@ -2,8 +2,15 @@
 
 The run is :func:`suite.runner.loop.iterate` over the spec's optimiser and objective,
 both seeded from the run's one seed (:func:`~suite.runner.spec.derive_seeds`). A budget
-smaller than the first iteration is refused before a sweep starts
-(:func:`first_iteration_size`).
+smaller than the first iteration is refused before a sweep starts: :func:`probe_first_batches`
+builds each optimiser and asks for its first batch, in a worker too (an engine's
+``call``), since nothing of an optimiser or a plug-in runs in the driver's process (a
+segfault there would end the sweep without a word, issue 23).
+
+Warnings raised during a run (numpy's overflow inside an optimiser's model, a library's
+deprecation) are counted, not printed: :class:`WarningTally` keeps each distinct text with
+its count in :attr:`RunResult.warnings`, and the driver writes them to the output
+folder's log with one line per run (thousands of them buried the progress lines).
 
 Records stream to an optional ``sink`` (anything with ``put``) in batches, at most every
 :data:`FLUSH_SECONDS`, so the driver can store and show progress while the run goes on;
@@ -14,6 +21,7 @@ from __future__ import annotations
 
 import time
 import traceback
+import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -36,6 +44,37 @@ class RunResult:
     key: RunKey
     records: list[IterationRecord] = field(default_factory=list)
     summary: RunSummary | None = None
+    warnings: list[tuple[str, int]] = field(default_factory=list)  # (text, times raised)
+
+
+class WarningTally:
+    """Within the block, every warning is counted by its text instead of being printed.
+
+    ``always`` lets each one through the filters (so the counts are true counts) to
+    :meth:`_show`, which formats it as Python would print it.
+    """
+
+    def __init__(self) -> None:
+        self.counts: dict[str, int] = {}
+        self._context = warnings.catch_warnings()
+
+    def __enter__(self) -> WarningTally:
+        self._context.__enter__()
+        warnings.simplefilter("always")
+        warnings.showwarning = self._show
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self._context.__exit__(*exc)
+
+    def _show(self, message: Warning | str, category: type[Warning], filename: str,
+              lineno: int, file: Any = None, line: str | None = None) -> None:
+        text = warnings.formatwarning(message, category, filename, lineno, line).rstrip()
+        self.counts[text] = self.counts.get(text, 0) + 1
+
+    def items(self) -> list[tuple[str, int]]:
+        """(text, count), the most frequent first."""
+        return sorted(self.counts.items(), key=lambda kv: -kv[1])
 
 
 def build_objective(task: str, seed: int | None, options: dict[str, Any] | None = None,
@@ -59,6 +98,44 @@ def build_optimizer(spec: RunSpec, obj: Any, seed: int | None) -> Any:
 def first_iteration_size(spec: RunSpec, obj: Any) -> int:
     """Episodes of the first iteration of ``spec`` on ``obj`` (asks a throw-away optimiser)."""
     return int(len(build_optimizer(spec, obj, 0).ask()))
+
+
+def error_text(exc: BaseException) -> str:
+    """One line for an exception: its message for a ValueError (the user's input), else
+    ``Type: message``."""
+    text = str(exc).strip()
+    if isinstance(exc, ValueError) and text:
+        return text.splitlines()[0]
+    first = text.splitlines()[0] if text else ""
+    return f"{type(exc).__name__}: {first}" if first else type(exc).__name__
+
+
+def probe_first_batches(specs: list[RunSpec]) -> list[tuple[int | None, str | None]]:
+    """``(episodes of the first batch, None)`` or ``(None, error)`` for each of ``specs``.
+
+    Runs in a worker (an engine's ``call``). The specs share their objective (task and
+    options), built once; every error becomes a line of text (anything may come out of
+    a plug-in, also exceptions that cannot be pickled), MemoryError included.
+    """
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # the runs count them; a check prints nothing
+            obj = build_objective(specs[0].task, 0, specs[0].objective_options)
+    except Exception as exc:  # noqa: BLE001 - reported per spec
+        return [(None, error_text(exc))] * len(specs)
+    out: list[tuple[int | None, str | None]] = []
+    try:
+        for spec in specs:
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    out.append((first_iteration_size(spec, obj), None))
+            except Exception as exc:  # noqa: BLE001 - a bad optimiser is the user's input
+                out.append((None, error_text(exc)))
+    finally:
+        if hasattr(obj, "close"):
+            obj.close()
+    return out
 
 
 def summarize(loop: RunLoop, dim: int) -> RunSummary:
@@ -87,7 +164,9 @@ def execute_run(spec: RunSpec, sink: Any = None, token: Any = None) -> RunResult
     t_start = last_flush = clock()
     pending: list[IterationRecord] = []
     obj = loop = None
+    tally = WarningTally()
     try:
+        tally.__enter__()
         objective_seed, optimizer_seed = derive_seeds(spec.seed)
         obj = build_objective(spec.task, objective_seed, spec.objective_options, spec.instance)
         loop = iterate(build_optimizer(spec, obj, optimizer_seed), obj, spec.budget,
@@ -108,6 +187,8 @@ def execute_run(spec: RunSpec, sink: Any = None, token: Any = None) -> RunResult
     finally:
         if obj is not None and hasattr(obj, "close"):
             obj.close()
+        tally.__exit__(None, None, None)
+    result.warnings = tally.items()
     if sink is not None and pending:
         sink.put((token, pending))
     summary.time_total = clock() - t_start

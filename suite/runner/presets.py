@@ -31,8 +31,10 @@ from __future__ import annotations
 
 import tomllib
 
-from suite.errors import unknown_name
+from suite.errors import ReachError, unknown_name
+from suite.objectives import testfunctions
 from suite.runner.config import SweepConfig, parse_config
+from suite.tasks import TASKS
 
 BASELINES = ["more-rls", "more-ls", "more-blr", "cmaes", "random"]
 THESIS_FUTURE_WORK = ["more-kf"]  # the pool-free Kalman surrogate (thesis 6.2)
@@ -99,10 +101,21 @@ budget = 2000
 }
 
 
+def _is_objective(name: object) -> bool:
+    """Whether ``name`` is a task or a test function (``sphere-3``), without building it."""
+    if not isinstance(name, str):
+        return False
+    return name in TASKS or testfunctions._NAME.match(name) is not None and \
+        name.split("-")[0] in testfunctions.FUNCTIONS
+
+
 def preset(name: str) -> SweepConfig:
     """The preset sweep ``name``; unknown names raise a ReachError with close matches."""
     if name not in PRESETS:
-        raise unknown_name("preset", str(name), PRESETS)
+        error = unknown_name("preset", str(name), PRESETS)
+        if _is_objective(name):  # `reach run viapoint`: a task where a preset goes
+            error = ReachError(f"{error}; to run the task {name!r}, give --tasks {name}")
+        raise error
     return parse_config(tomllib.loads(PRESETS[name]), name, f"preset {name!r}")
 
 

@@ -56,7 +56,16 @@ class Progress:
             self._print(f"[{self.done}/{self.total}] {skipped} runs already finished, skipped")
 
     def _print(self, line: str) -> None:
-        print(line, file=self.stream, flush=True)
+        try:
+            print(line, file=self.stream, flush=True)
+        except OSError:  # stderr closed (`reach run 2>&1 | head`): the sweep goes on, quietly
+            self.enabled = False
+
+    def _write(self, line: str) -> None:
+        try:
+            self._sweep_bar.write(line, file=self.stream)
+        except OSError:
+            self.enabled = False
 
     def started(self, token: int, label: str, budget: int) -> None:
         bar = None
@@ -75,19 +84,23 @@ class Progress:
         run[2] = episodes
         self.tick()
 
-    def finished(self, token: int, summary: RunSummary) -> None:
+    def finished(self, token: int, summary: RunSummary, warnings: int = 0,
+                 log: object = None) -> None:
+        """The line of a run that ended; ``warnings`` raised in it were written to ``log``."""
         run = self._runs.pop(token, None)
         self.done += 1
         if run is None or not self.enabled:
             return
         label, bar = run[0], run[3]
         text = f"[{self.done}/{self.total}] {label}: {_summary_text(summary)}"
+        if warnings:
+            text += f"; {warnings} warning{'s' * (warnings != 1)} in {log}"
         if bar is not None:
             self._free.append(bar.pos if bar.pos >= 0 else -bar.pos)
             bar.close()
             self._sweep_bar.update(1)
-            if summary.status != "finished":
-                self._sweep_bar.write(text, file=self.stream)
+            if summary.status != "finished" or warnings:
+                self._write(text)
         else:
             self._print(text)
 
@@ -107,7 +120,7 @@ class Progress:
         if not self.enabled:
             return
         if self._sweep_bar is not None:
-            self._sweep_bar.write(line, file=self.stream)
+            self._write(line)
         else:
             self._print(line)
 

@@ -23,6 +23,13 @@ WAL so readers (``reach leaderboard`` during a sweep) never block the writer. A 
 version or tables differ from this schema is refused with a :class:`ReachError`, and so is
 any SQLite error (a corrupted file): one line naming the file.
 
+A new file is made under a temporary name and renamed into place with its schema, so a
+``results.sqlite`` is never a half-made one; an empty (zero-byte) file is therefore
+refused by the writer as it is by the readers, never taken for a new one. Readers open
+the file read-only; where the folder cannot be written (a read-only mount, another
+user's folder), SQLite cannot make the WAL's shared-memory file, and a file without a
+write-ahead log beside it is then opened ``immutable`` (no sweep can be writing it).
+
 >>> store = open_results("results/quick")
 >>> rows = store.runs(task="viapoint", status="finished")
 """
@@ -31,6 +38,7 @@ from __future__ import annotations
 
 import functools
 import json
+import os
 import sqlite3
 import time
 import typing
@@ -39,6 +47,7 @@ from contextlib import contextmanager
 from dataclasses import fields
 from pathlib import Path
 from typing import Any
+from urllib.parse import quote
 
 import numpy as np
 
@@ -137,7 +146,12 @@ class ResultsStore:
         self._db: sqlite3.Connection | None = None
         if readonly and not self.path.is_file():
             raise ReachError(f"{self.path}: no results file here")
+        if self.path.is_file() and self.path.stat().st_size == 0:
+            raise ReachError(f"{self.path}: an empty file (0 bytes), not a results file; "
+                             "delete it or use another output folder")
         try:
+            if not readonly and not self.path.exists():
+                self._create()
             self._open(readonly)
         except sqlite3.Error as exc:
             self.close()
@@ -146,9 +160,48 @@ class ResultsStore:
             self.close()
             raise
 
+    def _create(self) -> None:
+        """Make the file with its schema under a temporary name, then link it into place."""
+        temp = self.path.with_name(f".{self.path.name}.{os.getpid()}.tmp")
+        temp.unlink(missing_ok=True)
+        try:
+            db = sqlite3.connect(temp)
+            try:
+                with db:
+                    db.execute("PRAGMA journal_mode = WAL")
+                    db.executescript(SCHEMA)
+                    db.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
+            finally:
+                db.close()  # the last connection checkpoints and removes the -wal file
+            try:
+                os.link(temp, self.path)  # never replaces a file made meanwhile
+            except FileExistsError:
+                pass
+        finally:
+            temp.unlink(missing_ok=True)
+
+    def _connect_readonly(self) -> sqlite3.Connection:
+        uri = f"file:{quote(str(self.path))}?mode=ro"  # a '?' or '#' in a folder name
+        try:
+            db = sqlite3.connect(uri, uri=True, timeout=30.0)
+            db.execute("PRAGMA user_version").fetchone()  # opens the WAL's -shm file
+            return db
+        except sqlite3.OperationalError as exc:
+            if "unable to open" not in str(exc):
+                raise
+            wal = self.path.with_name(self.path.name + "-wal")
+            if wal.exists() and wal.stat().st_size > 0:
+                raise ReachError(
+                    f"{self.path}: cannot open it read-only ({exc}): the folder cannot be "
+                    f"written and a write-ahead log ({wal.name}) is beside it (a sweep writing "
+                    "or killed); copy the folder somewhere writable"
+                ) from exc
+        # an unwritable folder: no -shm can be made, and with no log no writer is there
+        return sqlite3.connect(f"{uri}&immutable=1", uri=True, timeout=30.0)
+
     def _open(self, readonly: bool) -> None:
         if readonly:
-            self._db = sqlite3.connect(f"file:{self.path}?mode=ro", uri=True, timeout=30.0)
+            self._db = self._connect_readonly()
         else:
             self._db = sqlite3.connect(self.path, timeout=30.0)
         self._db.row_factory = sqlite3.Row
@@ -362,6 +415,9 @@ def open_results(out_dir: str | Path, *, create: bool = False) -> ResultsStore:
         create: create the folder and the file if missing (the runner); otherwise the
             file must exist and is opened read-only (leaderboards, rendering).
     """
+    if not isinstance(out_dir, str | os.PathLike) or not os.fspath(out_dir):
+        # Path("") is the working directory: refuse instead of reading or writing there
+        raise ReachError(f"out_dir: expected a results folder, got {out_dir!r}")
     out_dir = Path(out_dir)
     if create:
         out_dir.mkdir(parents=True, exist_ok=True)

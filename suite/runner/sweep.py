@@ -2,7 +2,9 @@
 
 The driver is the results file's only writer. Before anything runs it checks every run
 (task and optimiser names, options, budget of at least one iteration), so a bad sweep
-fails in seconds with one message. A run already ``finished`` in the file is skipped; an
+fails in seconds with one message; the optimisers are built and asked for their first
+batch in a worker of the sweep's engine (:func:`check_runs`), never in the driver, and
+within :data:`PROBE_SECONDS`. A run already ``finished`` in the file is skipped; an
 unfinished one (``running`` when a sweep was killed, or ``failed``) starts again from
 scratch, its partial iterations deleted in the same transaction that marks it running.
 Runs execute on an engine (:mod:`suite.runner.engines`), at most ``engine.slots`` at a
@@ -13,20 +15,24 @@ depend only on its spec, a killed and restarted sweep ends with exactly the numb
 uninterrupted one. The folder's manifest (:mod:`suite.runner.manifest`) must match the
 sweep: a folder holding another configuration is refused, never merged. After every
 stored run ``on_run_stored(store)`` is called (the CLI rewrites the leaderboard there:
-the runner knows nothing of reports).
+the runner knows nothing of reports). Warnings raised in a run go to ``DIR/warnings.log``
+(:data:`WARNINGS_LOG`), one block per run appended when it ends, and its progress line
+counts them; ``warnings="show"`` prints their text too.
 """
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TextIO
+from typing import Any, TextIO
 
 from suite.errors import ReachError
 from suite.objectives.targets import is_reaching_task
-from suite.runner.engines import make_engine
-from suite.runner.execute import build_objective, first_iteration_size
+from suite.runner.config import MAX_SEED, parse_budget
+from suite.runner.engines import Engine, LocalEngine, WorkerLost, WorkerTimeout, make_engine
+from suite.runner.execute import RunResult, probe_first_batches
 from suite.runner.lock import lock_folder
 from suite.runner.manifest import Manifest, check_compatible, versions
 from suite.runner.progress import Progress
@@ -35,6 +41,9 @@ from suite.runner.spec import RunSpec
 from suite.runner.store import ResultsStore, open_results
 
 POLL_SECONDS = 0.2
+PROBE_SECONDS = 300.0  # deadline of one budget check (build the optimisers of a task, ask)
+WARNINGS_LOG = "warnings.log"
+WARNING_MODES = ("log", "show")
 
 # rough seconds per episode on one core, for scheduling only (longest runs first)
 _EPISODE_COST = {True: 1.5e-3, False: 5e-5}  # reaching task / test function
@@ -48,30 +57,101 @@ def estimated_cost(spec: RunSpec) -> float:
     return spec.budget * per_episode * _OPTIMIZER_COST.get(spec.optimizer, 1.0)
 
 
-def check_runs(specs: list[RunSpec]) -> None:
-    """Refuse a sweep with bad names, options, or a budget below one iteration."""
+def _check_spec_values(spec: RunSpec) -> None:
+    """Seed and budget of a spec made by hand (configurations check theirs when parsed)."""
+    seed = spec.seed
+    if isinstance(seed, bool) or not isinstance(seed, int) or not 0 <= seed <= MAX_SEED:
+        raise ReachError(f"seed: expected an integer in 0..{MAX_SEED} for run "
+                         f"{spec.task}/{spec.optimizer}, got {seed!r}")
+    parse_budget(spec.budget, f"budget of run {spec.task}/{spec.optimizer}/seed {seed}")
+
+
+def _probe(engine: Engine, group: list[RunSpec], timeout: float,
+           origin: Callable[[RunSpec], str]) -> list[tuple[int | None, str | None]]:
+    """:func:`probe_first_batches` of ``group`` in a worker; a lost or late worker is an
+    error naming the optimiser (a crash is narrowed down by asking each spec alone)."""
+    def refuse(spec: RunSpec, what: str) -> ReachError:
+        return ReachError(
+            f"{origin(spec)}optimiser {spec.optimizer!r} on {spec.task}: {what}, while it was "
+            "built and asked for its first batch (the budget check, in a worker process); no "
+            "run was started"
+        )
+
+    try:
+        return engine.call(probe_first_batches, group, timeout=timeout)
+    except WorkerTimeout as exc:
+        names = ", ".join(dict.fromkeys(repr(s.optimizer) for s in group))
+        raise ReachError(f"{origin(group[0])}optimisers {names} on {group[0].task}: {exc}, "
+                         "while they were built and asked for their first batch (the budget "
+                         "check, in a worker process); no run was started") from None
+    except WorkerLost as exc:
+        if len(group) == 1:
+            raise refuse(group[0], str(exc)) from None
+    out = []
+    for spec in group:  # one at a time: which one kills its worker
+        try:
+            out += engine.call(probe_first_batches, [spec], timeout=timeout)
+        except (WorkerLost, WorkerTimeout) as exc:
+            raise refuse(spec, str(exc)) from None
+    return out
+
+
+def check_runs(specs: list[RunSpec], engine: Engine | None = None, *,
+               probe_timeout: float = PROBE_SECONDS,
+               origin: Callable[[RunSpec], str] | None = None) -> None:
+    """Refuse a sweep with bad names, options, seeds, or a budget below one iteration.
+
+    Args:
+        specs: the runs.
+        engine: where the optimisers are built and asked (default: a local worker).
+        probe_timeout: seconds one task's optimisers may take to give their first batch.
+        origin: where a spec came from, as a prefix of its errors (``FILE: key 'optimizers[1]':
+            ``); default none.
+    """
     if not specs:
         raise ReachError("the sweep has no runs (check --tasks, --optimizers and --seeds)")
-    objectives: dict[str, object] = {}
-    sizes: dict[tuple, int] = {}
+    origin = origin or (lambda spec: "")
+    for spec in specs:
+        _check_spec_values(spec)
+    groups: dict[tuple, dict[tuple, RunSpec]] = {}  # objective -> optimiser -> a spec
+    for spec in specs:
+        okey = (spec.task, spec.key.objective_options)
+        groups.setdefault(okey, {}).setdefault((spec.optimizer, spec.key.options), spec)
+    own = engine is None
+    engine = LocalEngine(1) if engine is None else engine
     try:
-        for spec in specs:
-            okey = (spec.task, spec.key.objective_options)
-            if okey not in objectives:
-                objectives[okey] = build_objective(spec.task, 0, spec.objective_options)
-            k = (*okey, spec.optimizer, spec.key.options)
-            if k not in sizes:
-                sizes[k] = first_iteration_size(spec, objectives[okey])
-            if spec.budget < sizes[k]:
-                raise ReachError(
-                    f"budget: {spec.budget} episodes is smaller than one iteration of "
-                    f"{spec.optimizer} on {spec.task} ({sizes[k]} episodes); give a budget "
-                    f">= {sizes[k]}"
-                )
+        for members in groups.values():
+            group = list(members.values())
+            for probe, answer in zip(group, _probe(engine, group, probe_timeout, origin),
+                                     strict=True):
+                size, error = answer
+                if error is not None:
+                    raise ReachError(f"{origin(probe)}{error}")
+                for spec in specs:
+                    if (spec.task, spec.key.objective_options, spec.optimizer,
+                            spec.key.options) == (probe.task, probe.key.objective_options,
+                                                  probe.optimizer, probe.key.options) \
+                            and spec.budget < size:
+                        raise ReachError(
+                            f"{origin(spec)}budget: {spec.budget} episodes is smaller than one "
+                            f"iteration of {spec.optimizer} on {spec.task} ({size} episodes); "
+                            f"give a budget >= {size}"
+                        )
     finally:
-        for obj in objectives.values():
-            if hasattr(obj, "close"):
-                obj.close()
+        if own:
+            engine.close()
+
+
+def write_warnings(result: RunResult, label: str, path: Path) -> int:
+    """Append the warnings of a run to ``path`` (one block, one write); their number."""
+    total = sum(n for _, n in result.warnings)
+    if not total:
+        return 0
+    lines = [f"== {label}: {total} warnings, {len(result.warnings)} distinct"]
+    lines += [f"[{n}x] {text}" for text, n in result.warnings]
+    with open(path, "a", encoding="utf-8") as f:
+        f.write("\n".join(lines) + "\n")
+    return total
 
 
 @dataclass
@@ -95,6 +175,8 @@ def run_sweep(
     stream: TextIO | None = None,
     manifest: Manifest | None = None,
     on_run_stored: Callable[[ResultsStore], None] | None = None,
+    origin: Callable[[RunSpec], str] | None = None,
+    warnings: str = "log",
 ) -> SweepReport:
     """Execute ``specs`` into ``out_dir/results.sqlite``, skipping finished runs.
 
@@ -108,17 +190,32 @@ def run_sweep(
         manifest: what the sweep is (default: an unnamed configuration of ``specs``); the
             folder's stored manifest must match it.
         on_run_stored: called with the store after each run is stored.
+        origin: where each spec came from, for error messages (see :func:`check_runs`).
+        warnings: ``log`` (counted on the progress line, text in ``DIR/warnings.log``) or
+            ``show`` (also printed).
     """
-    check_runs(specs)
+    if not specs:
+        raise ReachError("the sweep has no runs (check --tasks, --optimizers and --seeds)")
+    if warnings not in WARNING_MODES:
+        raise ReachError(f"warnings: expected one of {', '.join(WARNING_MODES)}, got "
+                         f"{warnings!r}")
+    if not isinstance(out_dir, str | os.PathLike) or not os.fspath(out_dir):
+        # Path("") is the working directory: a results file would land there unasked
+        raise ReachError(f"out_dir: expected a folder, got {out_dir!r}")
+    for spec in specs:
+        _check_spec_values(spec)
     out_dir = Path(out_dir)
     manifest = manifest or Manifest.of("unnamed", "", specs)
     lock = lock_folder(out_dir)  # one writer per folder, held for the whole sweep
     try:
-        store = open_results(out_dir, create=True)
+        runner = make_engine(engine, workers, address)
     except BaseException:
         lock.release()
         raise
+    store = None
     try:
+        check_runs(specs, runner, origin=origin)  # in the engine's workers
+        store = open_results(out_dir, create=True)
         check_compatible(store.manifest(), manifest, str(out_dir))
         if not store.manifest():
             store.write_manifest(manifest.as_dict())
@@ -128,19 +225,23 @@ def run_sweep(
         bars = Progress(len(specs), report.skipped, stream=stream, enabled=progress)
         try:
             if todo:
-                _execute(todo, store, engine, workers, address, bars, report, on_run_stored)
+                _execute(todo, store, runner, bars, report, on_run_stored,
+                         out_dir / WARNINGS_LOG, warnings == "show")
         finally:
             bars.close()
     finally:
-        store.close()
-        lock.release()
+        try:
+            runner.close()  # a second close (after _execute's) does nothing
+        finally:
+            if store is not None:
+                store.close()
+            lock.release()
     return report
 
 
-def _execute(todo, store: ResultsStore, engine_name, workers, address, bars, report,
-             on_run_stored) -> None:
+def _execute(todo, store: ResultsStore, engine: Any, bars, report, on_run_stored,
+             warnings_log: Path, show_warnings: bool) -> None:
     stamp = versions()
-    engine = make_engine(engine_name, workers, address)
     flying: dict[int, list] = {}  # token (run id) -> [spec, records written]
     pending = sorted(todo, key=estimated_cost, reverse=True)  # stable: ties keep their order
     interrupted: KeyboardInterrupt | None = None  # set by the first SIGINT / SIGTERM
@@ -177,11 +278,15 @@ def _execute(todo, store: ResultsStore, engine_name, workers, address, bars, rep
                     report.finished += 1
                 else:
                     report.failed.append(spec.key)
-                bars.finished(token, result.summary)
+                count = write_warnings(result, spec.label(), warnings_log)
+                bars.finished(token, result.summary, count, warnings_log)
+                if show_warnings:
+                    for text, n in result.warnings:
+                        bars.note(f"{spec.label()}: [{n}x] {text}")
                 if on_run_stored is not None:
                     on_run_stored(store)
             bars.tick()
         if interrupted is not None:
             raise interrupted
     finally:
-        engine.close()
+        engine.close()  # before the store closes: an abort kills the workers in flight
