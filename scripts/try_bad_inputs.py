@@ -4,7 +4,7 @@ Usage: ``python scripts/try_bad_inputs.py [WORKDIR]`` from the repository root (
 packages are imported from the working directory). Three kinds of case:
 
 * ``cli``: ``python -m suite.cli ARGS`` in a subprocess (some through a shell pipe, as a
-  user without write permission, or under a memory limit);
+  reader of a folder on a read-only mount, or under a memory limit);
 * ``api``: a snippet of library code (``suite.objective``, ``make_optimizer``, the runner,
   the store) in a subprocess; a ``ValueError`` it raises becomes one line and exit 2;
 * ``gym``: the same for the gymnasium environments of :mod:`suite.envs` (gymnasium's own
@@ -26,7 +26,6 @@ Prints a markdown table and the counts per outcome; exit code 1 when any case is
 from __future__ import annotations
 
 import os
-import pwd
 import resource
 import shlex
 import socket
@@ -301,7 +300,7 @@ class Case:
     want: int = 2
     expect: str | None = None  # a word the first line of stderr must contain
     shell: str | None = None  # cli through a shell pipeline (REACH is prefixed)
-    user: str | None = None  # run as this user (a reader without write permission)
+    readonly: str | None = None  # run with this folder on a read-only bind mount
     memory: int | None = None  # RLIMIT_AS in bytes
     timeout: float = 300.0
     check: str | None = None  # api: a line stdout must contain when want == 0
@@ -400,11 +399,11 @@ def issue23_cases(f: dict[str, Path], work: Path, http: Listener, silent: Listen
              want=0),
         Case("leaderboard DIR | head -1 (closed pipe)", "cli",
              shell=f"leaderboard {shlex.quote(good)} | head -1", want=0),
-        Case("leaderboard: folder without write permission", "cli", ["leaderboard", good],
-             want=0, user="nobody"),
+        Case("leaderboard: folder on a read-only mount", "cli", ["leaderboard", good],
+             want=0, readonly=good),
         Case("export: folder without write permission, --out elsewhere", "cli",
              ["export", good, "--format", "csv", "--out", str(work / "pub" / "it.csv")],
-             want=0, user="nobody"),
+             want=0, readonly=good),
         Case("export: --out empty", "cli", ["export", good, "--out", ""], expect="--out"),
         Case("render: --theta complex", "cli",
              ["render", "--task", "viapoint", "--theta", str(f["theta_complex"]), "--out",
@@ -464,7 +463,7 @@ def issue23_cases(f: dict[str, Path], work: Path, http: Listener, silent: Listen
     for label, code, expect in api:
         case = Case(label, "api", code=code, expect=expect, want=2 if expect else 0)
         if "without write permission" in label:
-            case.user = "nobody"
+            case.readonly = good
         c.append(case)
     step = "import gymnasium as gym, suite.envs\nenv = gym.make('reach/ViaPoint-v0')\n"
     dmpenv = "import gymnasium as gym, suite.envs\nenv = gym.make('reach/ViaPoint-DMP-v0')\n"
@@ -529,10 +528,6 @@ def _preexec(case: Case):
     def setup() -> None:
         if case.memory is not None:
             resource.setrlimit(resource.RLIMIT_AS, (case.memory, case.memory))
-        if case.user is not None and os.getuid() == 0:
-            user = pwd.getpwnam(case.user)
-            os.setgid(user.pw_gid)
-            os.setuid(user.pw_uid)
     return setup
 
 
@@ -545,12 +540,13 @@ def outcome(case: Case, work: Path, env: dict[str, str]) -> tuple[str, int | Non
     else:
         argv = [sys.executable, "-c",
                 SNIPPET.format(body=textwrap.indent(case.code, "    "))]
-    if case.user is not None:
+    if case.readonly is not None:  # a private mount namespace: the folder read-only in it
+        argv = ["unshare", "-m", "sh", "-c", 'd=$1; shift; mount --bind "$d" "$d" && '
+                'mount -o remount,ro,bind "$d" && exec "$@"', "sh", case.readonly, *argv]
         (work / "pub").mkdir(exist_ok=True)
-        os.chmod(work / "pub", 0o777)
     try:
         res = subprocess.run(argv, capture_output=True, text=True, env=env, timeout=case.timeout,
-                             cwd=work if case.user else None, preexec_fn=_preexec(case),
+                             cwd=None, preexec_fn=_preexec(case),
                              start_new_session=True)
     except subprocess.TimeoutExpired:
         return "hang", None, f"(still running after {case.timeout:g} s)"
@@ -581,7 +577,6 @@ def outcome(case: Case, work: Path, env: dict[str, str]) -> tuple[str, int | Non
 def main(argv: list[str]) -> int:
     work = Path(argv[1]) if len(argv) > 1 else Path(tempfile.mkdtemp(prefix="reach-bad-"))
     work.mkdir(parents=True, exist_ok=True)
-    os.chmod(work, 0o755)
     fixtures = make_fixtures(work)
     repo = str(Path.cwd())
     env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"),
@@ -590,8 +585,6 @@ def main(argv: list[str]) -> int:
     http, silent = Listener("http"), Listener("silent")
     all_cases = [Case(label, "cli", args, want=want) for label, args, want in cases(fixtures, work)]
     all_cases += issue23_cases(fixtures, work, http, silent)
-    for path in work.rglob("*"):  # the unprivileged cases read the fixtures
-        os.chmod(path, 0o755 if path.is_dir() else 0o644)
     rows, counts = [], Counter()
     for i, case in enumerate(all_cases, start=1):
         if only and only not in case.label:

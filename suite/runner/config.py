@@ -88,8 +88,8 @@ class SweepConfig:
                 continue
             for choice in group.optimizers:
                 if choice.name == spec.optimizer and canonical_options(choice.options) == options:
-                    return f"{choice.where or self.source}: "
-        return f"{self.source}: "
+                    return f"{choice.where}: " if choice.where else ""
+        return ""
 
     def runs(self) -> list[RunSpec]:
         """Every run of the sweep (duplicates removed), grouped by task, instance-major, then
@@ -339,7 +339,8 @@ def apply_overrides(
     for g in groups:
         out.append(Group(
             tasks=list(g.tasks),
-            optimizers=[OptimizerChoice(o) for o in optimizers] if optimizers else g.optimizers,
+            optimizers=([OptimizerChoice(o, where="--optimizers") for o in optimizers]
+                        if optimizers else g.optimizers),
             seeds=seeds if seeds is not None else g.seeds,
             budget=budget if budget is not None else g.budget,
             objective_options=dict(g.objective_options),

@@ -281,8 +281,10 @@ class LocalEngine:
             raise WorkerTimeout(f"no answer within {timeout:g} s; its worker was killed") \
                 from None
         except cf.process.BrokenProcessPool:
-            for process in processes:
-                process.join(timeout=5)  # the exit code is set once it is reaped
+            # the pool's own thread reaps the dead worker too: wait (briefly) for its code
+            deadline = time.monotonic() + 5
+            while time.monotonic() < deadline and any(p.exitcode is None for p in processes):
+                time.sleep(0.02)
             codes = [p.exitcode for p in processes if p.exitcode not in (None, 0)]
             self._reset_pool()
             raise WorkerLost(_death(codes[0] if codes else None)) from None
@@ -442,7 +444,12 @@ def _speaks_grpc(sock: socket.socket, deadline: float) -> str | None:
             return "it closed the connection without an HTTP/2 answer"
         head += chunk
     if head[3] != _H2_SETTINGS:
-        shown = head.split(b"\r\n")[0].decode("ascii", "replace")
+        sock.settimeout(max(min(deadline - time.monotonic(), 0.5), 0.01))
+        try:  # the rest of its first line, to show what answered
+            head += sock.recv(200)
+        except OSError:
+            pass
+        shown = head.split(b"\r\n")[0][:80].decode("ascii", "replace")
         return f"it answered {shown!r}, not HTTP/2 (gRPC)"
     return None
 
