@@ -23,6 +23,7 @@ counts them; ``warnings="show"`` prints their text too.
 from __future__ import annotations
 
 import os
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -42,6 +43,7 @@ from suite.runner.store import ResultsStore, open_results
 
 POLL_SECONDS = 0.2
 PROBE_SECONDS = 300.0  # deadline of one budget check (build the optimisers of a task, ask)
+STALL_SECONDS = 600.0  # a run without news this long is named on the progress stream
 WARNINGS_LOG = "warnings.log"
 WARNING_MODES = ("log", "show")
 
@@ -133,7 +135,7 @@ def check_runs(specs: list[RunSpec], engine: Engine | None = None, *,
                                                   probe.optimizer, probe.key.options) \
                             and spec.budget < size:
                         raise ReachError(
-                            f"{origin(spec)}budget: {spec.budget} episodes is smaller than one "
+                            f"budget: {spec.budget} episodes is smaller than one "
                             f"iteration of {spec.optimizer} on {spec.task} ({size} episodes); "
                             f"give a budget >= {size}"
                         )
@@ -239,10 +241,22 @@ def run_sweep(
     return report
 
 
+def _note_stalls(flying: dict[int, list], bars: Progress) -> None:
+    """Say which run the sweep is waiting for when one has sent no iteration for
+    :data:`STALL_SECONDS` (a hung optimiser; runs have no deadline, they may take hours)."""
+    now = time.monotonic()
+    for run in flying.values():
+        if now - run[2] >= STALL_SECONDS:
+            bars.note(f"{run[0].label()}: no iteration ended in the last {STALL_SECONDS:g} s "
+                      f"({run[1]} stored); still waiting for it (Ctrl-C stores the finished "
+                      "runs and stops)")
+            run[2] = now  # again after as long
+
+
 def _execute(todo, store: ResultsStore, engine: Any, bars, report, on_run_stored,
              warnings_log: Path, show_warnings: bool) -> None:
     stamp = versions()
-    flying: dict[int, list] = {}  # token (run id) -> [spec, records written]
+    flying: dict[int, list] = {}  # token (run id) -> [spec, records written, last news]
     pending = sorted(todo, key=estimated_cost, reverse=True)  # stable: ties keep their order
     interrupted: KeyboardInterrupt | None = None  # set by the first SIGINT / SIGTERM
     try:
@@ -251,7 +265,7 @@ def _execute(todo, store: ResultsStore, engine: Any, bars, report, on_run_stored
                 spec = pending.pop(0)
                 token = store.start_run(spec.key, stamp)
                 engine.submit(spec, token)
-                flying[token] = [spec, 0]
+                flying[token] = [spec, 0, time.monotonic()]
                 bars.started(token, spec.label(), spec.budget)
             try:
                 batches, results = engine.poll(POLL_SECONDS)
@@ -268,9 +282,10 @@ def _execute(todo, store: ResultsStore, engine: Any, bars, report, on_run_stored
                     continue  # a late batch of a run already stored whole
                 store.add_iterations(token, records)
                 run[1] += len(records)
+                run[2] = time.monotonic()
                 bars.advance(token, records[-1].episodes)
             for token, result in results:
-                spec, written = flying.pop(token)
+                spec, written, _ = flying.pop(token)
                 if interrupted is not None and result.summary.status != "finished":
                     continue  # lost to the interrupt (a worker killed with it): rerun on resume
                 store.finish_run(token, result.summary, result.records[written:])
@@ -285,6 +300,7 @@ def _execute(todo, store: ResultsStore, engine: Any, bars, report, on_run_stored
                         bars.note(f"{spec.label()}: [{n}x] {text}")
                 if on_run_stored is not None:
                     on_run_stored(store)
+            _note_stalls(flying, bars)
             bars.tick()
         if interrupted is not None:
             raise interrupted

@@ -48,6 +48,8 @@ PLUGIN = textwrap.dedent("""
                 os._exit(7)
             if self.how == "hang":
                 time.sleep(3600)
+            if self.how == "slow":
+                time.sleep(2)
             if self.how == "warn":
                 for _ in range(1000):
                     warnings.warn("overflow in the plug-in's model", RuntimeWarning)
@@ -61,6 +63,7 @@ PLUGIN = textwrap.dedent("""
     def exit7(dim, mean, sigma, seed): return Opt(dim, "exit")
     def hang(dim, mean, sigma, seed): return Opt(dim, "hang")
     def warn(dim, mean, sigma, seed): return Opt(dim, "warn")
+    def slow(dim, mean, sigma, seed): return Opt(dim, "slow")
 """)
 
 
@@ -183,6 +186,20 @@ def test_warnings_of_a_run_are_counted_into_the_folder_log(plugin, mode):
     assert len(runs) == 1 and f"1000 warnings in {log}" in runs[0]
     shown = [line for line in done.stderr.splitlines() if "[1000x]" in line]
     assert len(shown) == (1 if mode == "show" else 0), done.stderr
+
+
+def test_a_run_without_news_is_named_while_the_sweep_waits(plugin, monkeypatch):
+    import io
+
+    import suite.runner.sweep as sweep
+
+    monkeypatch.setattr(sweep, "STALL_SECONDS", 0.5)
+    stream = io.StringIO()
+    report = run_sweep([RunSpec("rosenbrock-2", "plug23:slow", 0, 8)], plugin / "o", workers=1,
+                       stream=stream)
+    assert report.finished == 1
+    assert "rosenbrock-2/plug23:slow/seed 0: no iteration ended in the last 0.5 s (0 stored); " \
+        "still waiting for it" in stream.getvalue()
 
 
 # -- Ray addresses: every wait has a deadline ---------------------------------------------
