@@ -131,7 +131,12 @@ def probe_first_batches(specs: list[RunSpec]) -> list[tuple[int | None, str | No
                     warnings.simplefilter("ignore")
                     out.append((first_iteration_size(spec, obj), None))
             except Exception as exc:  # noqa: BLE001 - a bad optimiser is the user's input
-                out.append((None, error_text(exc)))
+                text = error_text(exc)
+                if not isinstance(exc, ValueError):  # not a refusal: say whose and when
+                    lack = " (out of memory)" if isinstance(exc, MemoryError) else ""
+                    text = (f"optimiser {spec.optimizer!r} on {spec.task}: {text}{lack}, while "
+                            "it was built and asked for its first batch (the budget check)")
+                out.append((None, text))
     finally:
         if hasattr(obj, "close"):
             obj.close()

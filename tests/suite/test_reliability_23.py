@@ -48,6 +48,8 @@ PLUGIN = textwrap.dedent("""
                 os._exit(7)
             if self.how == "hang":
                 time.sleep(3600)
+            if self.how == "oom":
+                raise MemoryError
             if self.how == "slow":
                 time.sleep(2)
             if self.how == "warn":
@@ -64,6 +66,7 @@ PLUGIN = textwrap.dedent("""
     def hang(dim, mean, sigma, seed): return Opt(dim, "hang")
     def warn(dim, mean, sigma, seed): return Opt(dim, "warn")
     def slow(dim, mean, sigma, seed): return Opt(dim, "slow")
+    def oom(dim, mean, sigma, seed): return Opt(dim, "oom")
 """)
 
 
@@ -159,6 +162,27 @@ def test_the_budget_check_runs_in_a_worker_not_the_driver(plugin, monkeypatch):
     check_runs([RunSpec("sphere-2", "whereami:make", 0, 50)])
     pids = {int(p) for p in log.read_text().split()}
     assert pids and os.getpid() not in pids
+
+
+def test_an_optimiser_out_of_memory_in_the_budget_check_is_named(plugin):
+    with pytest.raises(ReachError, match=r"^optimiser 'plug23:oom' on sphere-2: MemoryError \(out "
+                                         r"of memory\), while it was built and asked"):
+        check_runs([RunSpec("sphere-2", "plug23:oom", 0, 50)])
+
+
+@pytest.mark.slow
+def test_cmaes_on_sphere_10000_under_a_4gb_limit_is_one_line(tmp_path):
+    import resource
+
+    def limit() -> None:
+        resource.setrlimit(resource.RLIMIT_AS, (4 * 2**30, 4 * 2**30))
+
+    done = reach("run", "--tasks", "sphere-10000", "--optimizers", "cmaes", "--budget", "100000",
+                 "--seeds", "0", "--no-render", "--out", str(tmp_path / "o"), timeout=600,
+                 preexec_fn=limit)
+    err = error_lines(done.stderr)
+    assert done.returncode == 2 and len(err) == 1, done.stderr  # was a MemoryError traceback
+    assert "optimiser 'cmaes' on sphere-10000: MemoryError (out of memory)" in err[0]
 
 
 def test_spec_seed_and_budget_are_checked_by_check_runs():
