@@ -3,11 +3,17 @@
 * ``ioh`` (default ``DIR/ioh/``): the IOHprofiler format, for IOHanalyzer and
   ``iohinspector`` (:func:`suite.report.export.export_ioh`);
 * ``csv`` (default ``DIR/iterations.csv``): one row per iteration of every finished run.
+
+Either is written under a temporary name beside ``--out`` and renamed into place when
+complete, so an interrupted export never leaves a half-written file or folder under the
+final name (a previous export there is replaced only then).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import shutil
 from pathlib import Path
 
 from suite.errors import ReachError
@@ -31,17 +37,41 @@ def run(args: argparse.Namespace) -> int:
     out_dir = Path(args.dir)
     default = out_dir / ("ioh" if args.format == "ioh" else "iterations.csv")
     target = Path(args.out) if args.out else default
+    temp = target.with_name(f".{target.name}.{os.getpid()}.tmp")
     with open_results(out_dir) as store:
         try:
             if args.format == "ioh":
-                paths = export_ioh(store, target)
+                paths = export_ioh(store, temp)
             else:
-                paths = [export_csv(store, target)]
+                paths = [export_csv(store, temp)]
+            if paths:
+                _into_place(temp, target)
         except OSError as exc:
             raise ReachError(f"--out {target}: cannot write there ({exc.strerror or exc})") \
                 from exc
+        finally:
+            _remove(temp)
+    paths = [target / p.relative_to(temp) if p != temp else target for p in paths]
     if not paths:
         raise ReachError(f"{out_dir}: no finished runs to export")
     for path in paths:
         print(path)
     return 0
+
+
+def _remove(path: Path) -> None:
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path, ignore_errors=True)
+    else:
+        path.unlink(missing_ok=True)
+
+
+def _into_place(temp: Path, target: Path) -> None:
+    """Rename the complete ``temp`` to ``target``; an old folder there goes only then."""
+    if target.is_dir() and not target.is_symlink():
+        old = target.with_name(f".{target.name}.{os.getpid()}.old")
+        target.rename(old)
+        temp.rename(target)
+        shutil.rmtree(old, ignore_errors=True)
+    else:
+        os.replace(temp, target)
