@@ -274,6 +274,20 @@ def test_an_address_that_is_not_a_ray_cluster_is_refused_within_the_deadline(mod
 
 
 @pytest.mark.slow
+def test_a_ray_gcs_on_loopback_passes_the_address_check():
+    ray = pytest.importorskip("ray")
+    if ray.is_initialized():
+        pytest.skip("Ray is already initialised in this process")
+    ray.init(num_cpus=1, include_dashboard=False)
+    try:
+        port = ray.get_runtime_context().gcs_address.rpartition(":")[2]
+        # the GCS listens on every interface of this machine: reach it on loopback
+        check_address(f"127.0.0.1:{port}", timeout=10)  # gRPC: answers the HTTP/2 preface
+    finally:
+        ray.shutdown()
+
+
+@pytest.mark.slow
 def test_reach_run_with_an_http_server_as_ray_address_exits_2_quickly(tmp_path):
     pytest.importorskip("ray")
     server = _Server("http")
