@@ -11,6 +11,7 @@ import os
 import re
 import signal
 import socket
+import sqlite3
 import subprocess
 import sys
 import time
@@ -102,12 +103,32 @@ def _wait_for_workers(proc, count: int, timeout: float = 60) -> set[int]:
     raise AssertionError("the sweep never started its workers")
 
 
+def _wait_for_runs(proc, out, timeout: float = 120) -> None:
+    """Until the sweep has runs in flight: past its budget check (which has a worker too)."""
+    deadline = time.monotonic() + timeout
+    path = out / "results.sqlite"
+    while time.monotonic() < deadline:
+        assert proc.poll() is None, proc.communicate()[1]
+        if path.is_file():
+            db = sqlite3.connect(f"file:{path}?mode=ro", uri=True)
+            try:
+                if db.execute("SELECT count(*) FROM runs").fetchone()[0]:
+                    return
+            except sqlite3.Error:
+                pass
+            finally:
+                db.close()
+        time.sleep(0.05)
+    raise AssertionError("the sweep never started a run")
+
+
 @pytest.mark.slow
 def test_sigkill_of_the_driver_alone_leaves_no_process_and_resumes(tmp_path):
     config = tmp_path / "sweep.toml"
     config.write_text(CONFIG)
     out = tmp_path / "killed"
     proc = reach_run(config, out)
+    _wait_for_runs(proc, out)
     kids = _wait_for_workers(proc, 3)  # two workers and the resource tracker
     time.sleep(1.0)  # let runs get going
     kids |= _descendants(proc.pid)
@@ -134,6 +155,7 @@ def test_sigterm_is_one_line_exit_143_and_keeps_finished_runs(tmp_path):
     config.write_text(CONFIG)
     out = tmp_path / "terminated"
     proc = reach_run(config, out)
+    _wait_for_runs(proc, out)
     _wait_for_workers(proc, 2)
     time.sleep(1.5)
     os.kill(proc.pid, signal.SIGTERM)
