@@ -127,10 +127,11 @@ def make_fixtures(work: Path) -> dict[str, Path]:
     (work / "latin1.toml").write_bytes(b'description = "caf\xe9 \xff"\nbudget = 50\n'
                                        b'tasks = ["sphere-2"]\n')
     f["latin1"] = work / "latin1.toml"
-    zero = work / "zero"
-    zero.mkdir()
-    (zero / "results.sqlite").write_bytes(b"")
-    f["zero"] = zero
+    for name in ("zero", "zero_read"):  # one for the writer, one for the readers
+        zero = work / name
+        zero.mkdir()
+        (zero / "results.sqlite").write_bytes(b"")
+        f[name] = zero
     # plug-ins that crash, exit, hang or fail in ask() or at import
     (work / "badplug.py").write_text(textwrap.dedent("""
         import ctypes, os, time
@@ -300,7 +301,9 @@ class Case:
     want: int = 2
     expect: str | None = None  # a word the first line of stderr must contain
     shell: str | None = None  # cli through a shell pipeline (REACH is prefixed)
-    readonly: str | None = None  # run with this folder on a read-only bind mount
+    readonly: str | None = None  # "mount" / "permission": {RO} is a copy of a results
+    # folder that the case cannot write (a read-only bind mount, or chmod 555 and root
+    # without CAP_DAC_OVERRIDE)
     memory: int | None = None  # RLIMIT_AS in bytes
     timeout: float = 300.0
     check: str | None = None  # api: a line stdout must contain when want == 0
@@ -375,7 +378,7 @@ def issue23_cases(f: dict[str, Path], work: Path, http: Listener, silent: Listen
         Case("run: zero-byte results.sqlite", "cli",
              ["run", "--tasks", "sphere-2", "--budget", "50", "--no-render",
               "--out", str(f["zero"])], expect="results.sqlite"),
-        Case("leaderboard: zero-byte results.sqlite", "cli", ["leaderboard", str(f["zero"])],
+        Case("leaderboard: zero-byte results.sqlite", "cli", ["leaderboard", str(f["zero_read"])],
              expect="results.sqlite"),
         Case("run: plug-in segfaults in ask()", "cli", [*sphere, "--optimizers", "badplug:segv"],
              expect="badplug:segv"),
@@ -395,15 +398,17 @@ def issue23_cases(f: dict[str, Path], work: Path, http: Listener, silent: Listen
              [*sphere, "--engine", "ray", "--address", f"127.0.0.1:{silent.port}"],
              expect="Ray", timeout=120),
         Case("run: --warnings loud", "cli", [*sphere, "--warnings", "loud"], expect="--warnings"),
-        Case("tasks --all | head -1 (closed pipe)", "cli", shell="tasks --all | head -1",
+        Case("tasks --all | true (closed pipe)", "cli", shell="tasks --all | true",
              want=0),
-        Case("leaderboard DIR | head -1 (closed pipe)", "cli",
-             shell=f"leaderboard {shlex.quote(good)} | head -1", want=0),
-        Case("leaderboard: folder on a read-only mount", "cli", ["leaderboard", good],
-             want=0, readonly=good),
+        Case("leaderboard DIR | true (closed pipe)", "cli",
+             shell=f"leaderboard {shlex.quote(good)} | true", want=0),
+        Case("leaderboard: folder on a read-only mount", "cli", ["leaderboard", "{RO}"],
+             want=0, readonly="mount"),
+        Case("leaderboard: folder without write permission", "cli", ["leaderboard", "{RO}"],
+             want=0, readonly="permission"),
         Case("export: folder without write permission, --out elsewhere", "cli",
-             ["export", good, "--format", "csv", "--out", str(work / "pub" / "it.csv")],
-             want=0, readonly=good),
+             ["export", "{RO}", "--format", "csv", "--out", str(work / "pub" / "it.csv")],
+             want=0, readonly="permission"),
         Case("export: --out empty", "cli", ["export", good, "--out", ""], expect="--out"),
         Case("render: --theta complex", "cli",
              ["render", "--task", "viapoint", "--theta", str(f["theta_complex"]), "--out",
@@ -458,12 +463,12 @@ def issue23_cases(f: dict[str, Path], work: Path, http: Listener, silent: Listen
         ("open_results: zero-byte file, create=True",
          f"open_results({str(f['zero'])!r}, create=True)", "results.sqlite"),
         ("ResultsStore readonly on a folder without write permission",
-         f"s = open_results({good!r})\nprint(len(s.runs()))", None),
+         "s = open_results('{RO}')\nprint(len(s.runs()))", None),
     ]
     for label, code, expect in api:
         case = Case(label, "api", code=code, expect=expect, want=2 if expect else 0)
         if "without write permission" in label:
-            case.readonly = good
+            case.readonly = "permission"
         c.append(case)
     step = "import gymnasium as gym, suite.envs\nenv = gym.make('reach/ViaPoint-v0')\n"
     dmpenv = "import gymnasium as gym, suite.envs\nenv = gym.make('reach/ViaPoint-DMP-v0')\n"
@@ -540,10 +545,21 @@ def outcome(case: Case, work: Path, env: dict[str, str]) -> tuple[str, int | Non
     else:
         argv = [sys.executable, "-c",
                 SNIPPET.format(body=textwrap.indent(case.code, "    "))]
-    if case.readonly is not None:  # a private mount namespace: the folder read-only in it
-        argv = ["unshare", "-m", "sh", "-c", 'd=$1; shift; mount --bind "$d" "$d" && '
-                'mount -o remount,ro,bind "$d" && exec "$@"', "sh", case.readonly, *argv]
+    if case.readonly is not None:
+        ro = work / f"ro-{len(list(work.glob('ro-*')))}"  # a fresh copy: no -shm left there
+        ro.mkdir()
+        (ro / "results.sqlite").write_bytes((result_folder(work) / "results.sqlite").read_bytes())
+        argv = [a.replace("{RO}", str(ro)) for a in argv]
         (work / "pub").mkdir(exist_ok=True)
+        if case.readonly == "mount":
+            argv = ["unshare", "-m", "sh", "-c", 'd=$1; shift; mount --bind "$d" "$d" && '
+                    'mount -o remount,ro,bind "$d" && exec "$@"', "sh", str(ro), *argv]
+        else:
+            os.chmod(ro / "results.sqlite", 0o444)
+            os.chmod(ro, 0o555)
+            if os.getuid() == 0:  # root may write anywhere: drop that privilege
+                argv = ["setpriv", "--bounding-set", "-dac_override,-dac_read_search,-fowner",
+                        *argv]
     try:
         res = subprocess.run(argv, capture_output=True, text=True, env=env, timeout=case.timeout,
                              cwd=None, preexec_fn=_preexec(case),
@@ -581,13 +597,14 @@ def main(argv: list[str]) -> int:
     repo = str(Path.cwd())
     env = {**os.environ, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl"),
            "PYTHONPATH": os.pathsep.join([repo, str(work)])}
-    only = os.environ.get("REACH_BAD_ONLY")  # a substring of labels, to rerun a few cases
+    # substrings of labels, separated by '|', to rerun a few cases (numbers stay the same)
+    only = [w for w in os.environ.get("REACH_BAD_ONLY", "").split("|") if w]
     http, silent = Listener("http"), Listener("silent")
     all_cases = [Case(label, "cli", args, want=want) for label, args, want in cases(fixtures, work)]
     all_cases += issue23_cases(fixtures, work, http, silent)
     rows, counts = [], Counter()
     for i, case in enumerate(all_cases, start=1):
-        if only and only not in case.label:
+        if only and not any(w in case.label for w in only):
             continue
         t0 = time.monotonic()
         verdict, code, first = outcome(case, work, env)

@@ -187,7 +187,9 @@ class ResultsStore:
             db.execute("PRAGMA user_version").fetchone()  # opens the WAL's -shm file
             return db
         except sqlite3.OperationalError as exc:
-            if "unable to open" not in str(exc):
+            # EROFS: "unable to open database file"; EACCES: "attempt to write a readonly
+            # database" (SQLite could not make the -shm file beside it)
+            if "unable to open" not in str(exc) and "readonly database" not in str(exc):
                 raise
             wal = self.path.with_name(self.path.name + "-wal")
             if wal.exists() and wal.stat().st_size > 0:

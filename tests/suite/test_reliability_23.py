@@ -408,45 +408,61 @@ def _finished_folder(path: Path) -> Path:
     return path
 
 
-def _on_a_readonly_mount(folder: Path, argv: list[str]) -> list[str]:
-    """``argv`` run with ``folder`` on a read-only bind mount (a private mount namespace)."""
+def _unwritable(folder: Path, argv: list[str], how: str) -> list[str]:
+    """``argv`` as a reader who cannot write ``folder``: on a read-only bind mount (a private
+    mount namespace), or without write permission (root without CAP_DAC_OVERRIDE)."""
+    if how == "mount":
+        if os.getuid() != 0 or subprocess.run(["unshare", "-m", "true"],
+                                               capture_output=True).returncode != 0:
+            pytest.skip("needs root and mount namespaces for a private read-only mount")
+        return ["unshare", "-m", "sh", "-c", 'd=$1; shift; mount --bind "$d" "$d" && '
+                'mount -o remount,ro,bind "$d" && exec "$@"', "sh", str(folder), *argv]
+    for p in [folder, *folder.iterdir()]:
+        os.chmod(p, 0o555 if p.is_dir() else 0o444)
     if os.getuid() != 0:
-        pytest.skip("needs root for a private read-only mount")
-    probe = subprocess.run(["unshare", "-m", "true"], capture_output=True)
-    if probe.returncode != 0:
-        pytest.skip(f"no mount namespace here ({probe.stderr.strip()!r})")
-    return ["unshare", "-m", "sh", "-c", 'd=$1; shift; mount --bind "$d" "$d" && '
-            'mount -o remount,ro,bind "$d" && exec "$@"', "sh", str(folder), *argv]
+        return argv
+    return ["setpriv", "--bounding-set", "-dac_override,-dac_read_search,-fowner", *argv]
 
 
 @pytest.mark.slow
-def test_readers_open_a_results_file_on_a_readonly_mount(tmp_path):
+@pytest.mark.parametrize("how", ["mount", "permission"])
+def test_readers_open_a_results_file_they_cannot_write(tmp_path, how):
     folder = _finished_folder(tmp_path / "ro")
+    assert not list(folder.glob("results.sqlite-*"))  # the writer left no -wal, no -shm
     env = {**os.environ, "PYTHONPATH": str(REPO)}
     code = ("from suite.runner.store import open_results\n"
             f"print(len(open_results({str(folder)!r}).runs(status='finished')))")
-    done = subprocess.run(_on_a_readonly_mount(folder, [sys.executable, "-c", code]),
-                          capture_output=True, text=True, timeout=120, env=env)
-    assert done.returncode == 0, done.stderr  # was: unable to open database file
-    assert done.stdout.strip() == "1"
-    board = subprocess.run(_on_a_readonly_mount(folder, [sys.executable, "-m", "suite.cli",
-                                                         "leaderboard", str(folder)]),
-                           capture_output=True, text=True, timeout=120, env=env)
-    assert board.returncode == 0, board.stderr
-    assert "sphere-2" in board.stdout and "cmaes" in board.stdout
-    assert sorted(p.name for p in folder.iterdir()) == [".lock", "results.sqlite"]
+    try:
+        done = subprocess.run(_unwritable(folder, [sys.executable, "-c", code], how),
+                              capture_output=True, text=True, timeout=120, env=env)
+        # was: "unable to open database file" / "attempt to write a readonly database"
+        assert done.returncode == 0, done.stderr
+        assert done.stdout.strip() == "1"
+        board = subprocess.run(_unwritable(folder, [sys.executable, "-m", "suite.cli",
+                                                    "leaderboard", str(folder)], how),
+                               capture_output=True, text=True, timeout=120, env=env)
+        assert board.returncode == 0, board.stderr
+        assert "sphere-2" in board.stdout and "cmaes" in board.stdout
+        assert sorted(p.name for p in folder.iterdir()) == [".lock", "results.sqlite"]
+    finally:
+        for p in [folder, *folder.iterdir()]:
+            os.chmod(p, 0o755)
 
 
 @pytest.mark.slow
-def test_a_write_ahead_log_on_a_readonly_mount_is_named(tmp_path):
+def test_a_write_ahead_log_in_a_folder_they_cannot_write_is_named(tmp_path):
     folder = _finished_folder(tmp_path / "wal")
     (folder / "results.sqlite-wal").write_bytes(b"\0" * 64)  # as a sweep killed mid-write
     code = ("import sys\nfrom suite.runner.store import open_results\n"
             f"try:\n    open_results({str(folder)!r})\nexcept ValueError as e:\n"
             "    print(e)\n    sys.exit(2)\n")
-    done = subprocess.run(_on_a_readonly_mount(folder, [sys.executable, "-c", code]),
-                          capture_output=True, text=True, timeout=120,
-                          env={**os.environ, "PYTHONPATH": str(REPO)})
+    try:
+        done = subprocess.run(_unwritable(folder, [sys.executable, "-c", code], "permission"),
+                              capture_output=True, text=True, timeout=120,
+                              env={**os.environ, "PYTHONPATH": str(REPO)})
+    finally:
+        for p in [folder, *folder.iterdir()]:
+            os.chmod(p, 0o755)
     assert done.returncode == 2, done.stderr
     assert "a write-ahead log (results.sqlite-wal) is beside it" in done.stdout
 
