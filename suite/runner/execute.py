@@ -120,7 +120,10 @@ def probe_first_batches(specs: list[RunSpec]) -> list[tuple[int | None, str | No
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # the runs count them; a check prints nothing
-            obj = build_objective(specs[0].task, 0, specs[0].objective_options)
+            # one instance stands for all: the first batch depends on the dimension and the
+            # options, which every instance of a task shares
+            obj = build_objective(specs[0].task, 0, specs[0].objective_options,
+                                  specs[0].instance)
     except Exception as exc:  # noqa: BLE001 - reported per spec
         return [(None, error_text(exc))] * len(specs)
     out: list[tuple[int | None, str | None]] = []
