@@ -198,12 +198,12 @@ def test_spec_seed_and_budget_are_checked_by_check_runs():
 def test_warnings_of_a_run_are_counted_into_the_folder_log(plugin, mode):
     out = plugin / f"out-{mode}"
     done = reach("run", "--tasks", "sphere-2", "--optimizers", "plug23:warn", "--budget", "8",
-                 "--seeds", "0", "--no-render", "--out", str(out), "--warnings", mode, path=plugin)
+                 "--seeds", "0", "--instances", "1", "--no-render", "--out", str(out), "--warnings", mode, path=plugin)
     assert done.returncode == 0, done.stderr
     log = out / "warnings.log"
     text = log.read_text()
     # one iteration (its zeros are sphere's optimum: the final target), 1000 warnings
-    assert "sphere-2/plug23:warn/seed 0: 1000 warnings, 1 distinct" in text
+    assert "sphere-2/i1/plug23:warn/seed 0: 1000 warnings, 1 distinct" in text
     assert "[1000x]" in text and "RuntimeWarning: overflow in the plug-in's model" in text
     runs = [line for line in done.stderr.splitlines() if "plug23:warn" in line
             and "episodes" in line]
@@ -222,7 +222,7 @@ def test_a_run_without_news_is_named_while_the_sweep_waits(plugin, monkeypatch):
     report = run_sweep([RunSpec("rosenbrock-2", "plug23:slow", 0, 8)], plugin / "o", workers=1,
                        stream=stream)
     assert report.finished == 1
-    assert "rosenbrock-2/plug23:slow/seed 0: no iteration ended in the last 0.5 s (0 stored); " \
+    assert "rosenbrock-2/i1/plug23:slow/seed 0: no iteration ended in the last 0.5 s (0 stored); " \
         "still waiting for it" in stream.getvalue()
 
 
