@@ -14,7 +14,8 @@ Each case has the exit code it should give (2: refused, 0: accepted) and, for re
 word the one-line message must contain (the argument it names). Outcomes, in order:
 
 ``hang``      still running at the case's deadline (killed);
-``crash``     killed by a signal or an exit code other than 0, 1, 2, 130, 143;
+``crash``     killed by a signal or an exit code other than 0, 1, 2, 130, 143 (141, as
+              a command ended by SIGPIPE, where a closed pipe is the case);
 ``traceback`` a Python traceback on stderr or stdout;
 ``silent``    exit 0 where a refusal was due (silently wrong), or a wrong answer;
 ``unclear``   refused, but not in one line, with another exit code, or without the word;
@@ -351,7 +352,7 @@ class Listener:
 
 def issue23_cases(f: dict[str, Path], work: Path, http: Listener, silent: Listener) -> list[Case]:
     """Issue 23 and what was found beside it: CLI, library API, gymnasium envs."""
-    out = str(work / "out23")
+    out = "{OUT}"  # a fresh folder per case (outcome()): no case resumes another's sweep
     run = ["run", "--out", out, "--no-render"]
     sphere = [*run, "--tasks", "sphere-2", "--budget", "50"]
     good = str(result_folder(work))
@@ -399,9 +400,9 @@ def issue23_cases(f: dict[str, Path], work: Path, http: Listener, silent: Listen
              expect="Ray", timeout=120),
         Case("run: --warnings loud", "cli", [*sphere, "--warnings", "loud"], expect="--warnings"),
         Case("tasks --all | true (closed pipe)", "cli", shell="tasks --all | true",
-             want=0),
+             want=141),
         Case("leaderboard DIR | true (closed pipe)", "cli",
-             shell=f"leaderboard {shlex.quote(good)} | true", want=0),
+             shell=f"leaderboard {shlex.quote(good)} | true", want=141),
         Case("leaderboard: folder on a read-only mount", "cli", ["leaderboard", "{RO}"],
              want=0, readonly="mount"),
         Case("leaderboard: folder without write permission", "cli", ["leaderboard", "{RO}"],
@@ -545,6 +546,8 @@ def outcome(case: Case, work: Path, env: dict[str, str]) -> tuple[str, int | Non
     else:
         argv = [sys.executable, "-c",
                 SNIPPET.format(body=textwrap.indent(case.code, "    "))]
+    fresh = work / f"out-{len(list(work.glob('out-*')))}"
+    argv = [a.replace("{OUT}", str(fresh)) for a in argv]
     if case.readonly is not None:
         ro = work / f"ro-{len(list(work.glob('ro-*')))}"  # a fresh copy: no -shm left there
         ro.mkdir()
@@ -571,7 +574,7 @@ def outcome(case: Case, work: Path, env: dict[str, str]) -> tuple[str, int | Non
            not in line]
     first = err[0][:160] if err else ""
     code = res.returncode
-    if code < 0 or code not in (0, 1, 2, 130, 143):
+    if code < 0 or code not in (0, 1, 2, 130, 143, case.want):
         return "crash", code, first or f"(exit {code}, no message)"
     if "Traceback" in res.stderr + res.stdout:
         return "traceback", code, first
@@ -585,7 +588,7 @@ def outcome(case: Case, work: Path, env: dict[str, str]) -> tuple[str, int | Non
     if want == 2 and case.want != -2:
         if len(err) != 1 or (case.expect is not None and case.expect not in err[0]):
             return "unclear", code, first
-    if want == 0 and err and case.shell:  # a closed pipe must be quiet
+    if want == 141 and err:  # a closed pipe (128 + SIGPIPE) must be quiet
         return "unclear", code, first
     return "ok", code, first
 
@@ -609,8 +612,9 @@ def main(argv: list[str]) -> int:
         t0 = time.monotonic()
         verdict, code, first = outcome(case, work, env)
         counts[verdict] += 1
-        first = first.replace(str(work), "WORK").replace("|", "\\\\|")
-        rows.append(f"| {i} | {case.kind} | {case.label} | {'' if code is None else code} | "
+        first = first.replace(str(work), "WORK").replace("|", "\\|")
+        label = case.label.replace("|", "\\|")
+        rows.append(f"| {i} | {case.kind} | {label} | {'' if code is None else code} | "
                     f"{verdict} | {first} |")
         print(f"{i} {verdict} {time.monotonic() - t0:.1f}s {case.label}", file=sys.stderr)
     print("| # | kind | input | exit | outcome | stderr (first line) |")
