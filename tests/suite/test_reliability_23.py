@@ -198,7 +198,8 @@ def test_spec_seed_and_budget_are_checked_by_check_runs():
 def test_warnings_of_a_run_are_counted_into_the_folder_log(plugin, mode):
     out = plugin / f"out-{mode}"
     done = reach("run", "--tasks", "sphere-2", "--optimizers", "plug23:warn", "--budget", "8",
-                 "--seeds", "0", "--instances", "1", "--no-render", "--out", str(out), "--warnings", mode, path=plugin)
+                 "--seeds", "0", "--instances", "1", "--no-render", "--out", str(out),
+                 "--warnings", mode, path=plugin)
     assert done.returncode == 0, done.stderr
     log = out / "warnings.log"
     text = log.read_text()
