@@ -18,6 +18,19 @@ without a collision and ends 28 cm from the target (return about -794). Measured
 there with sigma 0.1 and 1,500 episodes (seeds 0 and 1): random search did not solve it;
 CMA-ES solved it after 481 and 949 episodes. A demonstration that went all the way down
 (3.5 cm short) let random search solve the task in about 200 episodes: no benchmark.
+
+The arm family (:mod:`suite.tasks.arm`): the demonstration of the ``n``-link arm is the
+5-link one resampled onto its links (:func:`suite.kinematics.resample_posture`): every
+5-link joint angle on the first of the ``n / 5`` short links that make up that 1 m link,
+zeros on the others, so that the curve of the arm, and with it "the last link vertical
+down the hole", is the 5-link demonstration's (at 20 links the last four links point
+down). Inverse kinematics of the ``n`` links with only the last short link vertical let
+the links above it lean into the walls, and its imitation at 20 links touched the hole's
+wall (the tip link, 2 mm deep, at step 145). The imitation of a resampled path is the
+5-link imitation on the first joint of each group and zero on the others, so every size
+with 5 basis functions starts from the 5-link arm's movement; checked
+(tests/suite/test_arm_family.py): the imitation's first episode is collision-free on
+instances 1-5 of the hole at 10 and 20 links, with 5 and 10 basis functions.
 """
 
 from __future__ import annotations
@@ -28,6 +41,7 @@ import numpy as np
 from scipy.optimize import least_squares
 
 from suite import kinematics
+from suite.kinematics import resample_posture
 from suite.tasks import hole
 from suite.tasks.spec import EPISODE_STEPS, START_POSTURE, ReachingSpec
 
@@ -63,11 +77,16 @@ _HOLE_POSTURE_GUESS = np.array([1.4487, -0.7677, -1.1720, -0.8584, -0.2214])
 
 
 def hole_demonstration(spec: ReachingSpec = hole.SPEC) -> np.ndarray:
-    """Desired joint positions ``(T, 5)`` of steps 1..T of the hole demonstration of the
-    hole task ``spec`` (any instance: the hole's centre and the target come from its
-    waypoint)."""
+    """Desired joint positions ``(T, links)`` of steps 1..T of the hole demonstration of the
+    hole task ``spec`` (any instance and size: the hole's centre and the target come from
+    its waypoint, the arm from ``spec.links``; module doc)."""
     x, y = spec.waypoints[0].target
-    return _hole_demonstration(float(x), float(y))
+    path = _hole_demonstration(float(x), float(y))
+    if spec.links == 5:
+        return path
+    resampled = resample_posture(path, spec.links)
+    resampled.setflags(write=False)
+    return resampled
 
 
 @functools.cache

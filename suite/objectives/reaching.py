@@ -32,7 +32,11 @@ Choices (documented defaults):
   from its DMP imitation instead, with ``initial_sigma`` 0.1 (the hole leaves 7.5 cm of
   clearance on each side of the last link: wider samples nearly all collide);
   ``start="rest"`` forces the zero-weight start.
-* with ``learn_goal=True`` five goal offsets (radians) follow the 25 weights.
+* with ``learn_goal=True`` one goal offset (radians) per joint follows the weights.
+* the arm family (:mod:`suite.tasks.arm`): the DMP has ``spec.basis`` functions per joint
+  of the ``spec.links``-link arm (d = links x basis), and the initial sigma is multiplied
+  by :func:`~suite.tasks.arm.search_scale` (1 at 5 links, 0.756 at 10, 0.554 at 20), which
+  keeps the spread of the first samples' tip at the 5-link arm's.
 """
 
 from __future__ import annotations
@@ -50,7 +54,8 @@ from suite.objectives.demonstrations import DEMONSTRATIONS
 from suite.objectives.episode import Episode
 from suite.objectives.evaluation import Evaluation
 from suite.objectives.targets import TargetLadder, reaching_ladder
-from suite.tasks import get_spec, scene
+from suite.tasks import FAMILY, get_spec, scene
+from suite.tasks.arm import search_scale
 from suite.tasks.spec import MAX_JOINT_SPEED, UNSTABLE_RETURN, step_terms, waypoint_errors
 
 
@@ -62,7 +67,7 @@ class Simulation:
     divergence), ``end_step`` (1-based last executed step), ``collided`` and ``unstable``
     are ``(B,)``; ``waypoint_errors`` ``(B, n_waypoints)``; ``terms`` maps each reward term
     to ``(B, T)``; ``qpos``, ``qvel`` ``(B, T, nq)``; ``tip`` ``(B, T, 2)`` and ``tip0`` the
-    tip at the start; ``controls`` ``(B, T, 5)`` as sent (noise included).
+    tip at the start; ``controls`` ``(B, T, links)`` as sent (noise included).
     """
 
     returns: np.ndarray
@@ -99,7 +104,7 @@ class ReachingObjective:
             call draws fresh noise for each episode, so the same seed repeats the same
             sequence of returns. Ignored by noise-free tasks, which are deterministic.
         nthread: rollout threads; default all cores (``os.cpu_count()``).
-        learn_goal: also learn the DMP goal (5 more parameters).
+        learn_goal: also learn the DMP goal (one more parameter per joint).
         start: ``"demonstration"`` (default: imitate the task's demonstration where it has
             one, else rest) or ``"rest"`` (zero weights, sigma 1).
     """
@@ -122,7 +127,8 @@ class ReachingObjective:
         self.nthread = (bounded_int(nthread, "nthread", 1, 4096) if nthread is not None
                         else (os.cpu_count() or 1))
         self.dmp = dmp.arm_dmp(start=self.spec.start_posture, dt=self.spec.control_timestep,
-                               n_steps=self.spec.episode_steps, learn_goal=bool(learn_goal))
+                               n_steps=self.spec.episode_steps, learn_goal=bool(learn_goal),
+                               n_basis=self.spec.basis)
         self._offset, self._gain = self.dmp.linear_map()  # pos = offset + gain @ theta
         self.model = scene.build_model(self.spec)
         self._data = [mujoco.MjData(self.model) for _ in range(self.nthread)]
@@ -143,11 +149,18 @@ class ReachingObjective:
         self.evaluations = 0
         if start not in ("demonstration", "rest"):
             raise ReachError(f"start: expected 'demonstration' or 'rest', got {start!r}")
-        self._initial_mean, self._initial_sigma = np.zeros(self.dim), 1.0
-        if start == "demonstration" and task in DEMONSTRATIONS:
-            demo = DEMONSTRATIONS[task](self.spec)
+        scale = search_scale(self.spec.links)  # 1.0 for the 5-link arm
+        self._initial_mean, self._initial_sigma = np.zeros(self.dim), 1.0 * scale
+        demonstrate = DEMONSTRATIONS.get(task) or DEMONSTRATIONS.get(self._published(task))
+        if start == "demonstration" and demonstrate is not None:
+            demo = demonstrate(self.spec)
             # with learn_goal, imitate() also sets the goal offsets to the demo's end posture
-            self._initial_mean, self._initial_sigma = self.dmp.imitate(demo), 0.1
+            self._initial_mean, self._initial_sigma = self.dmp.imitate(demo), 0.1 * scale
+
+    @staticmethod
+    def _published(task: str) -> str | None:
+        """The published task of a member of the arm family (``hole-10x5`` -> ``hole``)."""
+        return FAMILY[task][0] if task in FAMILY else None
 
     # -- the objective interface ---------------------------------------------------------
     @property
@@ -212,7 +225,7 @@ class ReachingObjective:
         )
 
     def controls(self, thetas: np.ndarray) -> np.ndarray:
-        """Desired joint positions ``(B, T, 5)`` of steps 1..T for validated ``thetas``."""
+        """Desired joint positions ``(B, T, links)`` of steps 1..T for validated ``thetas``."""
         with np.errstate(over="ignore", invalid="ignore"):
             return self._offset[None] + np.einsum("tjp,bp->btj", self._gain, thetas)
 

@@ -10,12 +10,14 @@ from __future__ import annotations
 from dm_control.rl import control
 
 from suite.errors import unknown_name
-from suite.tasks.instances import PUBLISHED, check_instance, instance_spec
+from suite.tasks.instances import FAMILY, PUBLISHED, SIZED, check_instance, instance_spec
 from suite.tasks.spec import ReachingSpec
 from suite.tasks.task import ArmPhysics, ReachingTask, make_environment
 
-TASKS: dict[str, ReachingSpec] = PUBLISHED
-"""Every task by name, at instance 1 (the task as published)."""
+TASKS: dict[str, ReachingSpec] = PUBLISHED | SIZED
+"""Every task by name, at instance 1 (the task as published): the three tasks of the 5-link
+arm and their arm family, ``<task>-<links>x<basis>`` for 5, 10, 20 links and 5, 10 basis
+functions per joint (:mod:`suite.tasks.arm`)."""
 
 
 def get_spec(name: str, instance: int = 1) -> ReachingSpec:
@@ -32,5 +34,5 @@ def load(name: str, seed: int | None = None, instance: int = 1) -> control.Envir
     return make_environment(get_spec(name, instance), seed=seed)
 
 
-__all__ = ["TASKS", "ArmPhysics", "ReachingSpec", "ReachingTask", "check_instance",
+__all__ = ["FAMILY", "TASKS", "ArmPhysics", "ReachingSpec", "ReachingTask", "check_instance",
            "get_spec", "load"]

@@ -23,6 +23,14 @@ hole            centre x U(1.6, 2.8), width U(0.22, 0.32), depth U(0.85, 1.0) (i
                 1: 2, 0.25, 1); the target 0.1 m above the hole's bottom.
 ==============  =========================================================================
 
+The arm family (:mod:`suite.tasks.arm`): every size of a task (``viapoint-10x5``,
+``hole-20x10``, ...) has the same instances, the same targets and hole per instance
+number as the 5-link task, since every arm is 5 m long: a draw is accepted or rejected by
+the 5-link arm's check, as before, and the instance of each size is then checked again
+with the arm of that size (its inverse kinematics starts from the 5-link posture
+resampled onto its links), which raises a ReachError if it had no collision-free posture
+(none of instances 1-30 at 10 and 20 links has failed it).
+
 The ranges were chosen so that CMA-ES, from the task's usual start, reaches the
 headline target (1 cm) on the offered instances within the ``quick`` budgets in most
 runs; the measurement is in ``docs/instances.md``. The goal stays off full stretch
@@ -39,7 +47,9 @@ import math
 import numpy as np
 
 from suite.errors import ReachError
+from suite import kinematics
 from suite.tasks import hole, viapoint
+from suite.tasks.arm import BASIS, LINKS, sized
 from suite.tasks.reachability import waypoint_postures
 from suite.tasks.spec import ReachingSpec
 
@@ -58,6 +68,19 @@ PUBLISHED: dict[str, ReachingSpec] = {
     spec.name: spec for spec in (viapoint.SPEC, viapoint.NOISY_SPEC, hole.SPEC)
 }
 """Instance 1 of every task: the task as published."""
+
+FAMILY: dict[str, tuple[str, int, int]] = {
+    f"{base}-{links}x{basis}": (base, links, basis)
+    for base in PUBLISHED for links in LINKS for basis in BASIS if (links, basis) != (5, 5)
+}
+"""The arm family's other members: name -> (published task, links, basis functions per
+joint); ``viapoint-10x5`` is the via-point task of the 10-link arm with 5 basis functions
+per joint (d = 50). The 5 x 5 member of each task keeps its published name."""
+
+SIZED: dict[str, ReachingSpec] = {
+    name: sized(PUBLISHED[base], links, basis) for name, (base, links, basis) in FAMILY.items()
+}
+"""Instance 1 of every member of the family."""
 
 
 def check_instance(instance: object, where: str = "instance") -> int:
@@ -100,9 +123,26 @@ def _drawn(family: str, instance: int) -> ReachingSpec:
     raise ReachError(f"instance {instance} of {family}: no reachable draw in {MAX_DRAWS} tries")
 
 
+@functools.cache
+def _sized_instance(name: str, instance: int) -> ReachingSpec:
+    base, links, basis = FAMILY[name]
+    five = instance_spec(base, instance)
+    spec = sized(five, links, basis)
+    guesses = waypoint_postures(five)
+    if guesses is None:  # not for a drawn instance; the published ones are reachable
+        raise ReachError(f"instance {instance} of {base}: no collision-free posture")
+    first = [kinematics.resample_posture(q, links) for q in guesses]
+    if waypoint_postures(spec, first) is None:
+        raise ReachError(f"instance {instance} of {name}: no collision-free posture of the "
+                         f"{links}-link arm at its waypoints")
+    return spec
+
+
 def instance_spec(name: str, instance: int = 1) -> ReachingSpec:
-    """Instance ``instance`` of the published task ``name`` (a key of :data:`PUBLISHED`)."""
+    """Instance ``instance`` of task ``name`` (a key of :data:`PUBLISHED` or :data:`FAMILY`)."""
     instance = check_instance(instance)
+    if name in FAMILY:
+        return _sized_instance(name, instance)
     base = PUBLISHED[name]
     if instance == 1:
         return base
@@ -111,4 +151,4 @@ def instance_spec(name: str, instance: int = 1) -> ReachingSpec:
     return dataclasses.replace(_drawn(name, instance), name=name)
 
 
-__all__ = ["MAX_INSTANCE", "PUBLISHED", "check_instance", "instance_spec"]
+__all__ = ["FAMILY", "MAX_INSTANCE", "PUBLISHED", "SIZED", "check_instance", "instance_spec"]

@@ -11,6 +11,15 @@ The inverse kinematics is a least-squares solve of the tip residual (``scipy``'s
 trust-region reflective method, which takes the under-determined 2-by-n system) from a
 fixed list of starting postures: seeded random ones, and for targets below the floor
 line ``y = 0`` ones with the last link held vertical, the only way into a hole.
+
+Arms of other sizes (:mod:`suite.tasks.arm`): their inverse kinematics starts from the
+5-link arm's solutions from the same guesses, resampled onto their links
+(:func:`suite.kinematics.resample_posture`: the same curve, the tip on the target), then
+polished on their own links; random guesses of 20 joints end curled onto themselves. A
+5-link posture may fold a joint by up to pi (MuJoCo excludes adjacent links from contact,
+so two 1 m links lying on each other do not count); resampled, such a fold is a real
+self-contact of the shorter links, so the check tries the next guess (hole instance 3:
+the accepted 5-link posture bends joint 4 by 3.01 rad).
 """
 
 from __future__ import annotations
@@ -48,7 +57,7 @@ class PostureChecker:
         self.model = scene.build_model(spec)
         self.data = mujoco.MjData(self.model)
         self.contacts = scene.contact_sensor_slices(self.model, spec.contact_sensors)
-        self.links = np.ones(self.model.nq)  # link lengths of the arm in the scene (1 m each)
+        self.links = kinematics.family_link_lengths(self.model.nq)  # the scene's arm (5 m)
 
     def collides(self, q: np.ndarray) -> bool:
         """Whether the posture ``q`` has a penalised contact."""
@@ -58,16 +67,29 @@ class PostureChecker:
         return any(self.data.sensordata[adr] > 0 for adr in self.contacts)
 
 
-def target_posture(checker: PostureChecker, target: tuple[float, float]) -> np.ndarray | None:
-    """A collision-free posture with the tip at ``target``, or None if none was found."""
+def target_posture(checker: PostureChecker, target: tuple[float, float],
+                   first: np.ndarray | None = None) -> np.ndarray | None:
+    """A collision-free posture with the tip at ``target``, or None if none was found.
+
+    ``first``: a starting posture tried before the fixed list (the arm family tries the
+    5-link arm's posture resampled onto its links first: the same curve, so the same
+    clearance; random guesses of 20 joints mostly end curled onto themselves)."""
     target = np.asarray(target, dtype=np.float64)
     rng = np.random.default_rng(GUESS_SEED)
     n = checker.model.nq
-    guesses = [np.array([np.pi / 2, *np.zeros(n - 1)])]
-    guesses += list(rng.uniform(-np.pi, np.pi, (GUESSES, n)))
+    if n == 5:
+        guesses = [np.array([np.pi / 2, *np.zeros(n - 1)])]
+        guesses += list(rng.uniform(-np.pi, np.pi, (GUESSES, n)))
+    else:  # the 5-link arm's solutions resampled onto the n links (module doc)
+        guesses = [np.array([np.pi / 2, *np.zeros(4)])]
+        guesses += list(rng.uniform(-np.pi, np.pi, (GUESSES, 5)))
     modes = [True, False] if target[1] < 0 else [False]
     for tip_down in modes:
-        for guess in guesses:
+        starts = [] if first is None else [np.asarray(first, dtype=np.float64)]
+        for guess in starts + guesses:
+            if guess.size != n:
+                five = _solve(target, guess, kinematics.LINK_LENGTHS, tip_down)
+                guess = kinematics.resample_posture(five, n)
             q = _solve(target, guess, checker.links, tip_down)
             q = (q + np.pi) % (2 * np.pi) - np.pi  # the actuators' ctrlrange is [-pi, pi]
             error = np.linalg.norm(kinematics.tip_position(q, checker.links) - target)
@@ -76,12 +98,14 @@ def target_posture(checker: PostureChecker, target: tuple[float, float]) -> np.n
     return None
 
 
-def waypoint_postures(spec: ReachingSpec) -> list[np.ndarray] | None:
-    """A collision-free IK posture for every waypoint of ``spec``, or None if one has none."""
+def waypoint_postures(spec: ReachingSpec,
+                      first: list[np.ndarray] | None = None) -> list[np.ndarray] | None:
+    """A collision-free IK posture for every waypoint of ``spec``, or None if one has none
+    (``first[k]``: a starting posture to try first for waypoint k)."""
     checker = PostureChecker(spec)
     out = []
-    for wp in spec.waypoints:
-        q = target_posture(checker, wp.target)
+    for k, wp in enumerate(spec.waypoints):
+        q = target_posture(checker, wp.target, None if first is None else first[k])
         if q is None:
             return None
         out.append(q)

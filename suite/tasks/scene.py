@@ -10,9 +10,10 @@ from __future__ import annotations
 
 import mujoco
 
+from suite.tasks.arm import arm_xml
 from suite.tasks.spec import ReachingSpec
 
-ARM_JOINTS = tuple(f"joint{i}" for i in range(1, 6))
+ARM_JOINTS = tuple(f"joint{i}" for i in range(1, 6))  # the published 5-link arm's
 TIP_SITE = "tip"
 TIP_SENSOR = "tip_pos"
 
@@ -29,8 +30,16 @@ def _edit(spec: mujoco.MjSpec, name: str, attrs: dict) -> None:
         setattr(element, key, value)
 
 
+def arm_joints(links: int) -> tuple[str, ...]:
+    """Names of the joints of the ``links``-link arm, base to tip."""
+    return tuple(f"joint{i}" for i in range(1, links + 1))
+
+
 def _compiled_spec(task: ReachingSpec) -> mujoco.MjSpec:
-    spec = mujoco.MjSpec.from_file(str(task.scene_path))
+    # the scene's <include file="arm.xml"/> gets the arm of the task's size, generated from
+    # models/arm.xml (suite.tasks.arm); for 5 links it is the file's own model
+    spec = mujoco.MjSpec.from_file(str(task.scene_path),
+                                   include={"arm.xml": arm_xml(task.links).encode()})
     for k, wp in enumerate(task.waypoints, start=1):
         _edit(spec, f"target{k}", {"pos": [wp.target[0], wp.target[1], 0.0]})
     for name, attrs in task.scene_edits.items():
@@ -40,7 +49,8 @@ def _compiled_spec(task: ReachingSpec) -> mujoco.MjSpec:
 
 
 def build_model(task: ReachingSpec) -> mujoco.MjModel:
-    """A fresh ``MjModel`` of the task's scene with its constants applied.
+    """A fresh ``MjModel`` of the task's scene, with its arm of ``task.links`` links and its
+    constants applied.
 
     Compiled from the edited ``MjSpec`` directly: ``MjSpec.to_xml`` rounds numbers, which
     would move the constants by up to 1e-6.

@@ -62,6 +62,8 @@ class ReachingSpec:
     start_posture: tuple[float, ...] = START_POSTURE  # joint angles at rest at step 0
     scene_edits: dict = field(default_factory=dict)  # element name -> attributes to set
     instance: int = 1  # the instance number (suite.tasks.instances); 1 = the task as published
+    links: int = 5  # links of the arm (suite.tasks.arm: 5 m in all); len(start_posture)
+    basis: int = 5  # DMP basis functions per joint: the policy has links * basis weights
 
     @property
     def scene_path(self) -> Path:

@@ -1,6 +1,6 @@
 """The dm_control task for every reaching scene (``base.Task`` + ``control.Environment``).
 
-The action is the five desired joint positions of the control step (the position
+The action is the desired joint positions of the control step (one per link) (the position
 actuators' set-points), bounded by the actuators' ``ctrlrange``; the action spec is named
 after the actuators, tab-separated, as in dm_control's composer. An action of the wrong
 shape or with NaN/inf is refused with a ``ValueError``. The task reports the reward terms
@@ -75,11 +75,14 @@ class ArmPhysics(dm_mujoco.Physics):
             or np.any(np.abs(qvel) > MAX_JOINT_SPEED)
         )
 
+    def _joints(self) -> list[str]:
+        return list(scene.arm_joints(self.model.nu))  # one position actuator per joint
+
     def joint_angles(self) -> np.ndarray:
-        return self.named.data.qpos[list(scene.ARM_JOINTS)].copy()
+        return self.named.data.qpos[self._joints()].copy()
 
     def joint_velocities(self) -> np.ndarray:
-        return self.named.data.qvel[list(scene.ARM_JOINTS)].copy()
+        return self.named.data.qvel[self._joints()].copy()
 
     def tip_position(self) -> np.ndarray:
         """Tip (x, y) from MuJoCo's site frame."""
@@ -94,9 +97,10 @@ class ReachingTask(base.Task):
         self.spec = spec
         self.last_terms: dict[str, float] = {}
         self._step = 0
-        self._prev_qvel = np.zeros(5)
+        self._n = spec.links
+        self._prev_qvel = np.zeros(self._n)
         self._collided = False
-        self._noise = np.zeros((spec.episode_steps, 5))
+        self._noise = np.zeros((spec.episode_steps, self._n))
         self._contact_adr: list[int] | None = None
         self._return = 0.0  # sum of this episode's rewards so far
         self._unstable = False
@@ -114,14 +118,14 @@ class ReachingTask(base.Task):
             physics.model.ptr, self.spec.contact_sensors
         )
         self._step = 0
-        self._prev_qvel = np.zeros(5)
+        self._prev_qvel = np.zeros(self._n)
         self._collided = False
         self._return = 0.0
         self._unstable = False
         physics.diverged = False
         self.last_terms = {}
         if self.spec.action_noise_std > 0:
-            shape = (self.spec.episode_steps, 5)
+            shape = (self.spec.episode_steps, self._n)
             self._noise = self.random.normal(0.0, self.spec.action_noise_std, shape)
         super().initialize_episode(physics)
 
@@ -137,10 +141,11 @@ class ReachingTask(base.Task):
         try:
             action = np.asarray(action, dtype=np.float64)
         except (TypeError, ValueError) as exc:
-            raise ReachError(f"action: expected 5 numbers, got {action!r}") from exc
-        if action.shape != (5,):
+            raise ReachError(f"action: expected {self._n} numbers, got {action!r}") from exc
+        if action.shape != (self._n,):
             raise ReachError(
-                f"action: expected shape (5,) (desired joint positions), got {action.shape}"
+                f"action: expected shape ({self._n},) (desired joint positions), got "
+                f"{action.shape}"
             )
         if not np.all(np.isfinite(action)):
             raise ReachError(f"action: expected finite joint positions, got {action.tolist()}")
