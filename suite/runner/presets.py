@@ -14,6 +14,10 @@ thesis     the thesis's comparison at its scale: rosenbrock-15 (20,000 evaluatio
 full       every reaching task (10,000 episodes), rosenbrock-8, its noisy variant
            (10,000) and rosenbrock-15 (20,000), sphere-10 (2,000); seeds 0-9; as thesis,
            plus more-kf-noise (learned measurement noise) and more-blr-published
+scaling   how cost grows with the policy (issue 20): viapoint and hole of the arm family
+           at d = 25, 50, 100, 200 (5x5, 10x5, 20x5, 20x10 links x basis functions) on
+           held-out instances 11-15, seed 100; CMA-ES and BOBYQA at every d, the MORE
+           variants at d <= 50 only (module doc, "scaling")
 =========  ==========================================================================
 
 Budgets come from measurement: each gives every reaching task a budget at which CMA-ES
@@ -25,6 +29,16 @@ variant and CMA-ES solved viapoint (at most 4,501 episodes), viapoint-noisy (at 
 4,429) and hole (at most 2,373; CMA-ES at most 924), and random search none. Rosenbrock
 budgets are about twice CMA-ES's median evaluations to 1e-8 (3,485 at d = 8, 10,572 at
 d = 15). Budgets are episodes (objective evaluations) per run.
+
+Scaling. Budgets from CMA-ES on instances 2-4, seed 0, at each size
+(``docs/results/arm-family.md`` has the table and the commands): the budget is about
+twice its slowest run to 1 cm. The MORE variants fit a full quadratic surrogate of
+``D = 1 + d + d(d+1)/2`` features: at d = 50 one ask+tell costs 0.16-1.3 s of CPU, at
+d = 100 6-16 s and 0.4-0.6 GB, at d = 200 (D = 20,301) 3.3 GB per matrix
+(``docs/bench-scaling.md``), so a run of thousands of iterations at d >= 100 takes
+hours to days: they run at d = 25 and 50 only. BOBYQA's model is quadratic too, but
+its ask+tell stays below 0.1 ms at d = 50. :data:`SCALING_SURROGATE_CMA` is where
+``lq-cmaes`` joins.
 """
 
 from __future__ import annotations
@@ -39,6 +53,29 @@ from suite.tasks import TASKS
 BASELINES = ["more-rls", "more-ls", "more-blr", "cmaes", "random"]
 THESIS_FUTURE_WORK = ["more-kf"]  # the pool-free Kalman surrogate (thesis 6.2)
 MODEL_BASED = ["bobyqa", "ngopt", "lq-cmaes"]
+
+SCALING_EVERY_D = ["cmaes", "bobyqa"]  # optimisers of every size of the scaling preset
+SCALING_SURROGATE_CMA: list[str] = []  # lq-cmaes (issue 20, item 3) joins here
+SCALING_MORE = ["more-rls", "more-kf", "more-ls", "more-blr"]  # d <= 50 only (module doc)
+SCALING_SIZES = {  # d -> (viapoint task, its budget, hole task, its budget)
+    25: ("viapoint", 10000, "hole", 4000),
+    50: ("viapoint-10x5", 20000, "hole-10x5", 4000),
+    100: ("viapoint-20x5", 50000, "hole-20x5", 6000),
+    200: ("viapoint-20x10", 80000, "hole-20x10", 10000),
+}
+
+
+def _scaling() -> str:
+    """The scaling preset's TOML: one sweep per task and size."""
+    out = ['description = "arm family d = 25-200: viapoint and hole, held-out instances 11-15"',
+           'seeds = "100"', 'instances = "11-15"']
+    for d, (via, via_budget, hole_task, hole_budget) in SCALING_SIZES.items():
+        optimizers = SCALING_EVERY_D + SCALING_SURROGATE_CMA + (SCALING_MORE if d <= 50 else [])
+        for task, budget in ((via, via_budget), (hole_task, hole_budget)):
+            out += ["", "[[sweep]]", f"tasks = [{task!r}]", f"budget = {budget}",
+                    f"optimizers = {optimizers!r}"]
+    return "\n".join(out) + "\n"
+
 
 PRESETS: dict[str, str] = {
     "quick": f"""
@@ -98,6 +135,7 @@ budget = 20000
 tasks = ["sphere-10"]
 budget = 2000
 """,
+    "scaling": _scaling(),
 }
 
 

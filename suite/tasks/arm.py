@@ -13,22 +13,29 @@ every instance's targets stay reachable and the task is the same problem for eve
 
 * **Mass**: 1 kg per metre of arm (``mass = l``): the n-link arm has the mass
   distribution of the 5-link arm, so the inertia a joint at distance ``s`` from the base
-  moves, ``rho (5 - s)^3 / 3`` stretched, is the same for every n. Its joints then carry
-  the loads the 5-link arm's joints carry, and the same servo tracks them.
+  moves, ``rho (5 - s)^3 / 3`` stretched, is the same for every n.
 * **Armature** (the motor's reflected inertia) scales like the link's own inertia,
   ``m l^2``: 1 kg m^2 at l = 1 m (the 5-link value), 0.125 at 0.5 m, 0.0156 at 0.25 m.
-* **Actuator gain, damping, force limit** per joint are the 5-link arm's (kp 1e4 N m/rad,
-  damping 200 N m s/rad, force limit 8000 N m). Tracking of a set-point path is a
-  first-order lag with the time constant ``damping / kp = 0.02 s`` (the tracking error
-  of a movement at speed ``v`` is about ``0.02 s * v``: 0.028 rad at the 1.4 rad/s of the
-  5-link test's 1.5 rad movement), and keeping it keeps the tracking of every joint; with
-  the damping integrated implicitly, a step of the spring moves the joint by
-  ``h kp / damping = 0.5`` of its error whatever its inertia, which keeps the short links'
-  small inertias stable at the 0.01 s timestep. Measured (tests/suite/test_arm_family.py):
-  the 2 s minimum-jerk movements of the 5-link test are followed within 0.03 rad at every
-  step at 10 and 20 links too (largest error 0.0264, 0.0266 and 0.0267 rad at 5, 10, 20
-  links), and random set-points inside ``ctrlrange`` never destabilise them (joint speeds
-  stay below ``forcerange / damping = 40`` rad/s plus what contacts add).
+* **Stiffness per unit length**: kp, damping and force limit per joint are the 5-link
+  arm's (1e4 N m/rad, 200 N m s/rad, 8000 N m) times ``1 / l``. ``n`` servos in series
+  are springs in series: the tip's compliance to a load is ``sum_j r_j^2 / kp`` (``r_j``
+  the lever from joint j), about ``L^3 / (3 l kp)``, so ``kp l`` constant (a beam's bending
+  stiffness) keeps the arm as stiff as the 5-link arm (``sum_j r_j^2 / kp_j``: 5.5e-3
+  rad m^2 / N m at 5 links, 4.5e-3 at 20). With the 5-link gains on every joint, the
+  20-link arm following the 5-link hole imitation resampled onto its links (the same
+  curve) was 30 cm from the 5-link arm's tip at step 100 and hit the hole's wall; scaled,
+  it ends 0.8 mm from it and strays at most 14 cm during the swing, where the tip moves
+  at up to 6 m/s (tests/suite/test_arm_family.py). The damping scales with kp, so the
+  tracking time constant ``damping / kp = 0.02 s`` of every joint is the 5-link arm's;
+  with the damping integrated implicitly, one step of the spring moves a joint by
+  ``h kp / damping = 0.5`` of its error whatever its inertia, which keeps the short
+  links' small inertias stable at the 0.01 s timestep. The force limit scales too, so
+  that ``forcerange / damping = 40`` rad/s, the speed bound under saturated set-points,
+  is the 5-link arm's. Measured (tests/suite/test_arm_family.py): the 2 s minimum-jerk
+  movements of the 5-link test, resampled onto the links or spread over all of them, are
+  followed within 0.0144, 0.0150 and 0.0144 rad at 5, 10 and 20 links (the test asks
+  0.03) and settle to 2e-4 rad 0.3 s later; random set-points inside ``ctrlrange`` never
+  destabilise any size (tests/suite/test_task_stability.py runs every registered task).
 * **Joint range**: the set-points' ``ctrlrange`` stays [-pi, pi] per joint (the DMP's
   clamp); the joints themselves are unlimited as in the 5-link arm (a joint bent by more
   than about 150 degrees folds the arm onto itself, which the contact sensor catches).

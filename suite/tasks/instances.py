@@ -46,8 +46,8 @@ import math
 
 import numpy as np
 
-from suite.errors import ReachError
 from suite import kinematics
+from suite.errors import ReachError
 from suite.tasks import hole, viapoint
 from suite.tasks.arm import BASIS, LINKS, sized
 from suite.tasks.reachability import waypoint_postures
@@ -124,11 +124,16 @@ def _drawn(family: str, instance: int) -> ReachingSpec:
 
 
 @functools.cache
+def _five_postures(base: str, instance: int) -> list[np.ndarray] | None:
+    return waypoint_postures(instance_spec(base, instance))
+
+
+@functools.cache
 def _sized_instance(name: str, instance: int) -> ReachingSpec:
     base, links, basis = FAMILY[name]
     five = instance_spec(base, instance)
     spec = sized(five, links, basis)
-    guesses = waypoint_postures(five)
+    guesses = _five_postures("hole" if base == "hole" else "viapoint", instance)
     if guesses is None:  # not for a drawn instance; the published ones are reachable
         raise ReachError(f"instance {instance} of {base}: no collision-free posture")
     first = [kinematics.resample_posture(q, links) for q in guesses]

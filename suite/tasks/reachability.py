@@ -83,14 +83,21 @@ def target_posture(checker: PostureChecker, target: tuple[float, float],
     else:  # the 5-link arm's solutions resampled onto the n links (module doc)
         guesses = [np.array([np.pi / 2, *np.zeros(4)])]
         guesses += list(rng.uniform(-np.pi, np.pi, (GUESSES, 5)))
+    if first is not None:  # as it is if it is on the target (a resampled exact solution)
+        q = np.asarray(first, dtype=np.float64)
+        error = np.linalg.norm(kinematics.tip_position(q, checker.links) - target)
+        if error <= TIP_TOLERANCE and not checker.collides(q):
+            return q
     modes = [True, False] if target[1] < 0 else [False]
     for tip_down in modes:
-        starts = [] if first is None else [np.asarray(first, dtype=np.float64)]
-        for guess in starts + guesses:
-            if guess.size != n:
+        for guess in guesses:
+            if guess.size == n:
+                q = _solve(target, guess, checker.links, tip_down)
+            else:
                 five = _solve(target, guess, kinematics.LINK_LENGTHS, tip_down)
-                guess = kinematics.resample_posture(five, n)
-            q = _solve(target, guess, checker.links, tip_down)
+                q = kinematics.resample_posture(five, n)
+                if n % 5:  # resampled onto a multiple of 5 links it is exact: no polish
+                    q = _solve(target, q, checker.links, tip_down)
             q = (q + np.pi) % (2 * np.pi) - np.pi  # the actuators' ctrlrange is [-pi, pi]
             error = np.linalg.norm(kinematics.tip_position(q, checker.links) - target)
             if error <= TIP_TOLERANCE and not checker.collides(q):

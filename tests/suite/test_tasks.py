@@ -31,13 +31,14 @@ def test_mujoco_tip_equals_forward_kinematics(name):
     model = scene.build_model(tasks.get_spec(name))
     data = mujoco.MjData(model)
     rng = np.random.default_rng(0)
-    for q in rng.uniform(-np.pi, np.pi, size=(50, 5)):
+    n = tasks.get_spec(name).links  # the arm family: tests/suite/test_arm_family.py
+    for q in rng.uniform(-np.pi, np.pi, size=(50, n)):
         data.qpos[:] = q
         mujoco.mj_kinematics(model, data)
         tip = data.site("tip").xpos[:2]
         np.testing.assert_allclose(tip, kinematics.tip_position(q), atol=1e-9)
-        joints = [data.body(f"link{i}").xpos[:2] for i in range(1, 6)]
-        np.testing.assert_allclose(joints, kinematics.joint_positions(q)[:5], atol=1e-9)
+        joints = [data.body(f"link{i}").xpos[:2] for i in range(1, n + 1)]
+        np.testing.assert_allclose(joints, kinematics.joint_positions(q)[:n], atol=1e-9)
 
 
 def test_start_tip_is_0_5():
@@ -151,7 +152,7 @@ def test_tracking_of_a_smooth_movement():
 @pytest.mark.parametrize("name", sorted(tasks.TASKS))
 def test_touched_elements_are_named_and_two_cameras(name):
     model = scene.build_model(tasks.get_spec(name))
-    for i in range(1, 6):
+    for i in range(1, tasks.get_spec(name).links + 1):
         for kind, element in (
             ("body", f"link{i}"),
             ("joint", f"joint{i}"),
