@@ -182,7 +182,10 @@ def search_scale(links: int) -> float:
     ``sigma * sqrt(sum_k r_k^2)`` with ``r_k`` the distance of joint k from the tip
     (``r_k = k l``). The factor keeps that spread of the tip, and of the arm's heading,
     at the 5-link arm's: ``sqrt(55 / (l^2 n (n + 1) (2 n + 1) / 6))`` (0.756 at 10 links,
-    0.554 at 20). Without it the first samples of the 20-link arm curl it onto itself.
+    0.554 at 20), so that a size differs from another by its number of weights, not by
+    how far the search starts to look. Measured on 300 samples from zero weights (the
+    via-point task): median return -659,785 at 5 links; at 20 links -592,305 with sigma 1
+    (2 % of them collide) and -646,087 with the scaled sigma (none collide).
     """
     n = check_links(links)
     if n == 5:
