@@ -29,7 +29,7 @@ number as the 5-link task, since every arm is 5 m long: a draw is accepted or re
 the 5-link arm's check, as before, and the instance of each size is then checked again
 with the arm of that size (its inverse kinematics starts from the 5-link posture
 resampled onto its links), which raises a ReachError if it had no collision-free posture
-(none of instances 1-30 at 10 and 20 links has failed it).
+(none of instances 1-15 at 10 and 20 links fails it: tests/suite/test_arm_family.py).
 
 The ranges were chosen so that CMA-ES, from the task's usual start, reaches the
 headline target (1 cm) on the offered instances within the ``quick`` budgets in most

@@ -335,6 +335,7 @@ def test_bad_sizes_are_refused_naming_the_argument():
 
 
 # -- the scaling preset ----------------------------------------------------------------------
+@pytest.mark.slow
 def test_scaling_preset_covers_the_family_on_held_out_instances():
     from suite.runner.presets import SCALING_MORE, preset
     from suite.runner.sweep import check_runs
