@@ -17,7 +17,7 @@ full       every reaching task (10,000 episodes), rosenbrock-8, its noisy varian
 scaling   how cost grows with the policy (issue 20): viapoint and hole of the arm family
            at d = 25, 50, 100, 200 (5x5, 10x5, 20x5, 20x10 links x basis functions) on
            held-out instances 11-15, seed 100; CMA-ES and BOBYQA at every d, the MORE
-           variants at d <= 50 only (module doc, "scaling")
+           variants and lq-CMA-ES at d <= 50 only (module doc, "scaling")
 =========  ==========================================================================
 
 Budgets come from measurement: each gives every reaching task a budget at which CMA-ES
@@ -35,10 +35,12 @@ Scaling. Budgets from CMA-ES on instances 2-4, seed 0, at each size
 twice its slowest run to 1 cm. The MORE variants fit a full quadratic surrogate of
 ``D = 1 + d + d(d+1)/2`` features: at d = 50 one ask+tell costs 0.16-1.3 s of CPU, at
 d = 100 6-16 s and 0.4-0.6 GB, at d = 200 (D = 20,301) 3.3 GB per matrix
-(``docs/bench-scaling.md``), so a run of thousands of iterations at d >= 100 takes
+(``docs/results/bench-scaling.md``), so a run of thousands of iterations at d >= 100 takes
 hours to days: they run at d = 25 and 50 only. BOBYQA's model is quadratic too, but
-its ask+tell stays below 0.1 ms at d = 50. :data:`SCALING_SURROGATE_CMA` is where
-``lq-cmaes`` joins.
+its ask+tell stays below 0.1 ms at d = 50. ``lq-cmaes`` (:data:`SCALING_SURROGATE_CMA`)
+runs at d <= 50 as well: its surrogate grows to a full quadratic model with the data and
+already costs 40-83 ms of CPU per evaluation at d = 25 (issue 20); it was not measured at
+d = 50 here.
 """
 
 from __future__ import annotations
@@ -55,7 +57,7 @@ THESIS_FUTURE_WORK = ["more-kf"]  # the pool-free Kalman surrogate (thesis 6.2)
 MODEL_BASED = ["bobyqa", "ngopt", "lq-cmaes"]
 
 SCALING_EVERY_D = ["cmaes", "bobyqa"]  # optimisers of every size of the scaling preset
-SCALING_SURROGATE_CMA: list[str] = []  # lq-cmaes (issue 20, item 3) joins here
+SCALING_SURROGATE_CMA = ["lq-cmaes"]  # d <= 50 only: a full quadratic model too (module doc)
 SCALING_MORE = ["more-rls", "more-kf", "more-ls", "more-blr"]  # d <= 50 only (module doc)
 SCALING_SIZES = {  # d -> (viapoint task, its budget, hole task, its budget)
     25: ("viapoint", 10000, "hole", 4000),
@@ -70,7 +72,7 @@ def _scaling() -> str:
     out = ['description = "arm family d = 25-200: viapoint and hole, held-out instances 11-15"',
            'seeds = "100"', 'instances = "11-15"']
     for d, (via, via_budget, hole_task, hole_budget) in SCALING_SIZES.items():
-        optimizers = SCALING_EVERY_D + SCALING_SURROGATE_CMA + (SCALING_MORE if d <= 50 else [])
+        optimizers = SCALING_EVERY_D + (SCALING_SURROGATE_CMA + SCALING_MORE if d <= 50 else [])
         for task, budget in ((via, via_budget), (hole_task, hole_budget)):
             out += ["", "[[sweep]]", f"tasks = [{task!r}]", f"budget = {budget}",
                     f"optimizers = {optimizers!r}"]

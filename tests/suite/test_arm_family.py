@@ -349,4 +349,5 @@ def test_scaling_preset_covers_the_family_on_held_out_instances():
         names = {s.optimizer for s in runs if dims[s.task] == d}
         assert {"cmaes", "bobyqa"} <= names
         assert (set(SCALING_MORE) <= names) == (d <= 50)  # MORE's surrogate: d <= 50 only
+        assert ("lq-cmaes" in names) == (d <= 50)
     check_runs(runs)
