@@ -31,8 +31,10 @@ budgets are about twice CMA-ES's median evaluations to 1e-8 (3,485 at d = 8, 10,
 d = 15). Budgets are episodes (objective evaluations) per run.
 
 Scaling. Budgets from CMA-ES on instances 2-4, seed 0, at each size
-(``docs/results/arm-family.md`` has the table and the commands): the budget is about
-twice its slowest run to 1 cm. The MORE variants fit a full quadratic surrogate of
+(``docs/results/arm-family.md`` has the table and the commands): on viapoint the budget
+is about twice its slowest run to 1 cm (4,157, 8,851, 22,368 and VIA200 episodes at
+d = 25, 50, 100, 200); on hole it is the quick preset's 4,000 at every d, at least 4.6
+times CMA-ES's slowest run (858, 702, 685, 678). The MORE variants fit a full quadratic surrogate of
 ``D = 1 + d + d(d+1)/2`` features: at d = 50 one ask+tell costs 0.16-1.3 s of CPU, at
 d = 100 6-16 s and 0.4-0.6 GB, at d = 200 (D = 20,301) 3.3 GB per matrix
 (``docs/results/bench-scaling.md``), so a run of thousands of iterations at d >= 100 takes
@@ -62,8 +64,8 @@ SCALING_MORE = ["more-rls", "more-kf", "more-ls", "more-blr"]  # d <= 50 only (m
 SCALING_SIZES = {  # d -> (viapoint task, its budget, hole task, its budget)
     25: ("viapoint", 10000, "hole", 4000),
     50: ("viapoint-10x5", 20000, "hole-10x5", 4000),
-    100: ("viapoint-20x5", 50000, "hole-20x5", 6000),
-    200: ("viapoint-20x10", 80000, "hole-20x10", 10000),
+    100: ("viapoint-20x5", 50000, "hole-20x5", 4000),
+    200: ("viapoint-20x10", 100000, "hole-20x10", 4000),
 }
 
 
