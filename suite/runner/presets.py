@@ -32,10 +32,10 @@ d = 15). Budgets are episodes (objective evaluations) per run.
 
 Scaling. Budgets from CMA-ES on instances 2-4, seed 0, at each size
 (``docs/results/arm-family.md`` has the table and the commands): on viapoint the budget
-is about twice its slowest run to 1 cm (4,157, 8,851, 22,368 and VIA200 episodes at
-d = 25, 50, 100, 200); on hole it is the quick preset's 4,000 at every d, at least 4.6
-times CMA-ES's slowest run (858, 702, 685, 678). The MORE variants fit a full quadratic surrogate of
-``D = 1 + d + d(d+1)/2`` features: at d = 50 one ask+tell costs 0.16-1.3 s of CPU, at
+is about twice its slowest run to 1 cm (4,157, 8,851, 22,368 and about 52,990 episodes
+at d = 25, 50, 100, 200); on hole it is the quick preset's 4,000 at every d, at least 4.6
+times CMA-ES's slowest run (858, 702, 685, 678). The MORE variants fit a full quadratic
+surrogate of ``D = 1 + d + d(d+1)/2`` features: at d = 50 one ask+tell costs 0.16-1.3 s of CPU, at
 d = 100 6-16 s and 0.4-0.6 GB, at d = 200 (D = 20,301) 3.3 GB per matrix
 (``docs/results/bench-scaling.md``), so a run of thousands of iterations at d >= 100 takes
 hours to days: they run at d = 25 and 50 only. BOBYQA's model is quadratic too, but
