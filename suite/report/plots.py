@@ -9,10 +9,21 @@
   ``(run, target)`` pairs whose target was reached within x episodes (log x), over every
   target of the ladder; one panel per task and one pooled over all tasks. Because it
   counts easy targets too, it separates optimisers even where nobody reaches the last one.
+* ``scaling.png``, when a task family (``viapoint``, ``viapoint-10x5``, ``viapoint-20x5``,
+  ...: the arm family of :mod:`suite.tasks`) has boards at two or more dimensions: COCO's
+  scaling figure, aRT / d against d on log-log axes, one line per optimiser for the
+  headline target (solid) and the ladder's first target (dashed, where the slow starts
+  show), one panel per family; beside it the optimiser's own CPU time per episode
+  against d (median over its runs), so that the cost in time stands beside the cost in
+  episodes. Sizes where an optimiser never reached a target have no point.
+
+Every figure is written to a temporary name and renamed when complete
+(:func:`renders.output.writing`).
 """
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import matplotlib
@@ -21,8 +32,10 @@ matplotlib.use("Agg", force=True)
 import matplotlib.pyplot as plt  # noqa: E402 - the backend must be chosen first
 import numpy as np  # noqa: E402
 
+from renders.output import writing  # noqa: E402
 from suite.objectives import ladder  # noqa: E402
 from suite.report.files import safe_name  # noqa: E402
+from suite.report.leaderboard import compute_leaderboard  # noqa: E402
 from suite.runner.records import RunRow  # noqa: E402
 from suite.runner.store import ResultsStore  # noqa: E402
 
@@ -138,8 +151,81 @@ def ecdf_figure(boards: dict[tuple, dict[str, list[RunRow]]]):
     return fig
 
 
+def family_of(task: str) -> str:
+    """The family of a task over its dimensions: ``viapoint-20x5`` -> ``viapoint`` (the arm
+    family), ``rosenbrock-15-noisy`` -> ``rosenbrock-noisy`` (a test function)."""
+    arm = re.sub(r"-\d+x\d+$", "", task)
+    return arm if arm != task else re.sub(r"-\d+(-noisy)?$", r"\1", task)
+
+
+def scaling_points(store: ResultsStore) -> dict[str, dict[str, list[tuple]]]:
+    """Per family and optimiser label: ``(d, aRT headline, aRT first target, CPU s/episode,
+    task)`` for every board of the family; only families with two or more dimensions."""
+    dims: dict[str, int] = {}
+    for row in store.runs(status="finished"):
+        if row.summary.dim:
+            dims.setdefault(row.key.task, int(row.summary.dim))
+    out: dict[str, dict[str, list[tuple]]] = {}
+    for board in compute_leaderboard(store).boards:
+        if board.task not in dims:
+            continue
+        h = board.ladder.headline_index
+        for e in board.entries:
+            out.setdefault(family_of(board.task), {}).setdefault(e.label, []).append(
+                (dims[board.task], e.art[h], e.art[0], e.cpu_per_episode, board.task))
+    return {f: v for f, v in out.items()
+            if len({p[0] for pts in v.values() for p in pts}) >= 2}
+
+
+def scaling_figure(points: dict[str, dict[str, list[tuple]]]):
+    """COCO's scaling figure and the CPU time per episode beside it (module doc)."""
+    families = sorted(points)
+    fig, axes = plt.subplots(len(families), 2, figsize=(11, 4.2 * len(families)),
+                             squeeze=False)
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    labels = sorted({label for f in families for label in points[f]})
+    for row, family in zip(axes, families, strict=True):
+        lad = ladder(next(iter(points[family].values()))[0][4])  # the family shares a ladder
+        for i, label in enumerate(labels):
+            pts = sorted(points[family].get(label, []))
+            if not pts:
+                continue
+            colour = colours[i % len(colours)]
+            d = np.array([p[0] for p in pts], dtype=float)
+            for k, style, target in ((1, "-", lad.headline), (2, "--", lad.targets[0])):
+                y = np.array([p[k] for p in pts], dtype=float) / d
+                ok = np.isfinite(y)
+                if ok.any():
+                    row[0].plot(d[ok], y[ok], style, marker="o", color=colour,
+                                label=f"{label} ({lad.label(target)})")
+            cpu = np.array([p[3] for p in pts], dtype=float) * 1e3
+            ok = np.isfinite(cpu) & (cpu > 0)
+            if ok.any():
+                row[1].plot(d[ok], cpu[ok], marker="o", color=colour, label=label)
+        row[0].set(xscale="log", yscale="log", xlabel="dimension d",
+                   ylabel="aRT / d (episodes per parameter)",
+                   title=f"{family}: aRT / d (solid {lad.label(lad.headline)}, dashed "
+                   f"{lad.label(lad.targets[0])})")
+        row[1].set(xscale="log", yscale="log", xlabel="dimension d",
+                   ylabel="optimiser CPU ms per episode", title=f"{family}: the optimiser's cost")
+        for ax in row:
+            ax.grid(True, which="both", alpha=0.3)
+        row[0].legend(fontsize=7)
+        row[1].legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def _save(fig, path: Path) -> Path:
+    with writing(path) as tmp:
+        fig.savefig(tmp, dpi=110, format="png")
+    plt.close(fig)
+    return path
+
+
 def write_plots(store: ResultsStore, plot_dir: str | Path) -> list[Path]:
-    """Write one learning curve per board and the ECDF; return their paths."""
+    """Write one learning curve per board, the ECDF and, where a family spans several
+    dimensions, the scaling figure; return their paths."""
     boards = _boards(store)
     if not boards:
         return []
@@ -149,13 +235,9 @@ def write_plots(store: ResultsStore, plot_dir: str | Path) -> list[Path]:
     keys = sorted(boards)
     for key in keys:
         fig = learning_curve(store, key, boards[key])
-        path = plot_dir / f"{_board_name(key, keys)}.png"
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        paths.append(path)
-    fig = ecdf_figure(boards)
-    path = plot_dir / "ecdf.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    paths.append(path)
+        paths.append(_save(fig, plot_dir / f"{_board_name(key, keys)}.png"))
+    paths.append(_save(ecdf_figure(boards), plot_dir / "ecdf.png"))
+    points = scaling_points(store)
+    if points:
+        paths.append(_save(scaling_figure(points), plot_dir / "scaling.png"))
     return paths

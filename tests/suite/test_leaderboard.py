@@ -206,3 +206,22 @@ def test_a_sweep_with_another_configuration_is_refused(results, tmp_path):
     run_sweep(specs, tmp_path, workers=1, progress=False)
     again = run_sweep(specs, tmp_path, workers=1, progress=False)
     assert again.skipped == 1 and again.finished == 0
+
+
+def test_scaling_figure_reads_the_boards_of_a_family_across_dimensions(tmp_path):
+    specs = [RunSpec(task, "cmaes", seed, 1500) for task in ("sphere-2", "sphere-4")
+             for seed in (0, 1)]
+    run_sweep(specs, tmp_path, workers=2, progress=False)
+    assert [plots.family_of(t) for t in ("viapoint-20x5", "hole", "rosenbrock-15-noisy",
+                                         "sphere-4")] == ["viapoint", "hole",
+                                                          "rosenbrock-noisy", "sphere"]
+    with open_results(tmp_path) as store:
+        points = plots.scaling_points(store)
+        board = compute_leaderboard(store)
+        paths = plots.write_plots(store, tmp_path / "plots")
+    (cmaes,) = points["sphere"].values()
+    arts = {b.task: b.entries[0].art[b.ladder.headline_index] for b in board.boards}
+    assert sorted((d, a) for d, a, *_ in cmaes) == [(2, arts["sphere-2"]), (4, arts["sphere-4"])]
+    assert tmp_path / "plots" / "scaling.png" in paths
+    assert plt.imread(tmp_path / "plots" / "scaling.png").shape[1] > 500
+    assert not list((tmp_path / "plots").glob(".*partial*"))  # written whole, then renamed
