@@ -1,7 +1,11 @@
 """Optimisers for episodic policy search: MORE (BLR, LS, RLS, KF surrogates), CMA-ES,
 BOBYQA, NGOpt, random search, and plug-ins.
 
-A plain numpy/scipy/nlopt library (no MuJoCo, no suite).  Every optimiser maximises::
+A plain numpy/scipy/nlopt library (no MuJoCo, no suite): the MORE core (:mod:`more.core`,
+:mod:`more.dual`), entropy schedules (:mod:`more.schedules`), surrogates behind one
+interface (:mod:`more.surrogate`; preprocessing :mod:`more.preprocessing`; the recursive
+ones share :mod:`more.kalman`), one restart wrapper (:mod:`more.restarts`) and the
+registry (:mod:`more.registry`).  Every optimiser maximises::
 
     opt = make_optimizer(name, dim=..., mean=..., sigma=..., seed=..., **options)
     X = opt.ask()            # (n, dim) candidates
@@ -19,7 +23,8 @@ from more.kf import KF, AdaptiveNoiseKF
 from more.ls import LS
 from more.ngopt import NGOpt
 from more.pool import SamplePool
-from more.preprocessing import RewardNormalizer, Whitening
+from more.kalman import KalmanState, NoiseBelief
+from more.preprocessing import Preprocessing, RewardNormalizer, Whitening
 from more.random_search import RandomSearch
 from more.registry import (
     OPTIMIZERS,
@@ -29,7 +34,9 @@ from more.registry import (
     make_optimizer,
     optimizer_names,
 )
+from more.restarts import Restarts
 from more.rls import RLS
+from more.schedules import PathSchedule, RelativeSchedule
 from more.surrogate import Surrogate
 
 __all__ = [
@@ -43,6 +50,12 @@ __all__ = [
     "OPTIMIZERS",
     "RLS",
     "AdaptiveNoiseKF",
+    "KalmanState",
+    "NoiseBelief",
+    "PathSchedule",
+    "Preprocessing",
+    "RelativeSchedule",
+    "Restarts",
     "Optimizer",
     "OptimizerSpec",
     "Quadratic",

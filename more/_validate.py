@@ -51,13 +51,39 @@ def start_distribution(dim: Any, mean: Any, sigma: Any) -> tuple[int, np.ndarray
 def _finite_float(value: Any, name: str, *, strict: bool) -> float:
     """``value`` as a finite float above 0 (``strict``) or at least 0."""
     expected = "a positive finite number" if strict else "a finite number >= 0"
-    try:
-        x = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: expected {expected}, got {value!r}") from exc
+    if not is_number(value):  # float("1") would take a string (issue 23)
+        raise ValueError(f"{name}: expected {expected}, got {value!r}")
+    x = float(value)
     if not np.isfinite(x) or x < 0 or (strict and x == 0):
         raise ValueError(f"{name}: expected {expected}, got {value!r}")
     return x
+
+
+def is_number(value: Any) -> bool:
+    """A real number: an int or float (numpy's too), not a bool and not a string."""
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(
+        value, (bool, np.bool_)
+    )
+
+
+def seed_generator(seed: Any, name: str = "seed") -> np.random.Generator:
+    """The optimiser's one generator from ``seed``: None (fresh entropy), an integer >= 0,
+    or a ``numpy.random.Generator`` (returned as it is: a restarted search draws on)."""
+    if isinstance(seed, np.random.Generator):
+        return seed
+    integral = isinstance(seed, (int, np.integer)) and not isinstance(seed, (bool, np.bool_))
+    if seed is not None and (not integral or seed < 0):
+        raise ValueError(f"{name}: expected None or an integer >= 0, got {seed!r}")
+    return np.random.default_rng(None if seed is None else int(seed))
+
+
+def check_asked(asked: bool, owner: str) -> None:
+    """Refuse ``tell()`` before any ``ask()``: an optimiser is told what it asked for."""
+    if not asked:
+        raise ValueError(
+            f"tell: {owner} was told returns before any ask(); call ask() first and tell "
+            f"the returns of the candidates it gave"
+        )
 
 
 def positive(value: Any, name: str) -> float:

@@ -15,6 +15,11 @@ with ``A_k = alpha I + Phi^T Phi / sigma^2`` (Bishop 2006, eq. 3.86).  The weigh
 ``R_z = sum_k w_k U_k^T R_k U_k``, ``r_z = sum_k w_k U_k^T r_k``, ``r0 = sum_k w_k r0_k``.
 With ``p = d`` each projection is a rotation and each model is the full quadratic fit.
 Projections are redrawn every fit from the surrogate's own generator (``seed``).
+
+The class defaults are ``more-blr``'s: one projection to ``p = d``, i.e. Bayesian ridge
+regression of the full quadratic, because the published ``p = ceil(d / 3)`` in 30
+projections (``more-blr-published``, :func:`default_projection_dim`) did not reach
+``f < 1e-8`` on Rosenbrock within the budgets (``docs/lab/more-tuning.md``).
 """
 
 from __future__ import annotations
@@ -24,12 +29,12 @@ import numpy as np
 from more._validate import integer, positive
 from more.features import Quadratic, beta_to_quadratic, n_features, quadratic_features
 from more.pool import SamplePool
-from more.preprocessing import DEFAULT_CLIP
+from more.preprocessing import Preprocessing
 from more.surrogate import Surrogate
 
 
 def default_projection_dim(dim: int) -> int:
-    """``p = min(d, max(2, ceil(d / 3)))``."""
+    """``p = min(d, max(2, ceil(d / 3)))``: the published projection size (more-blr-published)."""
     return min(dim, max(2, -(-dim // 3)))
 
 
@@ -40,23 +45,15 @@ class BLR(Surrogate):
 
     def __init__(
         self,
+        preprocessing: Preprocessing | None = None,
         *,
         projection_dim: int | None = None,
-        n_projections: int = 30,
+        n_projections: int = 1,
         prior_precision: float = 1e-3,
         noise_var: float = 0.1,
         seed: int | np.random.Generator | None = None,
-        whiten: bool = True,
-        normalize: bool = True,
-        reward_transform: str = "standardize",
-        reward_clip: float = DEFAULT_CLIP,
     ) -> None:
-        super().__init__(
-            whiten=whiten,
-            normalize=normalize,
-            reward_transform=reward_transform,
-            reward_clip=reward_clip,
-        )
+        super().__init__(preprocessing)
         self.projection_dim = (
             None if projection_dim is None else integer(projection_dim, "projection_dim")
         )
@@ -67,7 +64,7 @@ class BLR(Surrogate):
         self.last_weights: np.ndarray | None = None
 
     def _p(self, dim: int) -> int:
-        p = default_projection_dim(dim) if self.projection_dim is None else self.projection_dim
+        p = dim if self.projection_dim is None else self.projection_dim
         if p > dim:
             raise ValueError(f"projection_dim: expected at most dim={dim}, got {p}")
         return p
@@ -84,7 +81,7 @@ class BLR(Surrogate):
         return np.swapaxes(Qm, 1, 2)
 
     def fit(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray) -> Quadratic:
-        Z, y, wh, norm = self._preprocess(pool, mean, cov)
+        Z, y, wh, norm = self.preprocessing.apply(pool, mean, cov)
         d = pool.dim
         U = self.projections(d)  # (K, p, d)
         K, p, _ = U.shape
@@ -117,4 +114,5 @@ class BLR(Surrogate):
             Rz += wk * (Uk.T @ Rk @ Uk)
             rz += wk * (Uk.T @ rk)
             r0 += wk * r0k
-        return self._to_original(Quadratic(0.5 * (Rz + Rz.T), rz, float(r0)), wh, norm)
+        model = Quadratic(0.5 * (Rz + Rz.T), rz, float(r0))
+        return self.preprocessing.to_original(model, wh, norm)

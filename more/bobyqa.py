@@ -15,10 +15,14 @@ Conventions of the bridge:
 * maximisation: nlopt minimises ``-return``;
 * the initial step (nlopt's ``rhobeg``) is ``sigma``; no stopping tolerances are set, so
   nlopt runs until its trust region cannot shrink further (``ROUNDOFF_LIMITED``);
-* restarts: when nlopt finishes, a fresh nlopt run starts from the best point of the
-  finished run with the initial step ``sigma`` again, so that a run can spend its whole
-  budget (on a noisy objective or a second basin the restart may still improve); after
-  ``max_restarts`` restarts (default unlimited) :meth:`BOBYQA.stop` gives nlopt's reason;
+* restarts: one :class:`BOBYQA` is one nlopt run.  When nlopt finishes,
+  :meth:`BOBYQA.converged` says so and the restart wrapper every restartable optimiser
+  shares (:class:`more.restarts.Restarts`, registered as ``bobyqa``) starts a fresh run
+  from the best point of the finished one with the initial step ``sigma`` again
+  (:meth:`BOBYQA.restarted`; one point per ask, so nothing grows), so that a run can spend
+  its whole budget (on a noisy objective or a second basin the restart may still improve);
+  after ``max_restarts`` restarts (default unlimited) :meth:`BOBYQA.stop` gives nlopt's
+  reason;
 * ``bounds``: none by default (nlopt's BOBYQA accepts an unbounded problem);
   ``lower``/``upper`` (a number or one per coordinate) make it bound-constrained;
 * ``mean`` is the best point of the current nlopt run, which is BOBYQA's trust-region
@@ -27,12 +31,19 @@ Conventions of the bridge:
   is the root mean square distance of the current run's last ``2 dim + 1`` points
   (the size of BOBYQA's interpolation set) from the centre, a measure that follows the
   radius; ``sigma`` before the first value comes back;
-* ``seed`` is accepted for the contract and unused: BOBYQA is deterministic, so on a
-  noise-free objective every seed gives the same run.
+* ``seed`` is checked and otherwise unused: BOBYQA is deterministic, so on a noise-free
+  objective every seed gives the same run;
+* the worker thread: nlopt's loop is C code that calls back into Python, so a thread
+  parked in that callback when the interpreter exits is killed inside C++ frames, which
+  aborts the process (``FATAL: exception not rethrown``, issue 23).  :meth:`BOBYQA.close`
+  therefore ends the run (the callback raises, nlopt unwinds and returns) and *joins* the
+  thread, and every run still alive at exit is closed the same way (``atexit``), as is
+  one whose optimiser is collected.
 """
 
 from __future__ import annotations
 
+import atexit
 import math
 import queue
 import threading
@@ -43,7 +54,7 @@ from typing import Any
 import nlopt
 import numpy as np
 
-from more._validate import finite_array, restart_limit, start_distribution
+from more._validate import check_asked, finite_array, seed_generator, start_distribution
 
 _RESULTS = {
     nlopt.SUCCESS: "SUCCESS",
@@ -66,6 +77,9 @@ class _NloptRun:
     when nlopt returns it puts ``("done", reason)`` (or ``("error", text)``) and ends.
     """
 
+    JOIN_TIMEOUT = 10.0
+    """Seconds :meth:`close` waits for nlopt to unwind (it returns at its next callback)."""
+
     def __init__(self, opt: nlopt.opt, x0: np.ndarray) -> None:
         self.points: queue.Queue = queue.Queue()
         self.values: queue.Queue = queue.Queue()
@@ -73,6 +87,7 @@ class _NloptRun:
         self._thread = threading.Thread(
             target=self._main, args=(opt, x0), name="bobyqa-nlopt", daemon=True
         )
+        _LIVE_RUNS.add(self)
         self._thread.start()
 
     def _objective(self, x: np.ndarray, grad: np.ndarray) -> float:
@@ -95,9 +110,22 @@ class _NloptRun:
         self.points.put(message)
 
     def close(self) -> None:
-        """End the thread if it waits for a value (idempotent)."""
+        """End the thread and wait until it has (idempotent; module doc, "worker thread")."""
+        _LIVE_RUNS.discard(self)
         if self._thread.is_alive():
             self.values.put(None)
+            if threading.current_thread() is not self._thread:
+                self._thread.join(self.JOIN_TIMEOUT)
+
+
+_LIVE_RUNS: weakref.WeakSet[_NloptRun] = weakref.WeakSet()
+"""Runs whose thread may still wait in nlopt's callback (closed at interpreter exit)."""
+
+
+@atexit.register
+def _close_live_runs() -> None:
+    for run in list(_LIVE_RUNS):
+        run.close()
 
 
 def _bounds(value: Any, name: str, dim: int, default: float) -> np.ndarray:
@@ -131,14 +159,14 @@ class BOBYQA:
         dim: int,
         mean: np.ndarray | None = None,
         sigma: float = 1.0,
-        seed: int | None = None,
+        seed: int | np.random.Generator | None = None,
         *,
         lower: float | list[float] | None = None,
         upper: float | list[float] | None = None,
-        max_restarts: int | None = None,
     ) -> None:
         self.dim, x0, self.sigma = start_distribution(dim, mean, sigma)
-        self.seed = seed  # unused: BOBYQA is deterministic
+        seed_generator(seed)  # checked; unused (module doc)
+        self.seed = seed
         self.lower = _bounds(lower, "lower", self.dim, -math.inf)
         self.upper = _bounds(upper, "upper", self.dim, math.inf)
         if np.any(self.lower >= self.upper):
@@ -153,13 +181,12 @@ class BOBYQA:
                 f"mean: expected a point inside the bounds, got {x0[i]} at index {i} "
                 f"outside [{self.lower[i]}, {self.upper[i]}]"
             )
-        self.max_restarts = restart_limit(max_restarts)
-        self.restarts = 0
         self.evaluations = 0
         self.best_return = -math.inf
         self.best_x: np.ndarray | None = None
         self.last_result: str | None = None  # nlopt's reason of the last finished run
         self._stop: str | None = None
+        self._asked = False
         self._centre = x0.copy()
         self._centre_return = -math.inf
         self._recent: deque = deque(maxlen=2 * self.dim + 1)
@@ -187,10 +214,12 @@ class BOBYQA:
         """The next point nlopt wants, shape ``(1, dim)`` (the same one until it is told)."""
         if self._pending is None:
             raise RuntimeError(f"bobyqa: nothing to ask, the search has stopped ({self._stop})")
+        self._asked = True
         return self._pending[None].copy()
 
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
         """The return of the asked point; nlopt then computes its next point."""
+        check_asked(self._asked, "bobyqa")
         X = finite_array(X, "X", (1, self.dim))
         returns = finite_array(returns, "returns", (1,))
         if self._pending is None:
@@ -215,6 +244,21 @@ class BOBYQA:
     def stop(self) -> str | None:
         return self._stop
 
+    def converged(self) -> str | None:
+        """nlopt's run has finished (what :class:`more.restarts.Restarts` asks), or None."""
+        if self._stop is None or not self._stop.startswith("converged: "):
+            return None
+        return self._stop.removeprefix("converged: ")
+
+    def restarted(self, growth: float) -> BOBYQA:
+        """A fresh nlopt run from the best point of this one, initial step ``sigma``
+        (module doc; ``growth`` is unused: BOBYQA takes one point at a time)."""
+        self.close()
+        nxt = BOBYQA(self.dim, self._centre, self.sigma, self.seed,
+                     lower=self.lower, upper=self.upper)
+        nxt.last_result = self.last_result
+        return nxt
+
     def close(self) -> None:
         """End the worker thread now (also done when the optimiser is collected)."""
         _close_holder(self._holder)
@@ -234,7 +278,7 @@ class BOBYQA:
         self._advance()
 
     def _advance(self) -> None:
-        """Wait for nlopt's next point; restart or stop when its run has finished."""
+        """Wait for nlopt's next point; stop when its run has finished."""
         kind, payload = self._run.points.get()
         if kind == "point":
             self._pending = payload
@@ -243,14 +287,7 @@ class BOBYQA:
             self._stop = f"failed: nlopt BOBYQA raised {payload}"
             return
         self.last_result = payload
-        if self.max_restarts is not None and self.restarts >= self.max_restarts:
-            self._stop = (
-                f"converged: nlopt BOBYQA finished ({payload}) after {self.restarts} "
-                f"restart(s), max_restarts={self.max_restarts}"
-            )
-            return
-        self.restarts += 1
-        self._start(self._centre.copy())
+        self._stop = f"converged: nlopt BOBYQA finished ({payload})"
 
 
 def _close_holder(holder: list[_NloptRun | None]) -> None:

@@ -23,15 +23,14 @@ samples at every fit (4.2.1 calls this "theoretically unsound").  Here:
   transition model we only use the update step").  The process noise grows with the
   KL divergence of the step, because the farther the distribution moves the less the
   local quadratic of the old region says about the new one.  (``more-rls`` applies the
-  same map, :meth:`more.rls.RLS._carry_over`, without process noise.)
-* :class:`AdaptiveNoiseKF` (``more-kf-noise``): the measurement noise ``sigma^2`` is
+  same map, :meth:`more.kalman.KalmanState.carry_to`, without process noise.)
+* ``noise_forgetting`` set (``more-kf-noise``, :func:`AdaptiveNoiseKF`): the measurement
+  noise ``sigma^2`` is
   learned from the data by the variational-Bayes adaptive Kalman filter of Sarkka and
   Nummenmaa (2009, "Recursive noise adaptive Kalman filtering by variational Bayesian
-  approximations", IEEE TAC 54(3)), one fixed-point iteration per sample: an
-  inverse-gamma belief ``IG(a, b)`` over ``sigma^2`` (in normalised reward units)
-  with forgetting ``a^- = rho a``, ``b^- = rho b``; ``a = a^- + 1/2``; the Kalman update
-  with ``sigma^2 = b^- / a``; then ``b = b^- + ((y - h m)^2 + h P h^T) / 2`` with the
-  posterior ``m, P``.  The estimate is ``b / a``.  Thesis 6.1 reports that the RLS
+  approximations", IEEE TAC 54(3)), one fixed-point iteration per sample
+  (:class:`more.kalman.NoiseBelief`, in normalised reward units, forgetting ``rho =
+  noise_forgetting``).  Thesis 6.1 reports that the RLS
   surrogate "did not work with ... noisy objective functions": with ``sigma^2`` fixed
   at 1 the filter cannot tell a noisy reward from a curvature it has to follow.  The
   noise belief is kept in normalised reward units and is *not* rescaled when the
@@ -41,22 +40,20 @@ samples at every fit (4.2.1 calls this "theoretically unsound").  Here:
   contracted on a noise-free sphere (the evidence of four samples per iteration could
   not keep up); the forgetting ``rho`` lets the estimate track the ratio instead.
 
-Thesis typos corrected here as in :mod:`more.rls`: eq. 2.8 prints ``P_k^T`` in ``S_k``
-where ``P_k^-`` is meant; the prior model is ``R = -I`` (we maximise).
+The filter itself (eq. 2.8 and its typos corrected) is :class:`more.kalman.KalmanState`,
+shared with :class:`more.rls.RLS`.
 """
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
-from scipy.linalg.blas import dger as _dger
 
-from more._validate import in_unit_interval, non_negative, positive
+from more._validate import non_negative, positive
 from more.features import Quadratic, beta_to_quadratic, quadratic_features
+from more.kalman import KalmanState, NoiseBelief
 from more.pool import SamplePool
-from more.preprocessing import DEFAULT_CLIP, RewardNormalizer, Whitening
-from more.rls import RLS
+from more.preprocessing import Preprocessing, RewardNormalizer, Whitening
+from more.surrogate import Surrogate
 
 
 def whitened_step_kl(old: Whitening, new: Whitening) -> float:
@@ -72,110 +69,78 @@ def whitened_step_kl(old: Whitening, new: Whitening) -> float:
     return max(0.0, 0.5 * (float(np.sum(A * A)) + float(b @ b) - len(b) - 2.0 * logdet))
 
 
-class KF(RLS):
-    """Pool-free Kalman filter over the quadratic's coefficients, with a prediction step."""
+class KF(Surrogate):
+    """Pool-free Kalman filter over the quadratic's coefficients, with a prediction step.
 
-    name = "kf"
+    ``noise_forgetting`` None: the measurement noise is ``noise_var`` (``more-kf``); a
+    number in (0, 1]: it is learned, starting from ``noise_prior_count`` pseudo-samples of
+    ``noise_var`` (``more-kf-noise``; module doc).
+    """
 
     def __init__(
         self,
+        preprocessing: Preprocessing | None = None,
         *,
         drift: float = 1e-3,
         kl_noise: float = 0.1,
         noise_var: float = 1.0,
         prior_var: float = 1.0,
-        whiten: bool = True,
-        normalize: bool = True,
-        reward_transform: str = "standardize",
-        reward_clip: float = DEFAULT_CLIP,
-    ) -> None:
-        super().__init__(
-            drift=drift,
-            noise_var=noise_var,
-            prior_var=prior_var,
-            use_pool=False,
-            carry_state=True,
-            whiten=whiten,
-            normalize=normalize,
-            reward_transform=reward_transform,
-            reward_clip=reward_clip,
-        )
-        self.kl_noise = non_negative(kl_noise, "kl_noise")
-        self.last_step_kl = 0.0
-
-    def predict(self, wh: Whitening, norm: RewardNormalizer) -> None:
-        """Prediction step (eq. 2.7): exact map to the new coordinates plus KL-scaled noise."""
-        assert self._wh is not None
-        self.last_step_kl = whitened_step_kl(self._wh, wh)
-        self._carry_over(wh, norm)
-        if self.kl_noise > 0.0 and self.last_step_kl > 0.0:
-            self.P[np.diag_indices_from(self.P)] += self.kl_noise * self.last_step_kl
-
-    def fit(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray) -> Quadratic:
-        Z, y, wh, norm = self._preprocess(pool, mean, cov)
-        if self.m is None:
-            self.m, self.P = self.prior(pool.dim)
-        else:
-            self.predict(wh, norm)
-        rows = np.flatnonzero(np.asarray(pool.counts) == 0)  # each sample enters once
-        self.update(quadratic_features(Z[rows]), y[rows], np.full(len(rows), self.drift))
-        self._wh, self._norm = wh, norm
-        return self._to_original(beta_to_quadratic(self.m, pool.dim), wh, norm)
-
-
-class AdaptiveNoiseKF(KF):
-    """:class:`KF` whose measurement noise is learned online (variational Bayes, see module)."""
-
-    name = "kf-noise"
-
-    def __init__(
-        self,
-        *,
-        noise_forgetting: float = 0.99,
+        noise_forgetting: float | None = None,
         noise_prior_count: float = 2.0,
-        **kf_options,
     ) -> None:
-        super().__init__(**kf_options)
-        self.noise_forgetting = in_unit_interval(noise_forgetting, "noise_forgetting")
-        if self.noise_forgetting == 0.0:
-            raise ValueError("noise_forgetting: expected a number in (0, 1], got 0")
-        self.noise_prior_count = positive(noise_prior_count, "noise_prior_count")
-        self.noise_a = 0.5 * self.noise_prior_count
-        self.noise_b = self.noise_a * self.noise_var
+        super().__init__(preprocessing)
+        self.drift = non_negative(drift, "drift")
+        self.kl_noise = non_negative(kl_noise, "kl_noise")
+        self.noise_var = positive(noise_var, "noise_var")
+        self.prior_var = positive(prior_var, "prior_var")
+        self.noise = (None if noise_forgetting is None
+                      else NoiseBelief(noise_forgetting, noise_prior_count, self.noise_var))
+        self.name = "kf" if self.noise is None else "kf-noise"
+        self.state = KalmanState()
+        self.last_step_kl = 0.0
 
     @property
     def noise_estimate(self) -> float:
-        """``b / a``: the learned measurement-noise variance (normalised reward units)."""
-        return self.noise_b / self.noise_a
+        """The measurement-noise variance the filter uses (normalised reward units)."""
+        return self.noise_var if self.noise is None else self.noise.estimate
+
+    def min_samples(self, dim: int) -> int:
+        return 1
 
     def reset(self) -> None:
-        super().reset()
-        self.noise_a = 0.5 * self.noise_prior_count
-        self.noise_b = self.noise_a * self.noise_var
+        """Forget the belief (and the learned noise); the next fit starts from the prior."""
+        self.state.clear()
+        if self.noise is not None:
+            self.noise.reset()
 
-    def update(self, H: np.ndarray, y: np.ndarray, q: np.ndarray) -> None:
-        """Alg. 1 with the VB noise update of Sarkka and Nummenmaa (2009) per sample."""
-        m, rho = self.m, self.noise_forgetting
-        a, b = self.noise_a, self.noise_b
-        P = np.ascontiguousarray(self.P)
-        Pt = P.T
-        diag = np.diag_indices_from(P)
-        for h, yn, qn in zip(H, y, q, strict=True):
-            if qn > 0.0:
-                P[diag] += qn
-            a_pred, b_pred = rho * a, rho * b
-            a = a_pred + 0.5
-            s2 = max(b_pred / a, 1e-300)
-            Ph = P @ h
-            hPh = float(h @ Ph)
-            S = hPh + s2
-            v = yn - float(h @ m)
-            K = Ph / S
-            m += K * v
-            _dger(-1.0, Ph, K, a=Pt, overwrite_a=True)
-            # posterior residual y - h m = v s2 / S and h P h^T = hPh s2 / S
-            b = b_pred + 0.5 * ((v * s2 / S) ** 2 + hPh * s2 / S)
-        self.P = 0.5 * (P + P.T)
-        self.noise_a, self.noise_b = a, b
-        if not math.isfinite(b):
-            raise FloatingPointError("kf-noise: non-finite noise estimate")
+    def predict(self, wh: Whitening, norm: RewardNormalizer) -> None:
+        """Prediction step (eq. 2.7): exact map to the new coordinates plus KL-scaled noise."""
+        state = self.state
+        assert state.wh is not None
+        self.last_step_kl = whitened_step_kl(state.wh, wh)
+        state.carry_to(wh, norm)
+        if self.kl_noise > 0.0 and self.last_step_kl > 0.0:
+            state.P[np.diag_indices_from(state.P)] += self.kl_noise * self.last_step_kl
+
+    def fit(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray) -> Quadratic:
+        Z, y, wh, norm = self.preprocessing.apply(pool, mean, cov)
+        state = self.state
+        if state.empty:
+            state.start(pool.dim, self.prior_var)
+        else:
+            self.predict(wh, norm)
+        rows = np.flatnonzero(np.asarray(pool.counts) == 0)  # each sample enters once
+        state.update(quadratic_features(Z[rows]), y[rows], self.drift, self.noise_var,
+                     self.noise)
+        state.wh, state.norm = wh, norm
+        return self.preprocessing.to_original(beta_to_quadratic(state.m, pool.dim), wh, norm)
+
+
+def AdaptiveNoiseKF(  # noqa: N802 - a constructor by name: more-kf-noise's surrogate
+    preprocessing: Preprocessing | None = None,
+    *,
+    noise_forgetting: float = 0.99,
+    **options: float,
+) -> KF:
+    """:class:`KF` whose measurement noise is learned online (variational Bayes, module doc)."""
+    return KF(preprocessing, noise_forgetting=noise_forgetting, **options)

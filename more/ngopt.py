@@ -39,7 +39,7 @@ from typing import Any
 
 import numpy as np
 
-from more._validate import finite_array, integer, start_distribution
+from more._validate import check_asked, finite_array, integer, seed_generator, start_distribution
 from more.bobyqa import recent_spread
 
 INSTALL_HINT = "pip install reach-bench[nevergrad]"
@@ -78,7 +78,7 @@ class NGOpt:
         dim: int,
         mean: np.ndarray | None = None,
         sigma: float = 1.0,
-        seed: int | None = None,
+        seed: int | np.random.Generator | None = None,
         *,
         budget: int | None = None,
         samples: int = 1,
@@ -87,7 +87,8 @@ class NGOpt:
         self.budget = 1000 * self.dim if budget is None else integer(budget, "budget")
         self.samples = integer(samples, "samples")
         ng = _import_nevergrad()
-        self.rng = np.random.default_rng(seed)
+        self.rng = seed_generator(seed)
+        self._asked = False
         param = ng.p.Array(init=np.array(x0, dtype=np.float64)).set_mutation(sigma=self.sigma)
         param.random_state = np.random.RandomState(int(self.rng.integers(2**31 - 1)))
         self._ng = ng.optimizers.NGOpt(
@@ -119,6 +120,7 @@ class NGOpt:
 
     def ask(self) -> np.ndarray:
         """``samples`` new candidates ``(samples, dim)``; asked again untold, the same ones."""
+        self._asked = True
         if not self._pending:
             self._pending = [self._ng.ask() for _ in range(self.samples)]
             for c in self._pending:
@@ -127,6 +129,7 @@ class NGOpt:
 
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
         """Returns of the asked candidates; other points are told as nevergrad's 'not asked'."""
+        check_asked(self._asked, "ngopt")
         X = finite_array(X, "X", (None, self.dim))
         returns = finite_array(returns, "returns", (X.shape[0],))
         asked = {np.array(c.value, dtype=np.float64).tobytes(): c for c in self._pending}

@@ -6,7 +6,7 @@ fitted to normalised rewards maps back to the (warped) reward scale through the 
 part of the normalisation (:meth:`RewardNormalizer.model_to_original`; exact for plain
 standardisation).
 
-Reward transform (``reward_transform``, default ``"robust"`` in :mod:`more.registry`).
+Reward transform (``reward_transform``, default ``"robust"``, :class:`Preprocessing`).
 Thesis 2.6 names the "high range of objective values, and sharp bumps in reward from
 penalties (e.g. collisions)" as the key difficulty.  On the via-point task returns span
 -7e5 (arm at rest) to about -1, and a collision costs 1e4: after plain standardisation a
@@ -14,8 +14,13 @@ few penalised samples carry almost all the variance of the pool, the least-squar
 quadratic fits *them*, and the bulk of the samples, where the optimum is, has a spread
 of ~0.01 in normalised units.  The ``"robust"`` transform compresses the bad tail
 logarithmically (:func:`soft_clip` below the pool's median minus ``clip`` robust
-standard deviations) and then standardises.  Measurements are in
-:func:`more.registry._reward_defaults` and the :mod:`more.registry` docstring.
+standard deviations) and then standardises.  5 robust deviations
+(:data:`DEFAULT_CLIP`) is the smallest clip that left Rosenbrock unchanged
+(``docs/lab/more-tuning.md``, "Registry defaults").
+
+:class:`Preprocessing` is what a surrogate takes: the two transformations with their
+options, applied to a pool (:meth:`Preprocessing.apply`) and undone on a fitted model
+(:meth:`Preprocessing.to_original`).
 """
 
 from __future__ import annotations
@@ -24,7 +29,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from more._validate import positive
 from more.features import Quadratic
+from more.pool import SamplePool
 
 
 @dataclass(frozen=True)
@@ -93,10 +100,10 @@ class Whitening:
         return float(np.linalg.slogdet(self.W_inv)[1])
 
 
-REWARD_TRANSFORMS = ("standardize", "robust", "rank")
+REWARD_TRANSFORMS = ("standardize", "robust")
 """Names of the reward preprocessings of :meth:`RewardNormalizer.fit` (``method``)."""
 
-DEFAULT_CLIP = 3.0
+DEFAULT_CLIP = 5.0
 """Where the ``"robust"`` transform starts compressing, in robust standard deviations."""
 
 
@@ -118,15 +125,6 @@ def soft_clip_inverse(v: np.ndarray, c: float) -> np.ndarray:
     return np.where(v >= -c, v, -c - np.expm1(np.maximum(-c - v, 0.0)))
 
 
-def _normal_scores(y: np.ndarray) -> np.ndarray:
-    """Blom normal scores of the (average) ranks of ``y``: ``Phi^-1((r - 3/8) / (n + 1/4))``."""
-    from scipy.special import ndtri
-    from scipy.stats import rankdata
-
-    n = len(y)
-    return ndtri((rankdata(y) - 0.375) / (n + 0.25))
-
-
 @dataclass(frozen=True)
 class RewardNormalizer:
     """Reward preprocessing ``y_n = (w(y) - offset) / scale`` (thesis 2.6, "normalization").
@@ -145,9 +143,6 @@ class RewardNormalizer:
       are compressed, so a penalty of 1e4 counts like ``clip + log(1e4 / spread)``
       robust deviations and a handful of them no longer dominates the least-squares fit
       of a quadratic; the upper tail (the samples we climb towards) is untouched.
-    * ``"rank"``: ``w`` maps the pool's rewards to ``center + spread * z`` with ``z`` the
-      normal scores of their ranks (ties averaged), linear in between and beyond (end
-      slopes).
 
     Every ``w`` is strictly increasing on distinct rewards and invertible
     (:meth:`inverse`).  ``RewardNormalizer.identity()`` leaves rewards unchanged.
@@ -163,7 +158,6 @@ class RewardNormalizer:
     center: float = 0.0
     spread: float = 1.0
     clip: float = DEFAULT_CLIP
-    knots: tuple[np.ndarray, np.ndarray] | None = None  # rank: (sorted rewards, warped)
 
     @staticmethod
     def _moments(v: np.ndarray) -> tuple[float, float]:
@@ -173,9 +167,7 @@ class RewardNormalizer:
         return float(np.mean(v)), scale
 
     @classmethod
-    def fit(
-        cls, y: np.ndarray, method: str = "standardize", clip: float = DEFAULT_CLIP
-    ) -> RewardNormalizer:
+    def fit(cls, y: np.ndarray, method: str, clip: float = DEFAULT_CLIP) -> RewardNormalizer:
         """The transform ``method`` fitted to the (pool's) rewards ``y``."""
         y = np.asarray(y, dtype=np.float64)
         if method == "standardize":
@@ -189,36 +181,19 @@ class RewardNormalizer:
         if not np.isfinite(spread) or spread <= 1e-300:
             spread = cls._moments(y)[1]
         base = cls(0.0, 1.0, method, float(q50), spread, float(clip))
-        if method == "rank":
-            ys, inv = np.unique(y, return_inverse=True)
-            z = np.bincount(inv, _normal_scores(y)) / np.bincount(inv)  # ties share a score
-            base = cls(0.0, 1.0, method, float(q50), spread, float(clip), (ys, q50 + spread * z))
         offset, scale = cls._moments(base.warp(y))
-        return cls(offset, scale, method, base.center, spread, float(clip), base.knots)
+        return cls(offset, scale, method, base.center, spread, float(clip))
 
     @classmethod
     def identity(cls) -> RewardNormalizer:
         """No normalisation."""
         return cls(0.0, 1.0)
 
-    @staticmethod
-    def _interp(x: np.ndarray, xs: np.ndarray, vs: np.ndarray) -> np.ndarray:
-        """Piecewise-linear through ``(xs, vs)``, extrapolated with the end slopes."""
-        if len(xs) == 1:
-            return x - xs[0] + vs[0]
-        out = np.interp(x, xs, vs)
-        lo = (vs[1] - vs[0]) / (xs[1] - xs[0])
-        hi = (vs[-1] - vs[-2]) / (xs[-1] - xs[-2])
-        out = np.where(x < xs[0], vs[0] + lo * (x - xs[0]), out)
-        return np.where(x > xs[-1], vs[-1] + hi * (x - xs[-1]), out)
-
     def warp(self, y: np.ndarray) -> np.ndarray:
         """The monotone warp ``w`` (reward units)."""
         y = np.asarray(y, dtype=np.float64)
         if self.method == "robust":
             return self.center + self.spread * soft_clip((y - self.center) / self.spread, self.clip)
-        if self.method == "rank":
-            return self._interp(y, *self.knots)
         return y
 
     def unwarp(self, w: np.ndarray) -> np.ndarray:
@@ -227,9 +202,6 @@ class RewardNormalizer:
         if self.method == "robust":
             u = soft_clip_inverse((w - self.center) / self.spread, self.clip)
             return self.center + self.spread * u
-        if self.method == "rank":
-            ys, ws = self.knots
-            return self._interp(w, ws, ys)
         return w
 
     def transform(self, y: np.ndarray) -> np.ndarray:
@@ -247,3 +219,52 @@ class RewardNormalizer:
         """
         R, r, r0 = model
         return Quadratic(self.scale * R, self.scale * r, self.scale * r0 + self.offset)
+
+
+class Preprocessing:
+    """The data preprocessing a surrogate fits on (thesis 2.6): whitening and normalisation.
+
+    ``whiten``: samples in the whitened coordinates ``z = W (x - mu)`` of the current search
+    distribution (thesis 2.6.1, 4.2.2; otherwise the original coordinates); ``normalize``:
+    rewards through :class:`RewardNormalizer` with ``reward_transform`` (``"robust"``:
+    the bad tail compressed beyond ``reward_clip`` robust standard deviations, then
+    standardised; ``"standardize"``: standardised only) fitted to the pool.
+    """
+
+    def __init__(
+        self,
+        whiten: bool = True,
+        normalize: bool = True,
+        reward_transform: str = "robust",
+        reward_clip: float = DEFAULT_CLIP,
+    ) -> None:
+        self.whiten = bool(whiten)
+        self.normalize = bool(normalize)
+        if reward_transform not in REWARD_TRANSFORMS:
+            raise ValueError(
+                f"reward_transform: expected one of {', '.join(REWARD_TRANSFORMS)}, "
+                f"got {reward_transform!r}"
+            )
+        self.reward_transform = reward_transform
+        self.reward_clip = positive(reward_clip, "reward_clip")
+
+    def apply(
+        self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, Whitening, RewardNormalizer]:
+        """Whitened samples, normalised rewards and the two (invertible) transformations."""
+        d = pool.dim
+        if self.whiten:
+            wh = Whitening.from_distribution(mean, cov)
+        else:
+            wh = Whitening(np.zeros(d), np.eye(d), np.eye(d), "none")
+        norm = (
+            RewardNormalizer.fit(pool.y, self.reward_transform, self.reward_clip)
+            if self.normalize
+            else RewardNormalizer.identity()
+        )
+        return wh.transform(pool.X), norm.transform(pool.y), wh, norm
+
+    @staticmethod
+    def to_original(model_z: Quadratic, wh: Whitening, norm: RewardNormalizer) -> Quadratic:
+        """A model of normalised rewards in whitened coordinates -> original ones."""
+        return norm.model_to_original(wh.model_to_original(model_z))

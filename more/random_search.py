@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 
-from more._validate import finite_array, integer, start_distribution
+from more._validate import check_asked, finite_array, integer, seed_generator, start_distribution
 from more.core import default_samples
 
 
@@ -18,13 +18,14 @@ class RandomSearch:
         dim: int,
         mean: np.ndarray | None = None,
         sigma: float = 1.0,
-        seed: int | None = None,
+        seed: int | np.random.Generator | None = None,
         *,
         samples: int | None = None,
     ) -> None:
         self.dim, self._mean, self.sigma = start_distribution(dim, mean, sigma)
         self.samples = default_samples(self.dim) if samples is None else integer(samples, "samples")
-        self.rng = np.random.default_rng(seed)
+        self.rng = seed_generator(seed)
+        self._asked = False
         self.evaluations = 0
         self.best_return = -math.inf
         self.best_x: np.ndarray | None = None
@@ -38,9 +39,11 @@ class RandomSearch:
         return self.sigma**2 * np.eye(self.dim)
 
     def ask(self) -> np.ndarray:
+        self._asked = True
         return self._mean + self.sigma * self.rng.standard_normal((self.samples, self.dim))
 
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
+        check_asked(self._asked, "random")
         X = finite_array(X, "X", (None, self.dim))
         returns = finite_array(returns, "returns", (X.shape[0],))
         self.evaluations += len(returns)

@@ -1,76 +1,37 @@
 """Named optimisers: ``make_optimizer(name, dim=..., mean=..., sigma=..., seed=..., **options)``.
 
-Default hyperparameters (``d`` = dimension, ``D = 1 + d + d(d+1)/2``,
-``N = 4 + floor(3 ln d)``); every one can be overridden through ``**options``:
+Every optimiser, built-in or plug-in, is an :class:`OptimizerSpec`; its options are read
+from signatures, so that an option, its type and its default live in one place:
 
-=============  ==========================================================================
-name           defaults
-=============  ==========================================================================
-``more-rls``   samples n = max(4, ceil(d/2)), pool_size 5 n, epsilon 0.3,
-               schedule (every MORE variant): entropy_schedule "path", path_damp 4,
-               gamma 1 - 0.015/d; min_std 1e-10 sigma; IPOP restarts on convergence
-               (every MORE variant): tol_fun 1e-12, max_restarts unlimited,
-               restart_growth 1.5 (:mod:`more.core`); evaluate_mean (every MORE
-               variant but more-kf-noise: the mean is the first candidate of each batch);
-               RLS: drift 1e-4, noise_var 1.0, prior_var 1.0, age_weight 0,
-               use_pool True, carry_state True, whiten, normalize (robust, clip 5)
-``more-ls``    samples N, pool_size ceil(1.5 D), epsilon 0.5, the schedule;
-               LS: ridge 1e-6, whiten, normalize (robust, clip 5)
-``more-blr``   samples N, pool_size max(ceil(1.5 D), 10 N), epsilon 0.5, the schedule;
-               BLR: projection_dim d, n_projections 1, prior_precision 1e-3,
-               noise_var 0.1 (see ``_blr_defaults`` for why not the original p = d/3),
-               normalize (robust, clip 5)
-``more-blr-``  more-blr with the published surrogate: projection_dim ceil(d/3),
-``published``  n_projections 30 (evidence-weighted average; Abdolmaleki et al. 2015)
-``more-kf``    as more-rls but pool_size n (the batch: every sample enters the filter
-               once), KF: drift 1e-3, kl_noise 0.1 (prediction step), noise_var 1.0
-``more-kf-``   more-kf, measurement noise learned (VB): noise_forgetting 0.99,
-``noise``      noise_prior_count 2, evaluate_mean False (:mod:`more.kf`; measurements
-               docs/more-tuning.md)
-``cmaes``      population_size N (cmaes.CMA default); IPOP restarts (max_restarts
-               unlimited, restart_growth 2; :mod:`more.cma`)
-``lq-cmaes``   pycma's lq-CMA-ES (Hansen 2019): popsize N, 1 to a few points per ask, no
-               restarts of its own (stop() gives pycma's conditions); :mod:`more.lq_cmaes`
-``random``     samples N
-``bobyqa``     nlopt's BOBYQA (Powell 2009), one point per ask, initial step sigma,
-               restarts from the best point when nlopt finishes (max_restarts unlimited),
-               no bounds (lower/upper optional); :mod:`more.bobyqa`
-``ngopt``      nevergrad's NGOpt portfolio, samples 1 per ask, budget: the run's budget
-               where the caller gives it (``make_optimizer(budget=...)``), else 1000 d;
-               optional extra ``reach-bench[nevergrad]``; :mod:`more.ngopt`
-=============  ==========================================================================
+* a built-in optimiser is a class (``more.cma.CMAES``, ``more.bobyqa.BOBYQA``, ...) whose
+  keyword parameters are its options; one that reports convergence is wrapped in the one
+  restart wrapper (:class:`more.restarts.Restarts`, IPOP), whose ``max_restarts`` and
+  ``restart_growth`` join its options (:func:`restartable`);
+* a MORE variant (:func:`more_variant`) is :class:`more.core.MORE` with a surrogate class
+  and the path entropy schedule, in the restart wrapper: its options are the keyword
+  parameters of ``MORE``, :class:`more.schedules.PathSchedule`,
+  :class:`more.preprocessing.Preprocessing`, the surrogate and ``Restarts``, with their
+  defaults; what a variant departs from them with (a dimension-scaled batch, a smaller KL
+  bound) it declares where it is registered, in :data:`OPTIMIZERS`, with the reason.
+
+``python -m suite.cli optimizers`` (or :func:`describe`) prints the options and defaults
+of every name.  Adding an optimiser is one module and one entry here; adding a surrogate
+is a :class:`more.surrogate.Surrogate` subclass and one :func:`more_variant` line.
 
 Besides these names, ``make_optimizer`` takes plug-ins (``docs/plugins.md``): a
 ``"module:factory"`` string, or the name of an entry point of the group
 ``reach_bench.optimizers`` (:data:`ENTRY_POINT_GROUP`) of an installed distribution.
 The factory is called as ``factory(dim=..., mean=..., sigma=..., seed=..., **options)``
-(or it is an :class:`OptimizerSpec`); its option names come from its signature, their
-types from its annotations, and what it returns must keep the optimiser contract
-(:func:`check_contract`, applied to the built-ins too).  A built-in name wins over an
-entry point of the same name.
+(or it is an :class:`OptimizerSpec`); its option names come from its signature
+(:func:`spec_from_factory`, the same reading as the built-ins'), their types from its
+annotations, and what it returns must keep the optimiser contract (:func:`check_contract`,
+applied to the built-ins too).  A built-in name wins over an entry point of the same name.
 
 Options are checked before anything is built (:func:`check_optimizer`): unknown names
 (with close matches), ``dim``/``mean``/``sigma``/``seed`` given as options (they are
-make_optimizer's own arguments) and values of the wrong type (:data:`OPTION_TYPES`).
-
-The entropy schedule, the same for every MORE variant (:func:`schedule_defaults`), so that
-the surrogate is what differs between their rows: ``entropy_schedule="path"``
-(:mod:`more.core`): the thesis's relative bound ``beta = H(q) - (1 - gamma) (H(q) - H0)``
-(2.4.1) corrected by CSA's evolution-path rule written as an entropy target, which raises
-the bound while successive mean steps agree (a valley: the stall of the thesis schedule)
-and lowers it when the mean stands still (an optimum).  ``path_damp = 4`` and ``gamma = 1
-- 0.015 / d`` were chosen on tuning seeds and checked on others (``docs/more-tuning.md``);
-``entropy_schedule="thesis", gamma=1 - 0.0075/d, step_ref=0.1`` restores the former
-defaults of more-rls and more-blr (more-ls had no ``step_ref``).  The path bound's
-model-validity term (``validity_gain``, :mod:`more.core`) is off: it helped on the
-noise-free tasks and failed on the noisy ones (``docs/more-tuning.md``).
-
-Reward normalisation (``reward_transform="robust"``, ``reward_clip=5``; all MORE
-variants; :func:`_reward_defaults`, :class:`more.preprocessing.RewardNormalizer`): the
-pool's rewards more than 5 robust standard deviations below its median are compressed
-logarithmically, then standardised; ``reward_transform="standardize"`` restores the
-plain standardisation. The measurements behind every default here are in
-``docs/more-tuning.md`` ("Registry defaults").
+make_optimizer's own arguments) and values of the wrong type (:data:`KINDS`).  The
+measurements behind the defaults are in ``docs/lab/more-tuning.md``; options measured and
+removed are listed in ``docs/lab/removed-options.md``.
 """
 
 from __future__ import annotations
@@ -83,23 +44,27 @@ import inspect
 import math
 import typing
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 import numpy as np
 
-from more._validate import check_options, integer, unknown_name
+from more._validate import check_options, integer, is_number, positive, seed_generator
+from more._validate import unknown_name
 from more.blr import BLR, default_projection_dim
 from more.bobyqa import BOBYQA
 from more.cma import CMAES
 from more.core import MORE, default_samples
 from more.features import n_features
-from more.kf import KF, AdaptiveNoiseKF
+from more.kf import KF
 from more.lq_cmaes import LQ_CMAES_OPTIONS, LQ_CMAES_TYPES, lq_cmaes
 from more.ls import LS
 from more.ngopt import NGOpt
+from more.preprocessing import Preprocessing
 from more.random_search import RandomSearch
+from more.restarts import Restarts
 from more.rls import RLS
+from more.schedules import PathSchedule
 
 
 class Optimizer(Protocol):
@@ -113,83 +78,6 @@ class Optimizer(Protocol):
     @property
     def cov(self) -> np.ndarray: ...
 
-
-MORE_OPTIONS = (
-    "samples",
-    "pool_size",
-    "epsilon",
-    "gamma",
-    "entropy_loss",
-    "step_ref",
-    "max_boost",
-    "min_std",
-    "warm_start",
-    "tol_std",
-    "tol_fun",
-    "max_restarts",
-    "restart_growth",
-    "evaluate_mean",
-    "max_failures",
-    "entropy_schedule",
-    "path_c",
-    "path_damp",
-    "validity_gain",
-    "validity_target",
-    "mirrored",
-)
-SURROGATE_OPTIONS = {
-    "rls": (
-        "drift",
-        "noise_var",
-        "prior_var",
-        "age_weight",
-        "use_pool",
-        "carry_state",
-        "whiten",
-        "normalize",
-        "reward_transform",
-        "reward_clip",
-        "locality",
-    ),
-    "ls": ("ridge", "whiten", "normalize", "reward_transform", "reward_clip", "locality"),
-    "blr": (
-        "projection_dim",
-        "n_projections",
-        "prior_precision",
-        "noise_var",
-        "whiten",
-        "normalize",
-        "reward_transform",
-        "reward_clip",
-    ),
-}
-_KF_OPTIONS = ("drift", "kl_noise", "noise_var", "prior_var", "whiten", "normalize")
-SURROGATE_OPTIONS["kf"] = (*_KF_OPTIONS, "reward_transform", "reward_clip")
-SURROGATE_OPTIONS["kf-noise"] = (*SURROGATE_OPTIONS["kf"], "noise_forgetting", "noise_prior_count")
-
-OPTION_TYPES: dict[str, str] = {
-    # MORE (more.core.MORE)
-    "samples": "int?", "pool_size": "int?", "epsilon": "float", "gamma": "float?",
-    "entropy_loss": "float?", "step_ref": "float?", "max_boost": "float", "min_std": "float?",
-    "warm_start": "int?", "tol_std": "float?", "tol_fun": "float", "restart_growth": "float",
-    "evaluate_mean": "bool",
-    "max_failures": "int",
-    "entropy_schedule": "str", "path_c": "float?", "path_damp": "float?",
-    "validity_gain": "float", "validity_target": "float", "mirrored": "bool",
-    # surrogates (more.rls, more.ls, more.blr, more.kf)
-    "drift": "float", "noise_var": "float", "prior_var": "float", "age_weight": "float",
-    "use_pool": "bool", "carry_state": "bool", "whiten": "bool", "normalize": "bool",
-    "reward_transform": "str", "reward_clip": "float", "ridge": "float",
-    "projection_dim": "int?", "n_projections": "int", "prior_precision": "float",
-    "kl_noise": "float", "locality": "bandwidth?", "noise_forgetting": "float",
-    "noise_prior_count": "float",
-    # cmaes, bobyqa, ngopt
-    "population_size": "int?", "lower": "bounds?", "upper": "bounds?",
-    "max_restarts": "int?", "budget": "int?",
-}  # fmt: skip
-"""The type of every built-in option: ``int``, ``float``, ``bool``, ``str`` or ``bounds`` (a
-number or a list of numbers); ``?`` also allows None.  An int is a float; an integral float
-is an int (as :func:`more._validate.integer` takes it); a bool is neither."""
 
 RESERVED_OPTIONS = {
     "dim": "the objective's dimension",
@@ -208,10 +96,12 @@ class OptimizerSpec:
     """A registered optimiser: its factory, its option names and its dimension-scaled defaults.
 
     ``options`` None: any option name (a plug-in factory that takes ``**kwargs``);
-    ``types``: option -> kind as in :data:`OPTION_TYPES` (None: that table; options not
-    listed are not checked);
-    ``requires``: the module an optional extra provides (``ngopt``: nevergrad), for
-    :func:`is_available`; ``takes_budget``: ``build`` gets the run's budget as ``budget``.
+    ``defaults``: the departures of this name from its parts' signature defaults, for a
+    dimension (``{}`` for most); ``types``: option -> kind as in :data:`KINDS` (options not
+    listed are not checked); ``signature_defaults``: option -> the default its signature
+    gives (for :func:`describe`); ``requires``: the module an optional extra provides
+    (``ngopt``: nevergrad), for :func:`is_available`; ``takes_budget``: ``build`` gets the
+    run's budget as ``budget``.
     """
 
     name: str
@@ -222,283 +112,33 @@ class OptimizerSpec:
     types: Mapping[str, str] | None = None
     requires: str | None = None
     takes_budget: bool = False
-
-
-def _more_builder(kind: str) -> Callable[..., Optimizer]:
-    surrogate_cls = {"rls": RLS, "ls": LS, "blr": BLR, "kf": KF, "kf-noise": AdaptiveNoiseKF}[kind]
-
-    def build(dim, mean, sigma, seed, **opts) -> MORE:
-        sur_opts = {k: opts.pop(k) for k in list(opts) if k in SURROGATE_OPTIONS[kind]}
-        if kind == "blr":
-            # the projections get their own stream, derived from the one seed
-            child = None if seed is None else np.random.SeedSequence(seed).spawn(1)[0]
-            sur_opts["seed"] = None if child is None else np.random.default_rng(child)
-        return MORE(dim, mean, sigma, seed, surrogate=surrogate_cls(**sur_opts), **opts)
-
-    return build
-
-
-def default_gamma(d: int) -> float:
-    """Entropy-bound fraction ``gamma = 1 - 0.015 / d``.
-
-    Each update may remove ``(1 - gamma) (H(q) - H0)`` nats before the path correction, so
-    the per-dimension shrink rate of the standard deviations does not grow with ``d`` while
-    the number of iterations a search needs does; ``gamma`` must approach 1 as ``d`` grows.
-    The pace is twice the former 0.0075 / d: the path term now stops the shrink in a valley,
-    which the faster pace alone did not (``docs/more-tuning.md``).
-    """
-    return 1.0 - 0.015 / d
-
-
-DEFAULT_PATH_DAMP = 4.0
-"""Damping of the path schedule's correction (:class:`more.core.MORE`'s ``path_damp``)."""
-
-
-DEFAULT_RESTART_GROWTH = 1.5
-"""Batch growth of every MORE variant's IPOP restart (:class:`more.core.MORE`'s
-``restart_growth``).  IPOP (Auger and Hansen 2005) doubles the population; with 1.5 the
-restarted Rosenbrock runs on tuning seeds cost less and none went back to the local
-minimum, with 1 one did (``docs/more-tuning.md``)."""
-
-
-def schedule_defaults(d: int) -> dict[str, Any]:
-    """The entropy schedule, restart rule and sampling every MORE variant shares (module doc).
-
-    ``evaluate_mean``: the first candidate of every batch is the mean, the policy one would
-    deploy, so that the best evaluated sample is never worse than the search's own estimate
-    of the optimum by more than one update; its episode counts against the budget like any
-    other (``docs/more-tuning.md``).
-    """
-    return {"entropy_schedule": "path", "path_damp": DEFAULT_PATH_DAMP,
-            "gamma": default_gamma(d), "restart_growth": DEFAULT_RESTART_GROWTH,
-            "evaluate_mean": True}
-
-
-def default_rls_samples(d: int) -> int:
-    """``max(4, ceil(d / 2))``: the recursive surrogate keeps what earlier samples taught it."""
-    return max(4, math.ceil(d / 2))
-
-
-DEFAULT_REWARD_CLIP = 5.0
-"""``reward_clip`` of the default ``"robust"`` reward transform (see :func:`_reward_defaults`)."""
-
-
-def _reward_defaults() -> dict[str, Any]:
-    """``reward_transform="robust"``, ``reward_clip=5``: compress the pool's bad outliers.
-
-    Rewards more than 5 robust standard deviations (IQR / 1.349) below the pool's
-    median are compressed logarithmically before the quadratic fit
-    (:class:`more.preprocessing.RewardNormalizer`, thesis 2.6: "sharp bumps in reward
-    from penalties"); 5 is the smallest clip that left Rosenbrock unchanged
-    (``docs/more-tuning.md``).
-    """
-    return {"reward_transform": "robust", "reward_clip": DEFAULT_REWARD_CLIP}
-
-
-DEFAULT_RLS_EPSILON = 0.3
-"""KL bound of ``more-rls`` (the other variants keep 0.5): at 0.5 via-point runs stalled;
-0.3 is the smallest bound tried that kept Rosenbrock within 3 % (``docs/more-tuning.md``)."""
-
-
-def _rls_defaults(d: int) -> dict[str, Any]:
-    n = default_rls_samples(d)
-    return {
-        "samples": n,
-        "pool_size": 5 * n,
-        "epsilon": DEFAULT_RLS_EPSILON,
-        **schedule_defaults(d),
-        "drift": 1e-4,
-        "noise_var": 1.0,
-        "prior_var": 1.0,
-        "age_weight": 0.0,
-        **_reward_defaults(),
-    }
-
-
-def _ls_defaults(d: int) -> dict[str, Any]:
-    D = n_features(d)
-    return {
-        "samples": default_samples(d),
-        "pool_size": math.ceil(1.5 * D),
-        "epsilon": 0.5,
-        **schedule_defaults(d),
-        "ridge": 1e-6,
-        **_reward_defaults(),
-    }
-
-
-def _blr_defaults(d: int) -> dict[str, Any]:
-    """Full-dimensional Bayesian regression (``projection_dim = d``, one projection).
-
-    The original MORE's projections to ``p = ceil(d / 3)`` (:func:`more.blr.default_projection_dim`,
-    still the :class:`~more.blr.BLR` class default) did not reach ``f < 1e-8`` on
-    Rosenbrock within the budgets; with ``p = d`` the fit is Bayesian ridge regression of
-    the full quadratic (``docs/more-tuning.md``).
-    """
-    n = default_samples(d)
-    dp = n_features(d)
-    return {
-        "samples": n,
-        "pool_size": max(math.ceil(1.5 * dp), 10 * n),
-        "epsilon": 0.5,
-        **schedule_defaults(d),
-        "projection_dim": d,
-        "n_projections": 1,
-        **_reward_defaults(),
-    }
-
-
-def _blr_published_defaults(d: int) -> dict[str, Any]:
-    """more-blr's schedule with the published surrogate: ``p = ceil(d / 3)`` dimensions in
-    30 random projections, weighted by their evidence (Abdolmaleki et al. 2015, sec. 3.3;
-    :class:`more.blr.BLR`'s class defaults). Kept beside more-blr so that a leaderboard can
-    show the published method and the departure; on Rosenbrock it did not reach
-    ``f < 1e-8`` within the budgets (``docs/more-tuning.md``)."""
-    return {**_blr_defaults(d), "projection_dim": default_projection_dim(d),
-            "n_projections": 30}
-
-
-def _kf_defaults(d: int, learn_noise: bool = False) -> dict[str, Any]:
-    """``more-kf`` / ``more-kf-noise`` (:mod:`more.kf`): more-rls's schedule, no pool.
-
-    The pool holds only the current batch (it supplies the reward normalisation; every
-    sample enters the filter once).  ``more-kf-noise``, the variant for noisy objectives,
-    does not evaluate the mean: a candidate at the mean informs only the model's constant,
-    and the learned-noise filter, which has no pool to make up for it, then failed on
-    viapoint-noisy far more often (``docs/more-tuning.md``).
-    """
-    n = default_rls_samples(d)
-    opts = {
-        "samples": n,
-        "pool_size": n,
-        "epsilon": DEFAULT_RLS_EPSILON,
-        **schedule_defaults(d),
-        "drift": 1e-3,
-        "kl_noise": 0.1,
-        "noise_var": 1.0,
-        "prior_var": 1.0,
-        **_reward_defaults(),
-    }
-    if learn_noise:
-        opts.update(noise_forgetting=0.99, noise_prior_count=2.0, evaluate_mean=False)
-    return opts
-
-
-OPTIMIZERS: dict[str, OptimizerSpec] = {
-    "more-rls": OptimizerSpec(
-        "more-rls",
-        "MORE with the recursive least-squares (Kalman) surrogate, thesis Alg. 2",
-        MORE_OPTIONS + SURROGATE_OPTIONS["rls"],
-        _rls_defaults,
-        _more_builder("rls"),
-    ),
-    "more-ls": OptimizerSpec(
-        "more-ls",
-        "MORE with a ridge-regression surrogate on the sample pool",
-        MORE_OPTIONS + SURROGATE_OPTIONS["ls"],
-        _ls_defaults,
-        _more_builder("ls"),
-    ),
-    "more-blr": OptimizerSpec(
-        "more-blr",
-        "original MORE: Bayesian regression in random projections",
-        MORE_OPTIONS + SURROGATE_OPTIONS["blr"],
-        _blr_defaults,
-        _more_builder("blr"),
-    ),
-    "more-blr-published": OptimizerSpec(
-        "more-blr-published",
-        "more-blr with the surrogate as published (Abdolmaleki et al. 2015): 30 random "
-        "projections to p = ceil(d/3), averaged by their evidence",
-        MORE_OPTIONS + SURROGATE_OPTIONS["blr"],
-        _blr_published_defaults,
-        _more_builder("blr"),
-    ),
-    "more-kf": OptimizerSpec(
-        "more-kf",
-        "MORE with a pool-free Kalman-filter surrogate and prediction step (thesis 6.2)",
-        MORE_OPTIONS + SURROGATE_OPTIONS["kf"],
-        _kf_defaults,
-        _more_builder("kf"),
-    ),
-    "more-kf-noise": OptimizerSpec(
-        "more-kf-noise",
-        "more-kf with the measurement noise learned online (variational Bayes)",
-        MORE_OPTIONS + SURROGATE_OPTIONS["kf-noise"],
-        lambda d: _kf_defaults(d, learn_noise=True),
-        _more_builder("kf-noise"),
-    ),
-    "cmaes": OptimizerSpec(
-        "cmaes",
-        "CMA-ES (cmaes.CMA)",
-        ("population_size", "max_restarts", "restart_growth"),
-        lambda d: {"population_size": default_samples(d)},
-        CMAES,
-    ),
-    "lq-cmaes": OptimizerSpec(
-        "lq-cmaes",
-        "lq-CMA-ES (Hansen 2019, pycma): CMA-ES with a linear-quadratic global surrogate",
-        LQ_CMAES_OPTIONS,
-        lambda d: {},
-        lq_cmaes,
-        types=LQ_CMAES_TYPES,
-    ),
-    "random": OptimizerSpec(
-        "random",
-        "random search from the fixed initial distribution",
-        ("samples",),
-        lambda d: {"samples": default_samples(d)},
-        RandomSearch,
-    ),
-    "bobyqa": OptimizerSpec(
-        "bobyqa",
-        "BOBYQA (Powell 2009, nlopt): model-based trust region, one point per ask",
-        ("lower", "upper", "max_restarts"),
-        lambda d: {},
-        BOBYQA,
-    ),
-    "ngopt": OptimizerSpec(
-        "ngopt",
-        "nevergrad's NGOpt portfolio (optional extra reach-bench[nevergrad])",
-        ("budget", "samples"),
-        lambda d: {"samples": 1},
-        NGOpt,
-        requires="nevergrad",
-        takes_budget=True,
-    ),
-}
+    signature_defaults: Mapping[str, Any] = field(default_factory=dict)
 
 
 # -- option types -------------------------------------------------------------------------
-def _is_number(value: Any) -> bool:
-    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(
-        value, (bool, np.bool_)
-    )
-
-
-_KINDS: dict[str, tuple[Callable[[Any], bool], str]] = {
-    "int": (
-        lambda v: _is_number(v) and float(v).is_integer(),
-        "an integer",
-    ),
-    "float": (_is_number, "a number"),
+KINDS: dict[str, tuple[Callable[[Any], bool], str]] = {
+    "int": (lambda v: is_number(v) and float(v).is_integer(), "an integer"),
+    "float": (is_number, "a number"),
     "bool": (lambda v: isinstance(v, (bool, np.bool_)), "a bool (true or false)"),
     "str": (lambda v: isinstance(v, str), "a string"),
-    "bandwidth": (lambda v: _is_number(v) or v == "loo", 'a number or "loo"'),
     "bounds": (
-        lambda v: _is_number(v)
-        or (isinstance(v, (list, tuple, np.ndarray)) and all(_is_number(x) for x in v)),
+        lambda v: is_number(v)
+        or (isinstance(v, (list, tuple, np.ndarray)) and all(is_number(x) for x in v)),
         "a number or a list of numbers",
     ),
 }
+"""The kinds of option values, read from annotations (:func:`kind_of`): ``int``, ``float``,
+``bool``, ``str`` or ``bounds`` (a number or a list of numbers); ``?`` also allows None.
+An int is a float; an integral float is an int (as :func:`more._validate.integer` takes
+it); a bool is neither."""
 
 
 def check_option_type(owner: str, key: str, value: Any, kind: str) -> None:
-    """Refuse ``value`` unless it is of ``kind`` (see :data:`OPTION_TYPES`)."""
+    """Refuse ``value`` unless it is of ``kind`` (see :data:`KINDS`)."""
     base, nullable = kind.rstrip("?"), kind.endswith("?")
     if nullable and value is None:
         return
-    accepts, expected = _KINDS[base]
+    accepts, expected = KINDS[base]
     if not accepts(value):
         raise ValueError(
             f"option {key!r} of {owner}: expected {expected}{' or None' if nullable else ''}, "
@@ -506,28 +146,244 @@ def check_option_type(owner: str, key: str, value: Any, kind: str) -> None:
         )
 
 
-# -- plug-ins -----------------------------------------------------------------------------
-_FACTORY_ARGS = ("dim", "mean", "sigma", "seed")
-
-
-def _kind_of(hint: Any) -> str | None:
-    """The :data:`OPTION_TYPES` kind of a simple annotation (int, float, bool, str, X | None)."""
+def kind_of(hint: Any) -> str | None:
+    """The :data:`KINDS` kind of a simple annotation (int, float, bool, str, a number or a
+    list of numbers, each ``| None``); None for anything else (left unchecked)."""
     args = typing.get_args(hint)
     nullable = type(None) in args
-    if nullable:
-        rest = [a for a in args if a is not type(None)]
-        if len(rest) != 1:
-            return None
-        hint = rest[0]
-    kind = {int: "int", float: "float", bool: "bool", str: "str"}.get(hint)
+    rest = [a for a in args if a is not type(None)] if args else [hint]
+    if len(rest) == 2 and set(rest) == {float, list[float]}:
+        return "bounds" + ("?" if nullable else "")
+    if len(rest) != 1 or (args and not nullable):
+        return None
+    kind = {int: "int", float: "float", bool: "bool", str: "str"}.get(rest[0])
     return None if kind is None else kind + ("?" if nullable else "")
 
 
+# -- options from signatures --------------------------------------------------------------
+_FACTORY_ARGS = ("dim", "mean", "sigma", "seed")
+_KEYWORD = (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)
+
+
+def _hints(factory: Any) -> dict[str, Any]:
+    try:
+        return typing.get_type_hints(factory.__init__ if inspect.isclass(factory) else factory)
+    except Exception:  # noqa: BLE001 - unresolvable annotations: leave the types unchecked
+        return {}
+
+
+def keyword_options(factory: Any, skip: tuple[str, ...] = ()) -> dict[str, inspect.Parameter]:
+    """The options a factory's signature declares: its keyword parameters other than
+    ``dim``, ``mean``, ``sigma``, ``seed`` and ``skip``."""
+    params = inspect.signature(factory).parameters
+    return {k: p for k, p in params.items()
+            if p.kind in _KEYWORD and k not in _FACTORY_ARGS and k not in skip}
+
+
+@dataclass(frozen=True)
+class _Part:
+    """One constructor an optimiser is built from, and the options it takes."""
+
+    factory: Any
+    skip: tuple[str, ...] = ()
+
+    @property
+    def params(self) -> dict[str, inspect.Parameter]:
+        return keyword_options(self.factory, self.skip)
+
+    def take(self, opts: dict[str, Any]) -> dict[str, Any]:
+        """Pop this part's options from ``opts``."""
+        return {k: opts.pop(k) for k in list(opts) if k in self.params}
+
+
+def _composed(
+    name: str,
+    description: str,
+    parts: tuple[_Part, ...],
+    build: Callable[..., Optimizer],
+    defaults: Callable[[int], dict[str, Any]] | None = None,
+    requires: str | None = None,
+) -> OptimizerSpec:
+    """A spec whose options, types and defaults are those of ``parts``' signatures."""
+    params: dict[str, inspect.Parameter] = {}
+    types: dict[str, str] = {}
+    for part in parts:
+        hints = _hints(part.factory)
+        for k, p in part.params.items():
+            if k in params:
+                raise ValueError(f"optimiser {name!r}: option {k!r} declared twice")
+            params[k] = p
+            if (kind := kind_of(hints.get(k))) is not None:
+                types[k] = kind
+    return OptimizerSpec(
+        name, description, tuple(params), defaults or (lambda d: {}), build,
+        types=types, requires=requires, takes_budget="budget" in params,
+        signature_defaults={k: p.default for k, p in params.items()
+                            if p.default is not inspect.Parameter.empty},
+    )  # fmt: skip
+
+
+def restartable(
+    name: str, description: str, cls: Any, *, growth: bool = True,
+    defaults: Callable[[int], dict[str, Any]] | None = None,
+) -> OptimizerSpec:
+    """``cls`` (with ``converged``/``restarted``) in the restart wrapper: the options of
+    both (``restart_growth`` left out where the search does not grow, ``growth=False``)."""
+    inner = _Part(cls)
+    outer = _Part(Restarts, ("search",) + (() if growth else ("restart_growth",)))
+
+    def build(dim: int, mean: Any, sigma: float, seed: Any, **opts: Any) -> Optimizer:
+        search = cls(dim, mean, sigma, seed, **inner.take(opts))
+        return Restarts(search, **outer.take(opts))
+
+    return _composed(name, description, (inner, outer), build, defaults)
+
+
+def plain(name: str, description: str, cls: Any, **kw: Any) -> OptimizerSpec:
+    """``cls`` as it is: its keyword parameters are its options."""
+    part = _Part(cls)
+
+    def build(dim: int, mean: Any, sigma: float, seed: Any, **opts: Any) -> Optimizer:
+        return cls(dim, mean, sigma, seed, **opts)
+
+    return _composed(name, description, (part,), build, **kw)
+
+
+def more_variant(
+    name: str, description: str, surrogate: type,
+    defaults: Callable[[int], dict[str, Any]] | None = None,
+) -> OptimizerSpec:
+    """MORE with a ``surrogate`` class, the path schedule and IPOP restarts (module doc).
+
+    The surrogate gets a :class:`~more.preprocessing.Preprocessing` first; where it takes
+    a ``seed`` (BLR's projections) it gets its own generator, derived from the one seed.
+    ``defaults``: this variant's departures from the signatures, plus the restart growth of
+    every MORE variant (:data:`MORE_RESTART_GROWTH`).
+    """
+    core = _Part(MORE, ("surrogate", "schedule"))
+    schedule, pre = _Part(PathSchedule), _Part(Preprocessing)
+    model = _Part(surrogate, ("preprocessing",))
+    restarts = _Part(Restarts, ("search",))
+    own_seed = "seed" in inspect.signature(surrogate).parameters
+
+    def build(dim: int, mean: Any, sigma: float, seed: Any, **opts: Any) -> Optimizer:
+        sur = model.take(opts)
+        if own_seed:  # the projections get their own stream, derived from the one seed
+            child = None if seed is None else np.random.SeedSequence(seed).spawn(1)[0]
+            sur["seed"] = None if child is None else np.random.default_rng(child)
+        search = MORE(
+            dim, mean, sigma, seed, surrogate=surrogate(Preprocessing(**pre.take(opts)), **sur),
+            schedule=PathSchedule(**schedule.take(opts)), **core.take(opts),
+        )  # fmt: skip
+        return Restarts(search, **restarts.take(opts))
+
+    def variant_defaults(d: int) -> dict[str, Any]:
+        return {"restart_growth": MORE_RESTART_GROWTH, **(defaults(d) if defaults else {})}
+
+    return _composed(name, description, (core, schedule, pre, model, restarts), build,
+                     variant_defaults)
+
+
+# -- the built-ins and their departures from the signatures -------------------------------
+MORE_RESTART_GROWTH = 1.5
+"""Batch growth of every MORE variant's IPOP restart.  IPOP (Auger and Hansen 2005)
+doubles the population (``Restarts``' default, kept by ``cmaes``); with 1.5 the restarted
+Rosenbrock runs on tuning seeds cost less and none went back to the local minimum, with 1
+one did (``docs/lab/more-tuning.md``)."""
+
+RECURSIVE_EPSILON = 0.3
+"""KL bound of ``more-rls`` and ``more-kf`` (MORE's default is 0.5): at 0.5 via-point runs
+stalled; 0.3 is the smallest bound tried that kept Rosenbrock within 3 %
+(``docs/lab/more-tuning.md``)."""
+
+
+def recursive_samples(d: int) -> int:
+    """``max(4, ceil(d / 2))``: the recursive surrogates keep what earlier samples taught them."""
+    return max(4, math.ceil(d / 2))
+
+
+def _rls(d: int) -> dict[str, Any]:
+    """more-rls: a small batch, a pool of five batches, the smaller KL bound."""
+    n = recursive_samples(d)
+    return {"samples": n, "pool_size": 5 * n, "epsilon": RECURSIVE_EPSILON}
+
+
+def _ls(d: int) -> dict[str, Any]:
+    """more-ls: a pool of 1.5 times the features ``D`` the fit needs at least."""
+    return {"pool_size": math.ceil(1.5 * n_features(d))}
+
+
+def _blr(d: int) -> dict[str, Any]:
+    """more-blr: at least ten batches in the pool (``docs/lab/more-tuning.md``)."""
+    return {"pool_size": max(math.ceil(1.5 * n_features(d)), 10 * default_samples(d))}
+
+
+def _blr_published(d: int) -> dict[str, Any]:
+    """more-blr's pool with the published surrogate: ``p = ceil(d / 3)`` dimensions in 30
+    random projections, weighted by their evidence (Abdolmaleki et al. 2015, sec. 3.3).
+    Kept beside more-blr so that a leaderboard can show the published method and the
+    departure; on Rosenbrock it did not reach ``f < 1e-8`` within the budgets."""
+    return {**_blr(d), "projection_dim": default_projection_dim(d), "n_projections": 30}
+
+
+def _kf(d: int) -> dict[str, Any]:
+    """more-kf: more-rls's batch and KL bound, no pool (it holds only the current batch,
+    which supplies the reward normalisation; every sample enters the filter once)."""
+    n = recursive_samples(d)
+    return {"samples": n, "pool_size": n, "epsilon": RECURSIVE_EPSILON}
+
+
+def _kf_noise(d: int) -> dict[str, Any]:
+    """more-kf-noise, the variant for noisy objectives: the measurement noise learned
+    (forgetting 0.99), and the mean not evaluated: a candidate at the mean informs only the
+    model's constant, and the learned-noise filter, which has no pool to make up for it,
+    then failed on viapoint-noisy far more often (``docs/lab/more-tuning.md``)."""
+    return {**_kf(d), "noise_forgetting": 0.99, "evaluate_mean": False}
+
+
+OPTIMIZERS: dict[str, OptimizerSpec] = {
+    spec.name: spec
+    for spec in (
+        more_variant("more-rls", "MORE with the recursive least-squares (Kalman) surrogate, "
+                     "thesis Alg. 2", RLS, _rls),
+        more_variant("more-ls", "MORE with a ridge-regression surrogate on the sample pool",
+                     LS, _ls),
+        more_variant("more-blr", "original MORE: Bayesian regression in random projections",
+                     BLR, _blr),
+        more_variant("more-blr-published", "more-blr with the surrogate as published "
+                     "(Abdolmaleki et al. 2015): 30 random projections to p = ceil(d/3), "
+                     "averaged by their evidence", BLR, _blr_published),
+        more_variant("more-kf", "MORE with a pool-free Kalman-filter surrogate and "
+                     "prediction step (thesis 6.2)", KF, _kf),
+        more_variant("more-kf-noise", "more-kf with the measurement noise learned online "
+                     "(variational Bayes)", KF, _kf_noise),
+        restartable("cmaes", "CMA-ES (cmaes.CMA) with IPOP restarts", CMAES),
+        plain("random", "random search from the fixed initial distribution", RandomSearch),
+        restartable("bobyqa", "BOBYQA (Powell 2009, nlopt): model-based trust region, one "
+                    "point per ask, restarted from its best point", BOBYQA, growth=False),
+        # lq-CMA-ES (more.lq_cmaes): its own option table for now, no restarts
+        OptimizerSpec("lq-cmaes", "lq-CMA-ES (Hansen 2019, pycma): CMA-ES with a "
+                      "linear-quadratic global surrogate", LQ_CMAES_OPTIONS, lambda d: {},
+                      lq_cmaes, types=LQ_CMAES_TYPES),
+        plain("ngopt", "nevergrad's NGOpt portfolio (optional extra reach-bench[nevergrad])",
+              NGOpt, requires="nevergrad"),
+    )
+}  # fmt: skip
+
+
+def describe(name: str, dim: int) -> dict[str, Any]:
+    """Every option of the built-in ``name`` with its default for ``dim`` (None: computed
+    from the dimension or the initial distribution, as the class documents)."""
+    spec = OPTIMIZERS[name]
+    return {**spec.signature_defaults, **spec.defaults(dim)}
+
+
+# -- plug-ins -----------------------------------------------------------------------------
 def spec_from_factory(name: str, factory: Any) -> OptimizerSpec:
     """An :class:`OptimizerSpec` for a plug-in: an OptimizerSpec as it is, or a factory.
 
     The factory's keyword parameters other than ``dim``, ``mean``, ``sigma``, ``seed``
-    and ``budget`` are its options (any name where it takes ``**kwargs``); their
+    and ``budget`` are its options (:func:`keyword_options`, as for the built-ins) (any name where it takes ``**kwargs``); their
     annotations, where simple, give their types.
     """
     if isinstance(factory, OptimizerSpec):
@@ -550,16 +406,9 @@ def spec_from_factory(name: str, factory: Any) -> OptimizerSpec:
                 f"sigma and seed, got one without {', '.join(missing)} "
                 f"(parameters: {', '.join(params)})"
             )
-    keyword = (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)
-    options = tuple(
-        k for k, p in params.items()
-        if p.kind in keyword and k not in _FACTORY_ARGS and k != "budget"
-    )  # fmt: skip
-    try:
-        hints = typing.get_type_hints(factory.__init__ if inspect.isclass(factory) else factory)
-    except Exception:  # noqa: BLE001 - unresolvable annotations: leave the types unchecked
-        hints = {}
-    types = {k: kind for k in options if (kind := _kind_of(hints.get(k))) is not None}
+    options = tuple(keyword_options(factory, ("budget",))) if params else ()
+    hints = _hints(factory)
+    types = {k: kind for k in options if (kind := kind_of(hints.get(k))) is not None}
     doc = inspect.getdoc(factory) or ""
 
     def build(dim: int, mean: Any, sigma: float, seed: Any, **opts: Any) -> Optimizer:
@@ -666,7 +515,7 @@ def check_optimizer(name: str, options: Mapping[str, Any] | None = None) -> Opti
             )
     if spec.options is not None:
         check_options(name, options, spec.options)
-    types = OPTION_TYPES if spec.types is None else spec.types
+    types = spec.types or {}
     for key, value in options.items():
         if key in types:
             check_option_type(name, key, value, types[key])
@@ -721,6 +570,8 @@ def make_optimizer(
     opts = {**(options or {}), **more_options}
     spec = check_optimizer(name, opts)
     dim = integer(dim, "dim")
+    sigma = positive(sigma, "sigma")
+    seed_generator(seed)  # a bad seed named as such, before any factory sees it
     if spec.takes_budget and budget is not None and "budget" not in opts:
         opts["budget"] = integer(budget, "budget")
     opts = {**spec.defaults(dim), **opts}

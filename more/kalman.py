@@ -1,0 +1,161 @@
+"""The Kalman state the recursive surrogates share (thesis chapter 4, Algorithm 1).
+
+The coefficients ``beta`` of the quadratic (features ``phi(z) = [1, z, tril(z z^T)]``)
+carry a Gaussian belief ``N(m, P)`` that the Kalman filter's update step (eq. 2.8, with
+identity transition ``A = I`` and prediction ``P^- = P + Q``) refines one sample at a
+time:
+
+    P_n^-  = P_{n-1} + Q_n
+    S_n    = X_n P_n^- X_n^T + sigma^2          (eq. 2.8 prints P_k^T; P_k^- is right)
+    K_n    = P_n^- X_n^T / S_n
+    m_n    = m_{n-1} + K_n (y_n - X_n m_{n-1})
+    P_n    = P_n^- - K_n S_n K_n^T
+
+:class:`KalmanState` holds the belief, the coordinates it is expressed in (the whitening
+and reward normalisation of the fit that left it) and the operations on it:
+
+* :meth:`KalmanState.start`: the prior ``m0 = (0, 0, tril(-I))``, i.e. ``R = -I``: we
+  *maximise*, so the prior model is concave (the thesis's ``R = I`` is the minimisation
+  convention); ``P0 = delta I``;
+* :meth:`KalmanState.carry_to`: the whitened coordinates ``z = W (x - mu)`` and the
+  reward normalisation ``y_n = (y - o) / s`` change every iteration.  Both are affine, so
+  the belief over the old coefficients maps *exactly* to a belief over the new ones:
+  ``m' = T m + c``, ``P' = T P T^T`` with ``T = (s_old / s_new) M`` where ``M``
+  re-expresses a quadratic in old coordinates as one in new coordinates
+  (:func:`more.features.affine_feature_map`) and ``c = (o_old - o_new) / s_new e_0``.
+  With the ``"robust"`` reward transform only its affine part is mapped; the warp changes
+  only for the compressed bad tail, and the drift absorbs the rest;
+* :meth:`KalmanState.update`: Algorithm 1 over the rows of a design matrix, with drift
+  ``Q_n = q I`` per sample and a fixed measurement noise, or one learned by
+  :class:`NoiseBelief` (variational Bayes).  The updates stay sequential (with drift
+  ``Q_n > 0`` a block update is *not* equivalent); the rank-one downdate of ``P`` is done
+  in place with BLAS ``dger`` (a d = 25 ask+tell went from ~20 ms to ~12 ms).
+
+Used by :class:`more.rls.RLS` and :class:`more.kf.KF`, which differ only in which samples
+they process and what happens to the belief between fits.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.linalg.blas import dger as _dger
+
+from more._validate import in_unit_interval, positive
+from more.features import Quadratic, affine_feature_map, n_features, quadratic_to_beta
+from more.preprocessing import RewardNormalizer, Whitening
+
+
+class NoiseBelief:
+    """An inverse-gamma belief ``IG(a, b)`` over the measurement noise ``sigma^2``.
+
+    The variational-Bayes adaptive Kalman filter of Sarkka and Nummenmaa (2009,
+    "Recursive noise adaptive Kalman filtering by variational Bayesian approximations",
+    IEEE TAC 54(3)), one fixed-point iteration per sample: forgetting ``a^- = rho a``,
+    ``b^- = rho b``; ``a = a^- + 1/2``; the Kalman update with ``sigma^2 = b^- / a``
+    (:meth:`predict`); then ``b = b^- + ((y - h m)^2 + h P h^T) / 2`` with the posterior
+    ``m, P`` (:meth:`correct`).  The estimate is ``b / a``; the prior is ``prior_count``
+    pseudo-observations of ``noise_var`` (``a = prior_count / 2``, ``b = a noise_var``).
+    """
+
+    def __init__(self, forgetting: float, prior_count: float, noise_var: float) -> None:
+        self.forgetting = in_unit_interval(forgetting, "noise_forgetting")
+        if self.forgetting == 0.0:
+            raise ValueError("noise_forgetting: expected a number in (0, 1], got 0")
+        self.prior_count = positive(prior_count, "noise_prior_count")
+        self.noise_var = noise_var
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to the prior."""
+        self.a = 0.5 * self.prior_count
+        self.b = self.a * self.noise_var
+        self._b_pred = self.b
+
+    @property
+    def estimate(self) -> float:
+        """``b / a``: the learned measurement-noise variance."""
+        return self.b / self.a
+
+    def predict(self) -> float:
+        """Forget, count the next sample and give the noise its update uses."""
+        a_pred, self._b_pred = self.forgetting * self.a, self.forgetting * self.b
+        self.a = a_pred + 0.5
+        return max(self._b_pred / self.a, 1e-300)
+
+    def correct(self, v: float, hPh: float, s2: float, S: float) -> None:
+        """Posterior residual ``y - h m = v s2 / S`` and ``h P h^T = hPh s2 / S``."""
+        self.b = self._b_pred + 0.5 * ((v * s2 / S) ** 2 + hPh * s2 / S)
+
+
+class KalmanState:
+    """The belief ``N(m, P)`` over the quadratic's coefficients and its coordinates."""
+
+    def __init__(self) -> None:
+        self.m: np.ndarray | None = None
+        self.P: np.ndarray | None = None
+        self.wh: Whitening | None = None
+        self.norm: RewardNormalizer | None = None
+
+    @property
+    def empty(self) -> bool:
+        return self.m is None
+
+    def clear(self) -> None:
+        """Forget the belief; the next fit starts from the prior."""
+        self.m = self.P = self.wh = self.norm = None
+
+    @staticmethod
+    def prior(dim: int, prior_var: float) -> tuple[np.ndarray, np.ndarray]:
+        """``m0`` (model ``-z^T z``) and ``P0 = delta I``."""
+        m0 = quadratic_to_beta(Quadratic(-np.eye(dim), np.zeros(dim), 0.0))
+        return m0, prior_var * np.eye(n_features(dim))
+
+    def start(self, dim: int, prior_var: float) -> None:
+        """Begin from the prior."""
+        self.m, self.P = self.prior(dim, prior_var)
+
+    def carry_to(self, wh: Whitening, norm: RewardNormalizer) -> None:
+        """Re-express ``N(m, P)`` in the new whitened/normalised coordinates (exactly)."""
+        old_wh, old_norm = self.wh, self.norm
+        assert old_wh is not None and old_norm is not None
+        # z_old = W_old (x - mu_old) with x = mu + W^-1 z  =>  z_old = A z + b
+        A = old_wh.W @ wh.W_inv
+        b = old_wh.W @ (wh.mu - old_wh.mu)
+        T = (old_norm.scale / norm.scale) * affine_feature_map(A, b)
+        self.m = T @ self.m
+        self.m[0] += (old_norm.offset - norm.offset) / norm.scale
+        P = T @ self.P @ T.T
+        self.P = 0.5 * (P + P.T)
+
+    def update(
+        self, H: np.ndarray, y: np.ndarray, drift: float, noise_var: float,
+        belief: NoiseBelief | None = None,
+    ) -> None:
+        """Algorithm 1 over the rows of ``H`` (design matrix) and ``y``: drift ``drift I``
+        before each row, measurement noise ``noise_var`` or, with ``belief``, learned."""
+        m = self.m
+        P = np.ascontiguousarray(self.P)
+        Pt = P.T  # Fortran-ordered view of the same memory, for BLAS's in-place rank-1 update
+        diag = np.diag_indices_from(P)
+        s2 = noise_var
+        for h, yn in zip(H, y, strict=True):
+            if drift > 0.0:
+                P[diag] += drift  # P_n^- = P_{n-1} + Q_n
+            if belief is not None:
+                s2 = belief.predict()
+            Ph = P @ h
+            hPh = float(h @ Ph)
+            S = hPh + s2
+            v = yn - float(h @ m)
+            K = Ph / S
+            m += K * v
+            # P -= K Ph^T (= P^- h h^T P^- / S), in place: dger on P^T, the same matrix
+            # up to rounding since K Ph^T is symmetric; 10x faster than np.outer at D=351
+            _dger(-1.0, Ph, K, a=Pt, overwrite_a=True)
+            if belief is not None:
+                belief.correct(v, hPh, s2, S)
+        self.P = 0.5 * (P + P.T)
+        if belief is not None and not math.isfinite(belief.b):
+            raise FloatingPointError("kf-noise: non-finite noise estimate")
