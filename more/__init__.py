@@ -19,11 +19,11 @@ from more.bobyqa import BOBYQA
 from more.cma import CMAES
 from more.core import MORE
 from more.features import Quadratic, n_features, quadratic_features
+from more.kalman import KalmanState, NoiseBelief
 from more.kf import KF, AdaptiveNoiseKF
 from more.ls import LS
 from more.ngopt import NGOpt
 from more.pool import SamplePool
-from more.kalman import KalmanState, NoiseBelief
 from more.preprocessing import Preprocessing, RewardNormalizer, Whitening
 from more.random_search import RandomSearch
 from more.registry import (

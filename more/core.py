@@ -54,8 +54,14 @@ from typing import Any
 
 import numpy as np
 
-from more._validate import check_asked, finite_array, integer, positive, seed_generator
-from more._validate import start_distribution
+from more._validate import (
+    check_asked,
+    finite_array,
+    integer,
+    positive,
+    seed_generator,
+    start_distribution,
+)
 from more.dual import solve_dual
 from more.features import Quadratic
 from more.pool import SamplePool

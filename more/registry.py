@@ -49,8 +49,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from more._validate import check_options, integer, is_number, positive, seed_generator
-from more._validate import unknown_name
+from more._validate import check_options, integer, is_number, positive, seed_generator, unknown_name
 from more.blr import BLR, default_projection_dim
 from more.bobyqa import BOBYQA
 from more.cma import CMAES
@@ -383,8 +382,8 @@ def spec_from_factory(name: str, factory: Any) -> OptimizerSpec:
     """An :class:`OptimizerSpec` for a plug-in: an OptimizerSpec as it is, or a factory.
 
     The factory's keyword parameters other than ``dim``, ``mean``, ``sigma``, ``seed``
-    and ``budget`` are its options (:func:`keyword_options`, as for the built-ins) (any name where it takes ``**kwargs``); their
-    annotations, where simple, give their types.
+    and ``budget`` are its options (:func:`keyword_options`, as for the built-ins; any name
+    where it takes ``**kwargs``); their annotations, where simple, give their types.
     """
     if isinstance(factory, OptimizerSpec):
         return factory

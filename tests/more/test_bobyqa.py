@@ -38,7 +38,7 @@ def direct_nlopt(f, x0, step, lower=None, upper=None):
 
 
 def bridged(f, n, **kwargs):
-    opt = BOBYQA(**kwargs)
+    opt = make_optimizer("bobyqa", **kwargs)  # BOBYQA in the restart wrapper
     points = []
     for _ in range(n):
         X = opt.ask()
@@ -115,7 +115,7 @@ def test_bad_input():
     with pytest.raises(ValueError, match=r"lower: expected a number or 2 numbers"):
         BOBYQA(2, lower=[0.0, 0.0, 0.0])
     with pytest.raises(ValueError, match=r"max_restarts: expected an integer >= 0, got -1"):
-        BOBYQA(2, max_restarts=-1)
+        make_optimizer("bobyqa", dim=2, max_restarts=-1)
     opt = BOBYQA(2)
     X = opt.ask()
     with pytest.raises(ValueError, match=r"X: expected the point of the last ask\(\)"):
@@ -136,3 +136,13 @@ def test_worker_thread_ends_when_the_optimiser_is_dropped():
     gc.collect()
     mine.join(timeout=5.0)
     assert not mine.is_alive()
+
+
+def test_close_joins_the_worker_thread():
+    opt = make_optimizer("bobyqa", dim=3, seed=0)
+    opt.ask()
+    thread = opt.search._run._thread
+    assert thread.is_alive()
+    opt.close()  # returns once nlopt has unwound: the thread has ended
+    assert not thread.is_alive()
+    opt.close()  # idempotent

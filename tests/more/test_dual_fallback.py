@@ -10,6 +10,7 @@ from test_dual_update import FixedModel, random_problem
 from more.core import MORE, gaussian_entropy, gaussian_kl
 from more.dual import Dual, solve_dual, solve_profile_dual
 from more.features import Quadratic
+from more.schedules import RelativeSchedule
 
 
 class FailingOpt(nlopt.opt):
@@ -97,7 +98,7 @@ def test_more_counts_fallbacks_and_keeps_bounds(trial, failing_nlopt):
     model = random_problem(rng, d, definite=trial % 2 == 0)
     opt = MORE(
         d, rng.standard_normal(d), 1.0, seed=trial, surrogate=FixedModel(model),
-        epsilon=eps, gamma=gamma, samples=2,
+        epsilon=eps, schedule=RelativeSchedule(gamma=gamma), samples=2,
     )  # fmt: skip
     for k in range(1, 4):
         old_mean, old_cov = opt.mean, opt.cov

@@ -8,6 +8,7 @@ import pytest
 from more.core import MORE, gaussian_entropy, gaussian_kl
 from more.dual import Dual, solve_dual
 from more.features import Quadratic
+from more.schedules import RelativeSchedule
 from more.surrogate import Surrogate
 
 
@@ -52,9 +53,10 @@ def test_update_satisfies_kl_and_entropy_bounds(trial):
         seed=trial,
         surrogate=FixedModel(model),
         epsilon=eps,
-        gamma=gamma,
+        schedule=RelativeSchedule(gamma=gamma),
         samples=2,
     )
+    floor = opt.schedule.floor
     for _ in range(3):
         old_mean, old_cov = opt.mean, opt.cov
         X = opt.ask()
@@ -63,7 +65,7 @@ def test_update_satisfies_kl_and_entropy_bounds(trial):
         assert info["updated"], info
         kl = gaussian_kl(opt.mean, opt.cov, old_mean, old_cov)
         assert kl <= eps * (1 + 1e-3)
-        beta = gamma * (gaussian_entropy(old_cov) - opt.entropy_floor) + opt.entropy_floor
+        beta = gamma * (gaussian_entropy(old_cov) - floor) + floor
         assert gaussian_entropy(opt.cov) >= beta - 1e-6
         assert np.isclose(info["beta"], beta)
         assert np.all(np.isfinite(opt.mean)) and np.all(np.linalg.eigvalsh(opt.cov) > 0)
@@ -179,45 +181,3 @@ def test_solve_dual_is_invariant_to_the_model_scale():
         np.testing.assert_allclose(sol.mean, ref.mean, rtol=1e-4, atol=1e-8)
         np.testing.assert_allclose(sol.var, ref.var, rtol=1e-4)
         assert math.isclose(sol.eta / c, ref.eta, rel_tol=1e-3, abs_tol=1e-8)
-
-
-@pytest.mark.parametrize("trial", range(10))
-def test_boosted_and_fixed_loss_entropy_bounds_hold(trial):
-    rng = np.random.default_rng(100 + trial)
-    d = int(rng.integers(1, 8))
-    eps = float(10.0 ** rng.uniform(-2, 0.3))
-    model = random_problem(rng, d, definite=trial % 3 != 0)
-    fixed = trial % 2 == 1
-    opts = {"gamma": None, "entropy_loss": 0.3} if fixed else {"gamma": 0.9}
-    opt = MORE(
-        d,
-        rng.standard_normal(d),
-        1.0,
-        seed=trial,
-        surrogate=FixedModel(model),
-        epsilon=eps,
-        samples=2,
-        step_ref=0.5,
-        max_boost=5.0,
-        **opts,
-    )
-    for _ in range(4):
-        old_mean, old_cov = opt.mean, opt.cov
-        boost = opt.entropy_boost
-        assert 1.0 <= boost <= 5.0
-        h = gaussian_entropy(old_cov)
-        loss = 0.3 if fixed else 0.1 * (h - opt.entropy_floor)
-        X = opt.ask()
-        opt.tell(X, np.zeros(len(X)))
-        info = opt.last_update_info
-        assert info["updated"], info
-        assert np.isclose(info["beta"], h - boost * loss)
-        assert gaussian_kl(opt.mean, opt.cov, old_mean, old_cov) <= eps * (1 + 1e-3)
-        assert gaussian_entropy(opt.cov) >= info["beta"] - 1e-6
-
-
-def test_gamma_and_entropy_loss_are_exclusive():
-    with pytest.raises(ValueError, match=r"entropy_loss: the entropy bound is either"):
-        MORE(2, surrogate=FixedModel(None), gamma=0.9, entropy_loss=0.1)
-    with pytest.raises(ValueError, match=r"max_boost: expected a number >= 1, got 0.5"):
-        MORE(2, surrogate=FixedModel(None), max_boost=0.5)

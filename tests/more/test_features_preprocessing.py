@@ -11,7 +11,13 @@ from more.features import (
     quadratic_features,
     quadratic_to_beta,
 )
-from more.preprocessing import RewardNormalizer, Whitening
+from more.preprocessing import (
+    Preprocessing,
+    RewardNormalizer,
+    Whitening,
+    soft_clip,
+    soft_clip_inverse,
+)
 
 
 def random_quadratic(rng, d):
@@ -74,17 +80,17 @@ def test_whitening_falls_back_to_standardisation():
 def test_reward_normalisation_round_trips():
     rng = np.random.default_rng(2)
     y = 100 + 30 * rng.standard_normal(50)
-    norm = RewardNormalizer.fit(y)
+    norm = RewardNormalizer.fit(y, "standardize")
     yn = norm.transform(y)
     assert abs(yn.mean()) < 1e-12 and abs(yn.std() - 1) < 1e-12
     np.testing.assert_allclose(norm.inverse(yn), y)
     model = random_quadratic(rng, 3)
     X = rng.standard_normal((4, 3))
     np.testing.assert_allclose(norm.model_to_original(model)(X), norm.inverse(model(X)))
-    assert RewardNormalizer.fit(np.ones(5)).scale == 1.0
+    assert RewardNormalizer.fit(np.ones(5), "standardize").scale == 1.0
 
 
-@pytest.mark.parametrize("method", ["standardize", "robust", "rank"])
+@pytest.mark.parametrize("method", ["standardize", "robust"])
 def test_reward_transforms_are_monotone_invertible_and_standardised(method):
     rng = np.random.default_rng(3)
     # a smooth bulk plus collision-like penalties far below it, and a tie
@@ -114,13 +120,11 @@ def test_robust_transform_compresses_only_the_bad_tail():
     # the penalty counts like clip + log(1 + excess) robust deviations, not 1e4
     assert norm.center - w[-1] < norm.spread * (3.0 + np.log(1e4 / norm.spread) + 1)
     # plain standardisation lets the penalty squash the bulk to ~0 spread
-    plain = RewardNormalizer.fit(y)
+    plain = RewardNormalizer.fit(y, "standardize")
     assert np.std(plain.transform(bulk)) < 0.02 < 0.3 < np.std(norm.transform(bulk))
 
 
 def test_soft_clip_is_smooth_and_inverted():
-    from more.preprocessing import soft_clip, soft_clip_inverse
-
     u = np.linspace(-1e3, 10.0, 10001)
     v = soft_clip(u, 2.0)
     assert np.all(np.diff(v) > 0)
@@ -132,7 +136,7 @@ def test_soft_clip_is_smooth_and_inverted():
 def test_unknown_reward_transform_is_refused():
     with pytest.raises(ValueError, match="reward_transform"):
         RewardNormalizer.fit(np.arange(5.0), "quantile")
-    from more import RLS
-
     with pytest.raises(ValueError, match="reward_transform"):
-        RLS(reward_transform="log")
+        Preprocessing(reward_transform="log")
+    with pytest.raises(ValueError, match="reward_transform"):
+        RewardNormalizer.fit(np.arange(5.0), "rank")  # measured and removed (issue 21)

@@ -5,9 +5,13 @@ import pytest
 
 from more import make_optimizer
 from more.features import Quadratic, affine_feature_map, quadratic_features
+from more.kalman import KalmanState
 from more.kf import KF, AdaptiveNoiseKF, whitened_step_kl
 from more.pool import SamplePool
-from more.preprocessing import Whitening
+from more.preprocessing import Preprocessing, Whitening
+
+STANDARDIZE = Preprocessing(reward_transform="standardize")
+RAW = Preprocessing(normalize=False)
 
 
 def true_quadratic(rng, d):
@@ -42,7 +46,7 @@ def test_zero_drift_equals_the_batch_posterior(moving):
     rng = np.random.default_rng(0)
     d, s2 = 3, 0.5
     f = true_quadratic(rng, d)
-    kf = KF(drift=0.0, kl_noise=0.0, noise_var=s2, prior_var=2.0, normalize=False)
+    kf = KF(RAW, drift=0.0, kl_noise=0.0, noise_var=s2, prior_var=2.0)
     mean, cov = random_distribution(rng, d)
     first = Whitening.from_distribution(mean, cov)
     Xs, ys = [], []
@@ -54,15 +58,15 @@ def test_zero_drift_equals_the_batch_posterior(moving):
         ys.append(y)
     X, y = np.vstack(Xs), np.concatenate(ys)
     H = quadratic_features(first.transform(X))
-    m0, P0 = kf.prior(d)
+    m0, P0 = KalmanState.prior(d, kf.prior_var)
     P0i = np.linalg.inv(P0)
     P = np.linalg.inv(P0i + H.T @ H / s2)
     m = P @ (H.T @ y / s2 + P0i @ m0)
     last = Whitening.from_distribution(mean, cov)
     # z1 = A z_last + b
     T = affine_feature_map(first.W @ last.W_inv, first.W @ (last.mu - first.mu))
-    np.testing.assert_allclose(kf.m, T @ m, rtol=1e-7, atol=1e-9)
-    np.testing.assert_allclose(kf.P, T @ P @ T.T, rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(kf.state.m, T @ m, rtol=1e-7, atol=1e-9)
+    np.testing.assert_allclose(kf.state.P, T @ P @ T.T, rtol=1e-6, atol=1e-9)
 
 
 def test_each_sample_enters_once():
@@ -71,16 +75,16 @@ def test_each_sample_enters_once():
     d = 2
     f = true_quadratic(rng, d)
     mean, cov = np.zeros(d), np.eye(d)
-    kf = KF(drift=0.0, normalize=False)
+    kf = KF(RAW, drift=0.0)
     X = rng.standard_normal((5, d))
     pool = SamplePool(d, 10)
     pool.add(X, f(X))
     kf.fit(pool, mean, cov)
-    m1, P1 = kf.m.copy(), kf.P.copy()
+    m1, P1 = kf.state.m.copy(), kf.state.P.copy()
     pool.mark_used()
     kf.fit(pool, mean, cov)  # same distribution, nothing new: the belief is unchanged
-    np.testing.assert_allclose(kf.m, m1, atol=1e-12)
-    np.testing.assert_allclose(kf.P, P1, atol=1e-12)
+    np.testing.assert_allclose(kf.state.m, m1, atol=1e-12)
+    np.testing.assert_allclose(kf.state.P, P1, atol=1e-12)
 
 
 def test_prediction_step_keeps_an_exact_model_exact():
@@ -95,19 +99,19 @@ def test_prediction_step_keeps_an_exact_model_exact():
     rng = np.random.default_rng(2)
     d = 3
     f = true_quadratic(rng, d)
-    kf = KF(drift=0.0, kl_noise=0.1, noise_var=1e-10, prior_var=1.0)  # standardised rewards
+    kf = KF(STANDARDIZE, drift=0.0, kl_noise=0.1, noise_var=1e-10, prior_var=1.0)
     mean, cov = random_distribution(rng, d)
     X, y, model = feed(kf, rng, f, mean, cov, 40)
     Xt = rng.standard_normal((20, d))
     np.testing.assert_allclose(model(Xt), f(Xt), rtol=1e-6, atol=1e-6)
-    old_wh = kf._wh
+    old_wh = kf.state.wh
     mean2 = mean + rng.standard_normal(d)
     cov2 = 0.1 * random_distribution(rng, d)[1]
     wh2 = Whitening.from_distribution(mean2, cov2)
-    T_noise_free = KF(drift=0.0, noise_var=1e-10)
-    T_noise_free.m, T_noise_free.P = kf.m.copy(), kf.P.copy()
-    T_noise_free._wh, T_noise_free._norm = kf._wh, kf._norm
-    T_noise_free._carry_over(wh2, kf._norm)
+    T_noise_free = KalmanState()
+    T_noise_free.m, T_noise_free.P = kf.state.m.copy(), kf.state.P.copy()
+    T_noise_free.wh, T_noise_free.norm = kf.state.wh, kf.state.norm
+    T_noise_free.carry_to(wh2, kf.state.norm)
     pool = SamplePool(d, 40)
     pool.add(X, y)
     pool.mark_used()  # the old samples: already in the filter
@@ -119,7 +123,7 @@ def test_prediction_step_keeps_an_exact_model_exact():
     assert kf.last_step_kl == pytest.approx(kl) and kl > 0.1
     # P^- = T P T^T + 0.1 KL I (same normaliser here: the pool's rewards did not change)
     np.testing.assert_allclose(
-        kf.P, T_noise_free.P + 0.1 * kl * np.eye(len(kf.m)), rtol=1e-9, atol=1e-12
+        kf.state.P, T_noise_free.P + 0.1 * kl * np.eye(len(kf.state.m)), rtol=1e-9, atol=1e-12
     )
     _, _, model = feed(kf, rng, f, mean2, cov2, 10)
     np.testing.assert_allclose(
@@ -152,7 +156,7 @@ def test_learned_noise_converges_to_the_true_variance(true_var):
     d = 3
     f = true_quadratic(rng, d)
     kf = AdaptiveNoiseKF(
-        drift=0.0, noise_var=1.0 / true_var, noise_forgetting=0.999, normalize=False
+        RAW, drift=0.0, noise_var=1.0 / true_var, noise_forgetting=0.999
     )  # starts 25x (or 1x) off
     for _ in range(400):
         feed(kf, rng, f, np.zeros(d), np.eye(d), 20, noise=np.sqrt(true_var))
@@ -166,7 +170,7 @@ def test_learned_noise_follows_the_reward_scale():
     for c in (1.0, 1e3):
         rng = np.random.default_rng(5)
         f = true_quadratic(rng, d)
-        kf = AdaptiveNoiseKF(drift=0.0, noise_forgetting=1.0)
+        kf = AdaptiveNoiseKF(STANDARDIZE, drift=0.0, noise_forgetting=1.0)
         for _ in range(100):
             feed(kf, rng, lambda X, f=f, c=c: c * f(X), np.zeros(d), np.eye(d), 20, 0.1 * c)
         est.append(kf.noise_estimate)

@@ -1,10 +1,19 @@
 """Registry, reproducibility, convergence and input validation of every optimiser."""
 
+import os
+import subprocess
+import sys
+from pathlib import Path
+
 import numpy as np
 import pytest
 
 from more import OPTIMIZERS, make_optimizer
-from more.registry import is_available
+from more.core import MORE
+from more.preprocessing import DEFAULT_CLIP, Preprocessing
+from more.registry import describe, is_available, keyword_options
+from more.restarts import Restarts
+from more.schedules import PathSchedule, default_gamma
 from suite.objectives.testfunctions import make_test_function
 from suite.runner.loop import iterate
 
@@ -178,33 +187,27 @@ def test_bad_option_values():
 
 
 def test_more_defaults_use_the_robust_reward_transform():
-    from more import make_optimizer
-    from more.registry import DEFAULT_REWARD_CLIP
-
     for name in ("more-rls", "more-ls", "more-blr"):
         opt = make_optimizer(name, dim=3, seed=0)
-        assert opt.surrogate.reward_transform == "robust"
-        assert opt.surrogate.reward_clip == DEFAULT_REWARD_CLIP
+        assert opt.surrogate.preprocessing.reward_transform == "robust"
+        assert opt.surrogate.preprocessing.reward_clip == DEFAULT_CLIP == 5.0
     opt = make_optimizer("more-rls", dim=3, seed=0, reward_transform="standardize")
-    assert opt.surrogate.reward_transform == "standardize"
+    assert opt.surrogate.preprocessing.reward_transform == "standardize"
 
 
 def test_every_more_variant_shares_one_entropy_schedule():
     """The surrogate is the only difference of schedule between the MORE rows (issue 10)."""
-    from more.registry import default_gamma, schedule_defaults
-
     for d in (3, 8, 25):
-        want = schedule_defaults(d)
-        assert want["gamma"] == default_gamma(d) == 1.0 - 0.015 / d
         for name in ("more-rls", "more-ls", "more-blr", "more-blr-published", "more-kf",
                      "more-kf-noise"):
             opt = make_optimizer(name, dim=d, seed=0)
-            assert opt.entropy_schedule == want["entropy_schedule"] == "path"
-            assert opt.path_damp == want["path_damp"] and opt.gamma == want["gamma"]
-            assert opt.restart_growth == want["restart_growth"] == 1.5
+            assert isinstance(opt.schedule, PathSchedule)
+            assert opt.schedule.damp == 4.0
+            assert opt.schedule.gamma == default_gamma(d) == 1.0 - 0.015 / d
+            assert opt.restart_growth == 1.5
             assert opt.tol_fun == 1e-12 and opt.max_restarts is None
-            # the learned-noise variant keeps every candidate random (registry._kf_defaults)
-            assert opt.evaluate_mean is (name != "more-kf-noise") and want["evaluate_mean"]
+            # the learned-noise variant keeps every candidate random (registry._kf_noise)
+            assert opt.evaluate_mean is (name != "more-kf-noise")
 
 
 @pytest.mark.parametrize("key", ["sigma", "seed", "mean", "dim"])
@@ -234,3 +237,114 @@ def test_options_of_the_wrong_type_are_refused(name, options, message):
 def test_options_of_the_right_type_pass():
     opt = make_optimizer("more-rls", dim=3, options={"epsilon": 1, "normalize": False}, samples=4.0)
     assert opt.ask().shape == (4, 3)
+
+
+# --- one place per option (issue 21) ---------------------------------------------------
+
+ROSENBROCK_4_RUNS = {
+    'more-rls': (400, 269.72158776321186, 1.6936945756226733, 0.00019351650268095081),
+    'more-ls': (400, 720.5997285423514, 3.704820470492592, 0.010812004872259957),
+    'more-blr': (400, 274.5218832899412, 1.6812073461132937, 0.002585484045617445),
+    'more-blr-published': (400, 44.67100691611215, 0.2971383679168999, 0.0003571165162076762),
+    'more-kf': (400, 486.5472737742684, 2.8831563436505254, 0.0006026718358608314),
+    'more-kf-noise': (400, 1045.6221322842732, 3.999959695376267, 1.9440677763489212e-05),
+    'cmaes': (400, 514.5100332267627, 2.295912190609598, 0.006248805592457577),
+    'random': (400, 32.03650895592337, 0.0, 1.0),
+    'bobyqa': (400, 1282.5182986456052, 3.9999999999999982, 0.0),
+    'ngopt': (400, 609.816496452938, 2.442409788063731, 0.007790227749967693),
+}  # fmt: skip
+"""400 evaluations on Rosenbrock-4 from 0 (sigma 0.5, seed 3), recorded with the registry
+of before issue 21 (commit 7e84ec1): (evaluations, sum of every asked coordinate, sum of
+the final mean, trace of the final covariance)."""
+
+
+@pytest.mark.parametrize("name", AVAILABLE)
+def test_registered_optimisers_repeat_the_runs_of_before_the_refactor(name):
+    def rosen(X):
+        return -np.sum(100.0 * (X[:, 1:] - X[:, :-1] ** 2) ** 2 + (1 - X[:, :-1]) ** 2, axis=1)
+
+    opt = make_optimizer(name, dim=4, mean=np.zeros(4), sigma=0.5, seed=3, budget=400)
+    total, n = 0.0, 0
+    while n < 400:
+        X = opt.ask()
+        total += float(np.sum(X))
+        n += len(X)
+        opt.tell(X, rosen(X))
+    got = (n, total, float(np.sum(opt.mean)), float(np.trace(opt.cov)))
+    assert got == pytest.approx(ROSENBROCK_4_RUNS[name], rel=1e-12, abs=1e-300)
+
+
+@pytest.mark.parametrize("name", [n for n in OPTIMIZERS if n.startswith("more-")])
+def test_more_variant_options_are_the_signatures_of_its_parts(name):
+    """Options come from MORE, PathSchedule, Preprocessing, the surrogate and Restarts."""
+    opt = make_optimizer(name, dim=3, seed=0)
+    assert isinstance(opt, Restarts) and isinstance(opt.search, MORE)
+    parts = [keyword_options(MORE, ("surrogate", "schedule")), keyword_options(PathSchedule),
+             keyword_options(Preprocessing),
+             keyword_options(type(opt.surrogate), ("preprocessing", "seed")),
+             keyword_options(Restarts, ("search",))]
+    assert set(OPTIMIZERS[name].options) == set().union(*parts)
+    # one default per option: what the signature says, unless the variant departs from it
+    defaults = describe(name, 3)
+    assert defaults["path_damp"] == 4.0 and defaults["reward_transform"] == "robust"
+    assert defaults["evaluate_mean"] is (name != "more-kf-noise")
+
+
+def test_removed_options_are_refused():
+    for key, value in [("mirrored", True), ("entropy_loss", 0.1), ("validity_gain", 0.1),
+                       ("validity_target", 0.5), ("age_weight", 1.0), ("use_pool", False),
+                       ("carry_state", False), ("locality", 0.3), ("step_ref", 0.1),
+                       ("max_boost", 3.0), ("warm_start", 10), ("entropy_schedule", "path"),
+                       ("max_failures", 3)]:
+        with pytest.raises(ValueError, match=rf"unknown option for more-rls {key!r}"):
+            make_optimizer("more-rls", dim=3, **{key: value})
+    with pytest.raises(ValueError, match=r"reward_transform: expected one of standardize, robust"):
+        make_optimizer("more-ls", dim=3, reward_transform="rank")
+
+
+# --- issue 23: bad calls and inputs -----------------------------------------------------
+
+
+@pytest.mark.parametrize("name", AVAILABLE)
+def test_tell_before_ask_is_refused(name):
+    opt = make_optimizer(name, dim=3, seed=0)
+    X = np.asarray(opt.mean)[None]
+    with pytest.raises(ValueError, match=r"tell: .* before any ask\(\)"):
+        opt.tell(X, np.zeros(1))
+    X = opt.ask()  # and the optimiser still works afterwards
+    opt.tell(X, -sphere(X))
+
+
+@pytest.mark.parametrize("sigma", ["1", True, [1.0]])
+def test_sigma_that_is_not_a_number_is_refused(sigma):
+    with pytest.raises(ValueError, match=r"sigma: expected a positive finite number, got"):
+        make_optimizer("more-rls", dim=3, sigma=sigma)
+
+
+@pytest.mark.parametrize("name", ["more-rls", "cmaes", "random", "bobyqa", "hillclimb"])
+@pytest.mark.parametrize("seed", [-1, "a", 1.5, True])
+def test_bad_seed_names_the_seed(name, seed):
+    if name == "hillclimb":
+        name = "more.random_search:RandomSearch"  # a plug-in: make_optimizer checks it too
+    with pytest.raises(ValueError, match=r"seed: expected None or an integer >= 0, got"):
+        make_optimizer(name, dim=3, seed=seed)
+
+
+BOBYQA_AT_EXIT = [
+    "import more; o = more.make_optimizer('bobyqa', dim=5, seed=0)",
+    "import more; o = more.make_optimizer('bobyqa', dim=5, seed=0); o.ask(); o.close()",
+    "import more, numpy as np; o = more.make_optimizer('bobyqa', dim=3, seed=0)\n"
+    "for _ in range(20):\n    X = o.ask(); o.tell(X, -np.sum(X**2, axis=1))",
+]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("code", BOBYQA_AT_EXIT)
+def test_bobyqa_exits_cleanly(code):
+    """nlopt's worker thread is ended and joined at exit (issue 23: abort, exit 134)."""
+    root = Path(__file__).resolve().parents[2]
+    env = {**os.environ, "PYTHONPATH": str(root)}
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          env=env, cwd=root, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert "FATAL" not in done.stderr

@@ -144,7 +144,7 @@ def test_entry_points_are_found_and_suggested(plugin_dir):
     assert "hillclimb" in optimizer_names()
     opt = make_optimizer("hillclimb", dim=2, seed=0)
     assert type(opt).__name__ == "HillClimber"
-    assert type(make_optimizer("cmaes", dim=2)).__name__ == "CMAES"
+    assert type(make_optimizer("cmaes", dim=2).search).__name__ == "CMAES"  # in Restarts
     with pytest.raises(ValueError, match=r"unknown optimiser 'hilclimb'; did you mean 'hillclimb'"):
         make_optimizer("hilclimb", dim=2)
 

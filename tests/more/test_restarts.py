@@ -1,4 +1,4 @@
-"""IPOP restarts of MORE on convergence (more.core, module docstring "Restarts")."""
+"""IPOP restarts on convergence: the one wrapper (more.restarts) around MORE, CMA-ES, BOBYQA."""
 
 import math
 
@@ -8,15 +8,21 @@ import pytest
 from more import make_optimizer
 from more.core import MORE
 from more.ls import LS
+from more.preprocessing import Preprocessing
+from more.restarts import Restarts
+from more.schedules import RelativeSchedule
 from suite.objectives.testfunctions import make_test_function
 from suite.runner.loop import iterate
 from suite.runner.spec import derive_seeds
 
 
-def converge_on_sphere(**options) -> tuple[MORE, list[dict]]:
+def converge_on_sphere(max_restarts=None, **options) -> tuple[Restarts, list[dict]]:
     """MORE-LS maximising -|x - 3|^2 in 2-d from x = 0 until it restarts or stops."""
-    opt = MORE(2, np.zeros(2), 1.0, seed=0, surrogate=LS(), samples=6, pool_size=12,
-               epsilon=0.5, gamma=0.9, **options)
+    search = MORE(2, np.zeros(2), 1.0, seed=0,
+                  surrogate=LS(Preprocessing(reward_transform="standardize")), samples=6,
+                  pool_size=12, epsilon=0.5, schedule=RelativeSchedule(gamma=0.9),
+                  evaluate_mean=False, **options)
+    opt = Restarts(search, max_restarts=max_restarts, restart_growth=2.0)
     infos = []
     for _ in range(3000):
         X = opt.ask()
@@ -38,8 +44,8 @@ def test_tol_fun_restart_resets_the_distribution_and_doubles_the_batch():
     # IPOP: the initial distribution again, twice the samples, pool and first batch
     assert np.array_equal(opt.mean, np.zeros(2))
     assert np.array_equal(opt.cov, np.eye(2))
-    assert opt.last_model is None and opt.model_validity is None  # nothing to rank with
-    assert (opt.samples, opt.pool_size, opt.warm_start) == (12, 24, 12)
+    assert opt.last_model is None  # the new search has fitted nothing yet
+    assert (opt.samples, opt.pool_size) == (12, 24)
     assert len(opt.pool) == 0 and opt.stop() is None
     X = opt.ask()
     assert X.shape == (12, 2)  # the new first batch
@@ -71,7 +77,7 @@ def test_surrogate_forgets_its_carried_state_on_restart():
         X = opt.ask()
         opt.tell(X, -np.sum((X - 3.0) ** 2, axis=1))
         assert opt.evaluations < 5000
-    assert opt.surrogate.m is None and opt.surrogate.P is None
+    assert opt.surrogate.state.m is None and opt.surrogate.state.P is None
 
 
 @pytest.mark.parametrize("bad, message", [
@@ -137,13 +143,47 @@ def test_evaluate_mean_puts_the_mean_first_in_every_batch():
         opt.tell(X, -np.sum(X**2, axis=1))
 
 
-def test_mirrored_candidates_come_in_pairs_after_the_mean():
-    opt = make_optimizer("more-ls", dim=3, mean=np.ones(3), sigma=2.0, seed=1, samples=8,
-                         mirrored=True)
-    for _ in range(3):
+class Countdown:
+    """A restartable search stub: converged after ``n`` tells; ``restarted`` grows ``size``."""
+
+    def __init__(self, n, size=4, rng=None):
+        self.n, self.size, self.told = n, size, 0
+        self.rng = np.random.default_rng(0) if rng is None else rng
+        self.mean, self.cov = np.zeros(2), np.eye(2)
+
+    def ask(self):
+        return self.rng.standard_normal((self.size, 2))
+
+    def tell(self, X, returns):
+        self.told += 1
+
+    def stop(self):
+        return None
+
+    def converged(self):
+        return "countdown" if self.told >= self.n else None
+
+    def restarted(self, growth):
+        return Countdown(self.n, math.ceil(self.size * growth), self.rng)
+
+
+def test_wrapper_restarts_what_reports_convergence_and_keeps_the_best():
+    opt = Restarts(Countdown(2), max_restarts=2, restart_growth=1.5)
+    sizes, best = [], []
+    for k in range(8):
         X = opt.ask()
-        Z = X - opt.mean
-        np.testing.assert_array_equal(Z[0], 0.0)  # evaluate_mean: the mean first
-        np.testing.assert_allclose(Z[1:4], -Z[4:7], atol=1e-12)  # 7 random rows: 3 pairs
-        assert not np.allclose(Z[7], -Z[1:4])
-        opt.tell(X, -np.sum(X**2, axis=1))
+        sizes.append(len(X))
+        opt.tell(X, np.full(len(X), float(k % 3)))
+        best.append(opt.best_return)
+    # restarts after tells 2 and 4; then used up: the third search goes on
+    assert sizes == [4, 4, 6, 6, 9, 9, 9, 9] and opt.restarts == 2
+    assert best == [0.0, 1.0, 2.0, 2.0, 2.0, 2.0, 2.0, 2.0]
+    assert opt.evaluations == sum(sizes) and opt.size == 9  # the search's own attribute
+
+
+def test_wrapper_does_not_restart_a_non_finite_search():
+    search = Countdown(0)
+    search.cov = np.full((2, 2), np.nan)
+    opt = Restarts(search)
+    opt.tell(opt.ask(), np.zeros(4))
+    assert opt.restarts == 0 and opt.search is search

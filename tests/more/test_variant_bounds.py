@@ -27,18 +27,15 @@ def test_every_update_respects_the_bounds(name, trial):
     f = random_quadratic(rng, d)
     opt = make_optimizer(
         name, dim=d, mean=rng.standard_normal(d), sigma=float(10.0 ** rng.uniform(-1, 1)),
-        seed=trial, validity_gain=0.05 * (trial % 2),  # odd trials: the validity term on
+        seed=trial,
     )  # fmt: skip
-    assert isinstance(opt, MORE)
+    assert isinstance(opt.search, MORE)
     updates = 0
     for _ in range(25):
         old_mean, old_cov = opt.mean, opt.cov
-        beta = opt.entropy_bound(old_cov)  # what this update must keep ...
-        validity = opt.validity_correction
+        beta = opt.schedule.bound(gaussian_entropy(old_cov))  # what this update must keep
         X = opt.ask()
         opt.tell(X, f(X))
-        # ... lowered by what the new batch taught the model-validity term (more.core)
-        beta += validity - opt.validity_correction
         info = opt.last_update_info
         if not info["updated"]:
             np.testing.assert_array_equal(opt.mean, old_mean)
