@@ -100,7 +100,8 @@ class OptimizerSpec:
     listed are not checked); ``signature_defaults``: option -> the default its signature
     gives (for :func:`describe`); ``requires``: the module an optional extra provides
     (``ngopt``: nevergrad), for :func:`is_available`; ``takes_budget``: ``build`` gets the
-    run's budget as ``budget``.
+    run's budget as ``budget``; ``cost``: rough seconds per episode relative to CMA-ES's,
+    for a sweep's scheduling only (:func:`optimizer_cost`).
     """
 
     name: str
@@ -112,6 +113,7 @@ class OptimizerSpec:
     requires: str | None = None
     takes_budget: bool = False
     signature_defaults: Mapping[str, Any] = field(default_factory=dict)
+    cost: float = 1.0
 
 
 # -- option types -------------------------------------------------------------------------
@@ -202,6 +204,7 @@ def _composed(
     build: Callable[..., Optimizer],
     defaults: Callable[[int], dict[str, Any]] | None = None,
     requires: str | None = None,
+    cost: float = 1.0,
 ) -> OptimizerSpec:
     """A spec whose options, types and defaults are those of ``parts``' signatures."""
     params: dict[str, inspect.Parameter] = {}
@@ -219,6 +222,7 @@ def _composed(
         types=types, requires=requires, takes_budget="budget" in params,
         signature_defaults={k: p.default for k, p in params.items()
                             if p.default is not inspect.Parameter.empty},
+        cost=cost,
     )  # fmt: skip
 
 
@@ -280,10 +284,14 @@ def more_variant(
         return {"restart_growth": MORE_RESTART_GROWTH, **(defaults(d) if defaults else {})}
 
     return _composed(name, description, (core, schedule, pre, model, restarts), build,
-                     variant_defaults)
+                     variant_defaults, cost=MORE_COST)
 
 
 # -- the built-ins and their departures from the signatures -------------------------------
+MORE_COST = 3.0
+"""A MORE variant's time per episode relative to CMA-ES's (surrogate fit and dual), for
+scheduling; ``ngopt``'s meta-models cost about 20 (:attr:`OptimizerSpec.cost`)."""
+
 MORE_RESTART_GROWTH = 1.5
 """Batch growth of every MORE variant's IPOP restart.  IPOP (Auger and Hansen 2005)
 doubles the population (``Restarts``' default, kept by ``cmaes``); with 1.5 the restarted
@@ -365,7 +373,7 @@ OPTIMIZERS: dict[str, OptimizerSpec] = {
                       "linear-quadratic global surrogate", LQ_CMAES_OPTIONS, lambda d: {},
                       lq_cmaes, types=LQ_CMAES_TYPES),
         plain("ngopt", "nevergrad's NGOpt portfolio (optional extra reach-bench[nevergrad])",
-              NGOpt, requires="nevergrad"),
+              NGOpt, requires="nevergrad", cost=20.0),
     )
 }  # fmt: skip
 
@@ -460,6 +468,12 @@ def plugin_entry_points() -> dict[str, importlib.metadata.EntryPoint]:
     """Installed plug-ins: the entry points of :data:`ENTRY_POINT_GROUP` by name."""
     eps = importlib.metadata.entry_points(group=ENTRY_POINT_GROUP)
     return {ep.name: ep for ep in eps if ep.name not in OPTIMIZERS}
+
+
+def optimizer_cost(name: str) -> float:
+    """:attr:`OptimizerSpec.cost` of a built-in; 1 (CMA-ES's) for a plug-in."""
+    spec = OPTIMIZERS.get(name)
+    return 1.0 if spec is None else spec.cost
 
 
 def optimizer_names() -> list[str]:

@@ -3,8 +3,8 @@
 Usage:
 ``python scripts/model_validity.py rank TASK OPTIMIZER SEED BUDGET [OPTIONS_JSON]``: one run
 (the runner's seeds, stop at the ladder's final target); per quarter of its updates the
-median Kendall tau of the last model on the *next* batch (out of sample,
-``MORE.last_update_info["model_tau"]``) and on the pool it was fitted to (in sample).
+median Kendall tau of the last model on the *next* batch (out of sample: the model fitted
+before that batch was drawn) and on the pool it was fitted to (in sample).
 
 ``python scripts/model_validity.py fit TASK SEED EPISODES``: more-rls runs until each of
 the comma-separated ``EPISODES``; there, 1,200 samples of the search distribution (and of
@@ -24,9 +24,9 @@ import json
 import sys
 
 import numpy as np
-from scipy.stats import norm, rankdata
+from scipy.stats import kendalltau, norm, rankdata
 
-from more.core import MORE, kendall_tau
+from more.core import MORE
 from more.features import quadratic_features
 from suite.errors import ReachError
 from suite.runner import RunSpec, derive_seeds
@@ -39,19 +39,27 @@ def _setup(task: str, optimizer: str, seed: int, budget: int, options: dict):
     objective_seed, optimizer_seed = derive_seeds(seed)
     obj = build_objective(task, objective_seed)
     opt = build_optimizer(spec, obj, optimizer_seed)
-    if not isinstance(opt, MORE):
+    if not isinstance(getattr(opt, "search", opt), MORE):  # MORE in the restart wrapper
         raise ReachError(f"{optimizer} is not a MORE variant")
     return obj, opt
+
+
+def kendall_tau(x: np.ndarray, y: np.ndarray) -> float:
+    """Kendall's tau-b (NaN where undefined)."""
+    return float(kendalltau(x, y).statistic)
 
 
 def rank(task: str, optimizer: str, seed: int, budget: int, options: dict) -> None:
     obj, opt = _setup(task, optimizer, seed, budget, options)
     outside, inside = [], []
+    before = None  # the model fitted before the latest batch: it ranks that batch
     for _ in iterate(opt, obj, budget, stop_at_final_target=True):
         info = opt.last_update_info
-        if "model_tau" in info and info.get("updated"):
-            outside.append(info["model_tau"])
+        if before is not None and info.get("updated"):
+            X, y = opt.pool.newest(opt.samples)
+            outside.append(kendall_tau(before(X), y))
             inside.append(kendall_tau(opt.last_model(opt.pool.X), opt.pool.y))
+        before = opt.last_model
     n = len(outside)
     print(f"{task} {optimizer} seed {seed}: {n} updates ranked")
     for q in range(4):

@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TextIO
 
+from more.registry import optimizer_cost
 from suite.errors import ReachError
 from suite.objectives.targets import is_reaching_task
 from suite.runner.config import MAX_SEED, parse_budget
@@ -49,14 +50,12 @@ WARNING_MODES = ("log", "show")
 
 # rough seconds per episode on one core, for scheduling only (longest runs first)
 _EPISODE_COST = {True: 1.5e-3, False: 5e-5}  # reaching task / test function
-_OPTIMIZER_COST = {"more-rls": 3.0, "more-ls": 3.0, "more-blr": 3.0, "more-kf": 3.0,
-                   "more-kf-noise": 3.0, "ngopt": 20.0}
 
 
 def estimated_cost(spec: RunSpec) -> float:
     """A rough cost of ``spec`` used to start long runs first (shorter tail of a sweep)."""
     per_episode = _EPISODE_COST[is_reaching_task(spec.task)]
-    return spec.budget * per_episode * _OPTIMIZER_COST.get(spec.optimizer, 1.0)
+    return spec.budget * per_episode * optimizer_cost(spec.optimizer)
 
 
 def _check_spec_values(spec: RunSpec) -> None:
