@@ -43,8 +43,14 @@ import numpy as np
 from scipy.linalg.blas import dger as _dger
 
 from more._validate import in_unit_interval, positive
-from more.features import Quadratic, affine_feature_map, n_features, quadratic_to_beta
-from more.preprocessing import RewardNormalizer, Whitening
+from more.features import (
+    Quadratic,
+    affine_feature_map,
+    beta_to_quadratic,
+    n_features,
+    quadratic_to_beta,
+)
+from more.preprocessing import Preprocessing, RewardNormalizer, Whitening
 
 
 class NoiseBelief:
@@ -128,6 +134,12 @@ class KalmanState:
         self.m[0] += (old_norm.offset - norm.offset) / norm.scale
         P = T @ self.P @ T.T
         self.P = 0.5 * (P + P.T)
+
+    def settle(self, wh: Whitening, norm: RewardNormalizer, pre: Preprocessing) -> Quadratic:
+        """After a fit: keep the coordinates the belief is now in, give the model it means
+        in the original coordinates and reward scale."""
+        self.wh, self.norm = wh, norm
+        return pre.to_original(beta_to_quadratic(self.m, len(wh.mu)), wh, norm)
 
     def update(
         self, H: np.ndarray, y: np.ndarray, drift: float, noise_var: float,

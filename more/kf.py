@@ -49,7 +49,7 @@ from __future__ import annotations
 import numpy as np
 
 from more._validate import non_negative, positive
-from more.features import Quadratic, beta_to_quadratic, quadratic_features
+from more.features import Quadratic, quadratic_features
 from more.kalman import KalmanState, NoiseBelief
 from more.pool import SamplePool
 from more.preprocessing import Preprocessing, RewardNormalizer, Whitening
@@ -132,8 +132,7 @@ class KF(Surrogate):
         rows = np.flatnonzero(np.asarray(pool.counts) == 0)  # each sample enters once
         state.update(quadratic_features(Z[rows]), y[rows], self.drift, self.noise_var,
                      self.noise)
-        state.wh, state.norm = wh, norm
-        return self.preprocessing.to_original(beta_to_quadratic(state.m, pool.dim), wh, norm)
+        return state.settle(wh, norm, self.preprocessing)
 
 
 def AdaptiveNoiseKF(  # noqa: N802 - a constructor by name: more-kf-noise's surrogate

@@ -14,8 +14,7 @@ from signatures, so that an option, its type and its default live in one place:
   defaults; what a variant departs from them with (a dimension-scaled batch, a smaller KL
   bound) it declares where it is registered, in :data:`OPTIMIZERS`, with the reason.
 
-``python -m suite.cli optimizers`` (or :func:`describe`) prints the options and defaults
-of every name.  Adding an optimiser is one module and one entry here; adding a surrogate
+:func:`describe` gives the options and defaults of every name.  Adding an optimiser is one module and one entry here; adding a surrogate
 is a :class:`more.surrogate.Surrogate` subclass and one :func:`more_variant` line.
 
 Besides these names, ``make_optimizer`` takes plug-ins (``docs/plugins.md``): a

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from more._validate import non_negative, positive
-from more.features import Quadratic, beta_to_quadratic, quadratic_features
+from more.features import Quadratic, quadratic_features
 from more.kalman import KalmanState
 from more.pool import SamplePool
 from more.preprocessing import Preprocessing
@@ -62,5 +62,4 @@ class RLS(Surrogate):
         else:
             state.carry_to(wh, norm)
         state.update(quadratic_features(Z), y, self.drift, self.noise_var)
-        state.wh, state.norm = wh, norm
-        return self.preprocessing.to_original(beta_to_quadratic(state.m, pool.dim), wh, norm)
+        return state.settle(wh, norm, self.preprocessing)
