@@ -14,8 +14,9 @@ from signatures, so that an option, its type and its default live in one place:
   defaults; what a variant departs from them with (a dimension-scaled batch, a smaller KL
   bound) it declares where it is registered, in :data:`OPTIMIZERS`, with the reason.
 
-:func:`describe` gives the options and defaults of every name.  Adding an optimiser is one module and one entry here; adding a surrogate
-is a :class:`more.surrogate.Surrogate` subclass and one :func:`more_variant` line.
+:func:`describe` gives the options and defaults of every name. Adding an optimiser is one
+module and one entry here; adding a surrogate is a :class:`more.surrogate.Surrogate`
+subclass and one :func:`more_variant` line.
 
 Besides these names, ``make_optimizer`` takes plug-ins (``docs/plugins.md``): a
 ``"module:factory"`` string, or the name of an entry point of the group

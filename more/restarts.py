@@ -21,11 +21,11 @@ contract:
 
 After every ``tell`` the wrapper asks ``converged()`` (on a finite covariance) and, while
 restarts remain (``max_restarts``; None: until the budget ends), replaces the search by
-``restarted(restart_growth)``.  The best sample and the counts of evaluations and
-iterations go on; ``restarts`` counts the restarts done and ``last_update_info`` marks the
-update after which one began (``restart``, ``restart_reason``).  Once they are used up
-(or with ``max_restarts=0``) the search goes on until its own ``stop()``.  Attributes the
-wrapper does not have are the current search's (``opt.samples``, ``opt.surrogate``,
+``restarted(restart_growth)``. The best sample and the count of evaluations go on;
+``restarts`` counts the restarts done and ``last_update_info`` marks the update after
+which one began (``restart``, ``restart_reason``). Once they are used up (or with
+``max_restarts=0``) the search goes on until its own ``stop()``. Attributes the wrapper
+does not have are the current search's (``opt.samples``, ``opt.surrogate``,
 ``opt.population_size``, ...).
 """
 
@@ -67,7 +67,6 @@ class Restarts:
         self.max_restarts = restart_limit(max_restarts)
         self.restart_growth = at_least_one(restart_growth, "restart_growth")
         self.restarts = 0
-        self.iteration = 0
         self.evaluations = 0
         self.best_return = -math.inf
         self.best_x: np.ndarray | None = None
@@ -98,7 +97,6 @@ class Restarts:
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
         self.search.tell(X, returns)
         returns = np.asarray(returns, dtype=np.float64)
-        self.iteration += 1
         self.evaluations += len(returns)
         if len(returns):
             i = int(np.argmax(returns))
@@ -107,8 +105,6 @@ class Restarts:
                 self.best_x = np.array(X[i], dtype=np.float64)
         info = getattr(self.search, "last_update_info", None)
         self._info = {} if info is None else info
-        if "iteration" in self._info:
-            self._info["iteration"] = self.iteration
         if self.max_restarts is not None and self.restarts >= self.max_restarts:
             return
         if not np.all(np.isfinite(self.search.cov)):
