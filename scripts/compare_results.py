@@ -2,7 +2,7 @@
 
 ``python scripts/compare_results.py BEFORE AFTER`` (each a results folder or its
 ``results.sqlite``).  Runs are matched by their key (task, optimiser, options, objective
-options, seed, budget); for every table (``runs``, ``iterations``, ``target_hits``) every
+options, seed, budget, and the instance where the schema has one); for every table (``runs``, ``iterations``, ``target_hits``) every
 column is compared by exact equality (NaN equals NaN, blobs byte by byte), except those
 that measure the clock or the machine (:data:`SKIPPED`).  Prints one line per optimiser
 and the columns that differ; exits 1 when anything differs or a run is missing on one
@@ -20,12 +20,17 @@ from pathlib import Path
 
 KEY = ("task", "optimizer", "options", "objective_options", "seed", "budget")
 SKIPPED = {
-    "runs": {"id", "versions", "started", "ended", "time_total", "time_evaluate",
-             "time_optimizer"},
-    "iterations": {"run_id", "wall_time"},
+    "runs": {"id", "versions", "started", "ended"},
+    "iterations": {"run_id"},
     "target_hits": {"run_id"},
 }
-"""Columns not compared: row ids, the package versions and every wall-clock time."""
+"""Columns not compared: row ids and the package versions; besides, every column that
+measures the clock (:func:`_is_clock`)."""
+
+
+def _is_clock(column: str) -> bool:
+    """Wall-clock and CPU times: ``time_*``, ``cpu_*``, ``wall_time``."""
+    return column.startswith(("time_", "cpu_")) or column == "wall_time"
 
 
 def _open(path: str) -> sqlite3.Connection:
@@ -45,7 +50,9 @@ def _same(a: object, b: object) -> bool:
 
 def _rows(con: sqlite3.Connection, table: str) -> dict[tuple, dict[str, object]]:
     """Rows of ``table`` by (run key, the table's own key columns)."""
-    runs = {r[0]: tuple(r[1:]) for r in con.execute(f"SELECT id, {', '.join(KEY)} FROM runs")}
+    have = {r[1] for r in con.execute("PRAGMA table_info(runs)")}
+    key = [c for c in (*KEY, "instance") if c in have]
+    runs = {r[0]: tuple(r[1:]) for r in con.execute(f"SELECT id, {', '.join(key)} FROM runs")}
     cols = [r[1] for r in con.execute(f"PRAGMA table_info({table})")]
     own = {"runs": (), "iterations": ("iteration",), "target_hits": ("target",)}[table]
     out = {}
@@ -72,7 +79,7 @@ def compare(before: str, after: str) -> int:
             if table == "runs":
                 counts[opt] += 1
             for col, va in ra[key].items():
-                if col in skipped:
+                if col in skipped or _is_clock(col):
                     continue
                 if not _same(va, rb[key][col]):
                     per_opt[opt][f"{table}.{col}"] += 1
