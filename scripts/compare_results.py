@@ -1,12 +1,13 @@
 """Compare two results databases column by column: are the runs bit-for-bit the same?
 
 ``python scripts/compare_results.py BEFORE AFTER`` (each a results folder or its
-``results.sqlite``).  Runs are matched by their key (task, optimiser, options, objective
-options, seed, budget, and the instance where the schema has one); for every table (``runs``, ``iterations``, ``target_hits``) every
-column is compared by exact equality (NaN equals NaN, blobs byte by byte), except those
-that measure the clock or the machine (:data:`SKIPPED`).  Prints one line per optimiser
-and the columns that differ; exits 1 when anything differs or a run is missing on one
-side, else 0.  Used to show that a refactor left the numbers unchanged (issue 21).
+``results.sqlite``). Runs are matched by their key (task, optimiser, options, objective
+options, seed, budget, and the instance where the schema has one); for every table
+(``runs``, ``iterations``, ``target_hits``) every column is compared by exact equality
+(NaN equals NaN, blobs byte by byte), except those that measure the clock or the machine
+(:data:`SKIPPED`). Prints one line per optimiser and the columns that differ; exits 1
+when anything differs or a run is missing on one side, else 0. Used to show that a
+refactor left the numbers unchanged (issue 21).
 """
 
 from __future__ import annotations
