@@ -70,7 +70,7 @@ class Restarts:
         self.evaluations = 0
         self.best_return = -math.inf
         self.best_x: np.ndarray | None = None
-        self._info: dict[str, Any] = {}
+        self._info: dict[str, Any] | None = None
 
     def __getattr__(self, name: str) -> Any:
         # only reached for names the wrapper lacks: the current search's attributes
@@ -88,7 +88,10 @@ class Restarts:
 
     @property
     def last_update_info(self) -> dict[str, Any]:
-        """The search's record of the last update, with the restart marks of the wrapper."""
+        """The search's record of the last update, with the restart marks of the wrapper
+        (an AttributeError, as for the search itself, where the search keeps none)."""
+        if self._info is None:
+            raise AttributeError("last_update_info")  # __getattr__: the search's, if any
         return self._info
 
     def ask(self) -> np.ndarray:
@@ -103,8 +106,7 @@ class Restarts:
             if returns[i] > self.best_return:
                 self.best_return = float(returns[i])
                 self.best_x = np.array(X[i], dtype=np.float64)
-        info = getattr(self.search, "last_update_info", None)
-        self._info = {} if info is None else info
+        self._info = getattr(self.search, "last_update_info", None)
         if self.max_restarts is not None and self.restarts >= self.max_restarts:
             return
         if not np.all(np.isfinite(self.search.cov)):
@@ -113,7 +115,8 @@ class Restarts:
         if reason is None:
             return
         self.restarts += 1
-        self._info.update(restart=self.restarts, restart_reason=reason)
+        if self._info is not None:
+            self._info.update(restart=self.restarts, restart_reason=reason)
         self.search = self.search.restarted(self.restart_growth)
 
     def stop(self) -> str | None:

@@ -187,3 +187,15 @@ def test_wrapper_does_not_restart_a_non_finite_search():
     opt = Restarts(search)
     opt.tell(opt.ask(), np.zeros(4))
     assert opt.restarts == 0 and opt.search is search
+
+
+def test_wrapper_has_no_update_record_where_the_search_keeps_none():
+    """CMA-ES keeps no last_update_info: neither does its wrapper (suite.bench counts on it)."""
+    opt = make_optimizer("cmaes", dim=2, seed=0)
+    opt.tell(opt.ask(), np.zeros(opt.population_size))
+    assert getattr(opt, "last_update_info", None) is None
+    more = make_optimizer("more-ls", dim=2, seed=0)
+    assert more.last_update_info == {}  # the search's, before any tell
+    X = more.ask()
+    more.tell(X, -np.sum(X**2, axis=1))
+    assert more.last_update_info["iteration"] == 1
