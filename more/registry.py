@@ -365,13 +365,13 @@ OPTIMIZERS: dict[str, OptimizerSpec] = {
         more_variant("more-kf-noise", "more-kf with the measurement noise learned online "
                      "(variational Bayes)", KF, _kf_noise),
         restartable("cmaes", "CMA-ES (cmaes.CMA) with IPOP restarts", CMAES),
-        plain("random", "random search from the fixed initial distribution", RandomSearch),
-        restartable("bobyqa", "BOBYQA (Powell 2009, nlopt): model-based trust region, one "
-                    "point per ask, restarted from its best point", BOBYQA, growth=False),
         # lq-CMA-ES (more.lq_cmaes): its own option table for now, no restarts
         OptimizerSpec("lq-cmaes", "lq-CMA-ES (Hansen 2019, pycma): CMA-ES with a "
                       "linear-quadratic global surrogate", LQ_CMAES_OPTIONS, lambda d: {},
                       lq_cmaes, types=LQ_CMAES_TYPES),
+        plain("random", "random search from the fixed initial distribution", RandomSearch),
+        restartable("bobyqa", "BOBYQA (Powell 2009, nlopt): model-based trust region, one "
+                    "point per ask, restarted from its best point", BOBYQA, growth=False),
         plain("ngopt", "nevergrad's NGOpt portfolio (optional extra reach-bench[nevergrad])",
               NGOpt, requires="nevergrad", cost=20.0),
     )

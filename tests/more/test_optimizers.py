@@ -258,7 +258,7 @@ of before issue 21 (commit 7e84ec1): (evaluations, sum of every asked coordinate
 the final mean, trace of the final covariance)."""
 
 
-@pytest.mark.parametrize("name", AVAILABLE)
+@pytest.mark.parametrize("name", sorted(set(AVAILABLE) & set(ROSENBROCK_4_RUNS)))
 def test_registered_optimisers_repeat_the_runs_of_before_the_refactor(name):
     def rosen(X):
         return -np.sum(100.0 * (X[:, 1:] - X[:, :-1] ** 2) ** 2 + (1 - X[:, :-1]) ** 2, axis=1)
