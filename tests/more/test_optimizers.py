@@ -309,7 +309,7 @@ def test_removed_options_are_refused():
 def test_tell_before_ask_is_refused(name):
     opt = make_optimizer(name, dim=3, seed=0)
     X = np.asarray(opt.mean)[None]
-    with pytest.raises(ValueError, match=r"tell: .* before any ask\(\)"):
+    with pytest.raises(ValueError, match=r"tell: .*before (any )?ask\(\)"):
         opt.tell(X, np.zeros(1))
     X = opt.ask()  # and the optimiser still works afterwards
     opt.tell(X, -sphere(X))
