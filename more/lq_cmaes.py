@@ -178,13 +178,14 @@ class LQCMAES:
         dim: int,
         mean: np.ndarray | None = None,
         sigma: float = 1.0,
-        seed: int | None = None,
+        seed: int | np.random.Generator | None = None,
         *,
         population_size: int | None = None,
         sigma_scaling: float | Sequence[float] | None = None,
         blas_threads: int | None = 1,
     ) -> None:
         self.dim, x0, self.sigma0 = start_distribution(dim, mean, sigma)
+        self._x0 = np.array(x0, dtype=np.float64)
         self.population_size = (
             None if population_size is None else integer(population_size, "population_size", 2)
         )
@@ -287,12 +288,23 @@ class LQCMAES:
     def stop(self) -> str | None:
         return self._stop
 
+    def converged(self) -> str | None:
+        """pycma's stop verdict (what :class:`more.restarts.Restarts` asks)."""
+        return self._stop
+
+    def restarted(self, growth: float) -> LQCMAES:
+        """IPOP's next search, as for CMA-ES: the initial distribution, ``growth`` times
+        pycma's population, the same generator (so one seed still fixes the whole run)."""
+        return LQCMAES(self.dim, self._x0, self.sigma0, self.rng,
+                       population_size=math.ceil(self.popsize * growth),
+                       sigma_scaling=self.sigma_scaling, blas_threads=self.blas_threads)
+
 
 def lq_cmaes(
     dim: int,
     mean: np.ndarray | None = None,
     sigma: float = 1.0,
-    seed: int | None = None,
+    seed: int | np.random.Generator | None = None,
     population_size: int | None = None,
     sigma_scaling: float | None = None,
     blas_threads: int | None = 1,
@@ -310,10 +322,3 @@ def lq_cmaes(
     """
     return LQCMAES(dim, mean, sigma, seed, population_size=population_size,
                    sigma_scaling=sigma_scaling, blas_threads=blas_threads)
-
-
-LQ_CMAES_OPTIONS = ("population_size", "sigma_scaling", "blas_threads")
-"""The options of ``lq-cmaes`` (the keyword parameters of :func:`lq_cmaes`)."""
-
-LQ_CMAES_TYPES = {"population_size": "int?", "sigma_scaling": "float?", "blas_threads": "int?"}
-"""Their kinds, as in :data:`more.registry.OPTION_TYPES`."""

@@ -56,7 +56,7 @@ from more.cma import CMAES
 from more.core import MORE, default_samples
 from more.features import n_features
 from more.kf import KF
-from more.lq_cmaes import LQ_CMAES_OPTIONS, LQ_CMAES_TYPES, lq_cmaes
+from more.lq_cmaes import lq_cmaes
 from more.ls import LS
 from more.ngopt import NGOpt
 from more.preprocessing import Preprocessing
@@ -228,7 +228,7 @@ def _composed(
 
 def restartable(
     name: str, description: str, cls: Any, *, growth: bool = True,
-    defaults: Callable[[int], dict[str, Any]] | None = None,
+    defaults: Callable[[int], dict[str, Any]] | None = None, cost: float = 1.0,
 ) -> OptimizerSpec:
     """``cls`` (with ``converged``/``restarted``) in the restart wrapper: the options of
     both (``restart_growth`` left out where the search does not grow, ``growth=False``)."""
@@ -239,7 +239,7 @@ def restartable(
         search = cls(dim, mean, sigma, seed, **inner.take(opts))
         return Restarts(search, **outer.take(opts))
 
-    return _composed(name, description, (inner, outer), build, defaults)
+    return _composed(name, description, (inner, outer), build, defaults, cost=cost)
 
 
 def plain(name: str, description: str, cls: Any, **kw: Any) -> OptimizerSpec:
@@ -365,10 +365,9 @@ OPTIMIZERS: dict[str, OptimizerSpec] = {
         more_variant("more-kf-noise", "more-kf with the measurement noise learned online "
                      "(variational Bayes)", KF, _kf_noise),
         restartable("cmaes", "CMA-ES (cmaes.CMA) with IPOP restarts", CMAES),
-        # lq-CMA-ES (more.lq_cmaes): its own option table for now, no restarts
-        OptimizerSpec("lq-cmaes", "lq-CMA-ES (Hansen 2019, pycma): CMA-ES with a "
-                      "linear-quadratic global surrogate", LQ_CMAES_OPTIONS, lambda d: {},
-                      lq_cmaes, types=LQ_CMAES_TYPES),
+        restartable("lq-cmaes", "lq-CMA-ES (Hansen 2019, pycma): CMA-ES with a "
+                    "linear-quadratic global surrogate, with IPOP restarts", lq_cmaes,
+                    cost=20.0),
         plain("random", "random search from the fixed initial distribution", RandomSearch),
         restartable("bobyqa", "BOBYQA (Powell 2009, nlopt): model-based trust region, one "
                     "point per ask, restarted from its best point", BOBYQA, growth=False),

@@ -198,9 +198,31 @@ def test_registered_with_its_options():
 
     opt = make_optimizer("lq-cmaes", dim=3, mean=np.zeros(3), sigma=0.5, seed=2,
                          population_size=8)
-    assert isinstance(opt, LQCMAES) and opt.popsize == 8
+    assert isinstance(opt.search, LQCMAES) and opt.popsize == 8  # in the IPOP wrapper
     ref = LQCMAES(3, np.zeros(3), 0.5, seed=2, population_size=8)
     assert np.array_equal(opt.ask(), ref.ask())
+
+
+def test_restarts_as_for_cmaes_start_again_with_a_grown_population():
+    from more import make_optimizer
+    from suite.objectives.testfunctions import make_test_function
+
+    f = make_test_function("sphere-3")
+    opt = make_optimizer("lq-cmaes", dim=3, mean=np.ones(3), sigma=0.5, seed=4)
+    first = opt.popsize
+    evaluations = 0
+    while opt.restarts == 0 and evaluations < 5000:
+        X = opt.ask()
+        opt.tell(X, f(X))
+        evaluations += len(X)
+    assert opt.restarts == 1 and opt.popsize == 2 * first  # IPOP's default growth 2
+    assert np.array_equal(opt.mean, np.ones(3))  # from the initial distribution again
+    none = make_optimizer("lq-cmaes", dim=3, mean=np.ones(3), sigma=0.5, seed=4,
+                          max_restarts=0)
+    while not none.stop():
+        X = none.ask()
+        none.tell(X, f(X))
+    assert none.restarts == 0 and none.stop().startswith("converged: pycma")
     with pytest.raises(ValueError, match=r"option 'population_size' of lq-cmaes: expected an"):
         make_optimizer("lq-cmaes", dim=3, population_size="8")
     with pytest.raises(ValueError, match=r"unknown option for lq-cmaes 'popsize'"):
