@@ -1,0 +1,172 @@
+"""Pool-based structured surrogates: ridge regression on a diagonal or block quadratic, and
+the auto ladder whose complexity grows with the evidence (issue 22).
+
+* :class:`LSDiagonal` (``more-ls-diag``), :class:`LSBlock` (``more-ls-block``): the ridge
+  regression of :class:`more.ls.LS` on the structured features of
+  :mod:`more.structured` (``D = 1 + 2 d``; ``D = 1 + d + (d / b) b (b + 1) / 2``), in the
+  coordinates of the block-diagonal whitening (module doc there: a block model in ``z`` is
+  one in ``x``).  Like LS they wait until the pool holds ``D`` samples.
+* :class:`LSAuto` (``more-ls-auto``): at every fit the model of a ladder (linear,
+  diagonal, block, full) *and* the ridge are chosen by the closed-form leave-one-out error
+  of ridge regression (:class:`more.structured.RidgePath`), so that a fit is possible from
+  the first batch (3 samples) and the full quadratic is taken only once it predicts left-out
+  samples better than the structured ones.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter
+
+import numpy as np
+
+from more._validate import non_negative, positive
+from more.features import Quadratic
+from more.pool import SamplePool
+from more.preprocessing import Preprocessing
+from more.structured import (
+    DEFAULT_BLOCK,
+    BlockStructure,
+    RidgePath,
+    block_size_for,
+    ridge_fit,
+    structured_apply,
+)
+from more.surrogate import Surrogate
+
+
+class _LSStructured(Surrogate):
+    """Ridge regression ``argmin |H beta - y|^2 + ridge |beta_{1:}|^2`` on the features of a
+    :class:`~more.structured.BlockStructure` (blocks of ``_block(dim)``)."""
+
+    def __init__(self, preprocessing: Preprocessing | None = None, *, ridge: float = 1e-6):
+        super().__init__(preprocessing)
+        self.ridge = non_negative(ridge, "ridge")
+
+    def _block(self, dim: int) -> int:
+        raise NotImplementedError
+
+    def structure(self, dim: int) -> BlockStructure:
+        return BlockStructure(dim, self._block(dim))
+
+    def min_samples(self, dim: int) -> int:
+        return self.structure(dim).n_features
+
+    def fit(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray) -> Quadratic:
+        st = self.structure(pool.dim)
+        Z, y, wh, norm = structured_apply(self.preprocessing, pool, mean, cov, st.block)
+        beta = ridge_fit(st.features(Z), y, self.ridge)
+        return self.preprocessing.to_original(st.to_quadratic(beta), wh, norm)
+
+
+class LSDiagonal(_LSStructured):
+    """Ridge regression on the diagonal quadratic ``[1, z, z_i^2]`` (``D = 1 + 2 d``), ``z``
+    standardised by the covariance's diagonal (:func:`more.structured.block_whitening`)."""
+
+    name = "ls-diag"
+
+    def _block(self, dim: int) -> int:
+        return 1
+
+
+class LSBlock(_LSStructured):
+    """Ridge regression on the block quadratic by joint: blocks of ``block_size``
+    consecutive weights (a divisor of ``d``; ``min(block_size, d)``), whitened by the
+    covariance's block-diagonal part (:mod:`more.structured`)."""
+
+    name = "ls-block"
+
+    def __init__(
+        self, preprocessing: Preprocessing | None = None, *, ridge: float = 1e-6,
+        block_size: int = DEFAULT_BLOCK,
+    ) -> None:  # fmt: skip
+        super().__init__(preprocessing, ridge=ridge)
+        self.block_size = block_size
+
+    def _block(self, dim: int) -> int:
+        return block_size_for(self.block_size, dim)
+
+
+LADDER = ("linear", "diagonal", "block", "full")
+"""The models of :class:`LSAuto`, simplest first."""
+
+DEFAULT_RIDGES = (1e-6, 1e-4, 1e-3, 1e-2, 1e-1, 1.0, 10.0)
+"""The ridges :class:`LSAuto` chooses from, per sample: ``lam = n t`` (the Gram matrix of
+``n`` whitened samples has eigenvalues of order ``n``)."""
+
+
+class LSAuto(Surrogate):
+    """The model and its ridge chosen at every fit by leave-one-out error (module doc).
+
+    ``models``: the ladder, comma-separated names of :data:`LADDER`; a model with more
+    features than the pool can hold (``pool_size``, known at the first fit) is left out,
+    as it never has the evidence (the full quadratic at d = 50 with the default pool).
+    ``ridges``: the per-sample ridges ``t`` (``lam = n t``).  Every candidate is fitted in
+    its own whitening (:func:`more.structured.block_whitening`: full Cholesky for linear
+    and full, the block-diagonal part for block, the diagonal for diagonal); the LOO errors
+    compare predictions of the same normalised rewards.  Ties go to the simpler model.
+    ``choices`` counts the models chosen; ``last_choice`` is ``(model, t, loo_mse)``.
+    """
+
+    name = "ls-auto"
+
+    def __init__(
+        self,
+        preprocessing: Preprocessing | None = None,
+        *,
+        models: str = ",".join(LADDER),
+        ridges: float | list[float] = DEFAULT_RIDGES,
+        block_size: int = DEFAULT_BLOCK,
+    ) -> None:
+        super().__init__(preprocessing)
+        names = [m.strip() for m in str(models).split(",") if m.strip()]
+        bad = [m for m in names if m not in LADDER]
+        if not names or bad:
+            raise ValueError(
+                f"models: expected comma-separated names of {', '.join(LADDER)}, got {models!r}"
+            )
+        self.models = tuple(m for m in LADDER if m in names)
+        ridges = [ridges] if np.ndim(ridges) == 0 else list(ridges)
+        self.ridges = tuple(positive(t, "ridges") for t in ridges)
+        if not self.ridges:
+            raise ValueError("ridges: expected at least one positive number, got none")
+        self.block_size = block_size
+        self.choices: Counter[str] = Counter()
+        self.last_choice: tuple[str, float, float] | None = None
+
+    def structures(self, dim: int, capacity: int | None = None) -> list[BlockStructure]:
+        """The ladder's feature maps at ``dim`` (duplicates dropped: at d <= block the block
+        model is the full one), those with more features than ``capacity`` left out."""
+        blocks = {"linear": 0, "diagonal": 1, "full": dim,
+                  "block": block_size_for(self.block_size, dim)}  # fmt: skip
+        out: list[BlockStructure] = []
+        for m in self.models:
+            b = blocks[m]
+            if any(s.block == b for s in out):
+                continue
+            st = BlockStructure(dim, b)
+            if capacity is None or st.n_features <= capacity or not out:
+                out.append(st)
+        return out
+
+    def min_samples(self, dim: int) -> int:
+        self.structures(dim)  # validates block_size against d
+        return 3
+
+    def fit(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray) -> Quadratic:
+        n = len(pool)
+        best: tuple[float, int, BlockStructure, float, RidgePath, object, object] | None = None
+        for k, st in enumerate(self.structures(pool.dim, pool.max_size)):
+            Z, y, wh, norm = structured_apply(self.preprocessing, pool, mean, cov, st.block)
+            path = RidgePath(st.features(Z), y)
+            for t in self.ridges:
+                mse, _ = path.loo(n * t)
+                if math.isfinite(mse) and (best is None or mse < best[0]):
+                    best = (mse, k, st, t, path, wh, norm)
+        if best is None:
+            raise ValueError(f"ls-auto: no model has a finite leave-one-out error on {n} samples")
+        mse, _, st, t, path, wh, norm = best
+        self.last_choice = (st.name, t, mse)
+        self.choices[st.name] = self.choices.get(st.name, 0) + 1
+        beta = path.coefficients(n * t)
+        return self.preprocessing.to_original(st.to_quadratic(beta), wh, norm)  # type: ignore[arg-type]

@@ -1,0 +1,131 @@
+"""Recursive structured surrogates: :class:`more.rls.RLS` on a diagonal or block quadratic.
+
+The belief ``N(m, P)`` lives over the ``D`` structured coefficients
+(:class:`more.structured.BlockStructure`: ``D = 1 + 2 d`` diagonal, ``1 + d + (d/b)
+b(b+1)/2`` block) and is refined by the shared Kalman update
+(:meth:`more.kalman.KalmanState.update`) over the pool, oldest first, as RLS does; its
+cost per sample is ``O(D^2)`` instead of ``O(d^4)``.
+
+Carry-over between iterations.  The exact carry-over of RLS (``m' = T m + c``, ``P' = T P
+T^T``) does *not* preserve a structure in the coordinates of the full Cholesky whitening:
+``A^T Q A`` is full for a full ``A``.  Here the samples are whitened by the block-diagonal
+part of the covariance (:func:`more.structured.block_whitening`), so ``A = W_old W_new^-1``
+is block diagonal and the same exact change of coordinates maps a structured belief onto a
+structured belief (:meth:`more.structured.BlockStructure.affine_map`): the belief is
+carried over exactly, neither projected nor restarted from the pool.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from more._validate import non_negative, positive
+from more.features import Quadratic
+from more.kalman import KalmanState
+from more.pool import SamplePool
+from more.preprocessing import Preprocessing, RewardNormalizer, Whitening
+from more.structured import DEFAULT_BLOCK, BlockStructure, block_size_for, structured_apply
+from more.surrogate import Surrogate
+
+
+class StructuredKalmanState(KalmanState):
+    """:class:`more.kalman.KalmanState` over a structure's coefficients (module doc)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.structure: BlockStructure | None = None
+
+    def clear(self) -> None:
+        super().clear()
+        self.structure = None
+
+    def start_structured(self, structure: BlockStructure, prior_var: float) -> None:
+        """The prior ``R = -I`` restricted to the structure, ``P0 = prior_var I``."""
+        self.structure = structure
+        self.m = structure.prior_mean()
+        self.P = prior_var * np.eye(structure.n_features)
+
+    def carry_to(self, wh: Whitening, norm: RewardNormalizer) -> None:
+        """Re-express ``N(m, P)`` in the new coordinates: exact, structure kept."""
+        old_wh, old_norm, st = self.wh, self.norm, self.structure
+        assert old_wh is not None and old_norm is not None and st is not None
+        A = old_wh.W @ wh.W_inv  # block diagonal (module doc)
+        b = old_wh.W @ (wh.mu - old_wh.mu)
+        T = (old_norm.scale / norm.scale) * st.affine_map(A, b)
+        self.m = T @ self.m
+        self.m[0] += (old_norm.offset - norm.offset) / norm.scale
+        P = T @ self.P @ T.T
+        self.P = 0.5 * (P + P.T)
+
+
+class _RLSStructured(Surrogate):
+    """RLS (thesis Alg. 1-2, :class:`more.rls.RLS`) on the features of a structure."""
+
+    def __init__(
+        self,
+        preprocessing: Preprocessing | None = None,
+        *,
+        drift: float = 1e-4,
+        noise_var: float = 1.0,
+        prior_var: float = 1.0,
+    ) -> None:
+        super().__init__(preprocessing)
+        self.drift = non_negative(drift, "drift")
+        self.noise_var = positive(noise_var, "noise_var")
+        self.prior_var = positive(prior_var, "prior_var")
+        self.state = StructuredKalmanState()
+
+    def _block(self, dim: int) -> int:
+        raise NotImplementedError
+
+    def min_samples(self, dim: int) -> int:
+        self._block(dim)  # validates block_size against d
+        return 1
+
+    def reset(self) -> None:
+        """Forget the carried state; the next fit starts from the prior."""
+        self.state.clear()
+
+    def fit(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray) -> Quadratic:
+        state = self.state
+        if state.empty:
+            state.start_structured(BlockStructure(pool.dim, self._block(pool.dim)), self.prior_var)
+        st = state.structure
+        assert st is not None
+        Z, y, wh, norm = structured_apply(self.preprocessing, pool, mean, cov, st.block)
+        if state.wh is not None:
+            state.carry_to(wh, norm)
+        state.update(st.features(Z), y, self.drift, self.noise_var)
+        state.wh, state.norm = wh, norm
+        return self.preprocessing.to_original(st.to_quadratic(state.m), wh, norm)
+
+
+class RLSDiagonal(_RLSStructured):
+    """RLS on the diagonal quadratic ``[1, z, z_i^2]`` (``D = 1 + 2 d``)."""
+
+    name = "rls-diag"
+
+    def _block(self, dim: int) -> int:
+        return 1
+
+
+class RLSBlock(_RLSStructured):
+    """RLS on the block quadratic by joint: blocks of ``block_size`` consecutive weights
+    (a divisor of ``d``; ``min(block_size, d)``)."""
+
+    name = "rls-block"
+
+    def __init__(
+        self,
+        preprocessing: Preprocessing | None = None,
+        *,
+        drift: float = 1e-4,
+        noise_var: float = 1.0,
+        prior_var: float = 1.0,
+        block_size: int = DEFAULT_BLOCK,
+    ) -> None:
+        super().__init__(preprocessing, drift=drift, noise_var=noise_var, prior_var=prior_var)
+        self.block_size = block_size
+
+    def _block(self, dim: int) -> int:
+        return block_size_for(self.block_size, dim)
