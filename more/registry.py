@@ -58,12 +58,15 @@ from more.features import n_features
 from more.kf import KF
 from more.lq_cmaes import lq_cmaes
 from more.ls import LS
+from more.ls_structured import LSAuto, LSBlock, LSDiagonal
 from more.ngopt import NGOpt
 from more.preprocessing import Preprocessing
 from more.random_search import RandomSearch
 from more.restarts import Restarts
 from more.rls import RLS
+from more.rls_structured import RLSBlock, RLSDiagonal
 from more.schedules import PathSchedule
+from more.structured import DEFAULT_BLOCK, BlockStructure
 
 
 class Optimizer(Protocol):
@@ -348,6 +351,27 @@ def _kf_noise(d: int) -> dict[str, Any]:
     return {**_kf(d), "noise_forgetting": 0.99, "evaluate_mean": False}
 
 
+def _structured_pool(d: int, block: int) -> dict[str, Any]:
+    """more-ls-diag / -block: like more-ls, a pool of 1.5 times the features ``D`` of the
+    structure (for the default block size; another ``block_size`` may need a ``pool_size``)."""
+    return {"pool_size": math.ceil(1.5 * BlockStructure(d, block).n_features)}
+
+
+def _default_block(d: int) -> int:
+    b = min(DEFAULT_BLOCK, d)
+    return b if d % b == 0 else d
+
+
+AUTO_POOL_CAP = 1000
+"""The largest pool of more-ls-auto's default: its fits cost ``O(n D^2)`` per model."""
+
+
+def _ls_auto(d: int) -> dict[str, Any]:
+    """more-ls-auto: the pool of more-ls (1.5 D of the full quadratic), at most
+    :data:`AUTO_POOL_CAP` samples (the full model is then off the ladder: d >= 32)."""
+    return {"pool_size": min(math.ceil(1.5 * n_features(d)), AUTO_POOL_CAP)}
+
+
 OPTIMIZERS: dict[str, OptimizerSpec] = {
     spec.name: spec
     for spec in (
@@ -364,6 +388,18 @@ OPTIMIZERS: dict[str, OptimizerSpec] = {
                      "prediction step (thesis 6.2)", KF, _kf),
         more_variant("more-kf-noise", "more-kf with the measurement noise learned online "
                      "(variational Bayes)", KF, _kf_noise),
+        more_variant("more-ls-diag", "more-ls on a diagonal quadratic (D = 1 + 2d)", LSDiagonal,
+                     lambda d: _structured_pool(d, 1)),
+        more_variant("more-ls-block", "more-ls on a block-diagonal quadratic by joint "
+                     "(blocks of block_size weights)", LSBlock,
+                     lambda d: _structured_pool(d, _default_block(d))),
+        more_variant("more-ls-auto", "MORE with ridge regression whose model (linear, diagonal, "
+                     "block, full) and ridge are chosen by leave-one-out error at every fit",
+                     LSAuto, _ls_auto),
+        more_variant("more-rls-diag", "more-rls on a diagonal quadratic (D = 1 + 2d)",
+                     RLSDiagonal, _rls),
+        more_variant("more-rls-block", "more-rls on a block-diagonal quadratic by joint "
+                     "(blocks of block_size weights)", RLSBlock, _rls),
         restartable("cmaes", "CMA-ES (cmaes.CMA) with IPOP restarts", CMAES),
         restartable("lq-cmaes", "lq-CMA-ES (Hansen 2019, pycma): CMA-ES with a "
                     "linear-quadratic global surrogate, with IPOP restarts", lq_cmaes,
