@@ -18,6 +18,7 @@ carried over exactly, neither projected nor restarted from the pool.
 from __future__ import annotations
 
 import numpy as np
+from scipy import sparse
 
 from more._validate import non_negative, positive
 from more.features import Quadratic
@@ -51,11 +52,13 @@ class StructuredKalmanState(KalmanState):
         assert old_wh is not None and old_norm is not None and st is not None
         A = old_wh.W @ wh.W_inv  # block diagonal (module doc)
         b = old_wh.W @ (wh.mu - old_wh.mu)
-        T = (old_norm.scale / norm.scale) * st.affine_map(A, b)
+        # T is sparse (a dense constant row, the rest block by block): O(nnz(T) D), not D^3
+        T = sparse.csr_array((old_norm.scale / norm.scale) * st.affine_map(A, b))
         self.m = T @ self.m
         self.m[0] += (old_norm.offset - norm.offset) / norm.scale
-        P = T @ self.P @ T.T
-        self.P = 0.5 * (P + P.T)
+        TP = T @ self.P
+        P = (T @ TP.T).T
+        self.P = np.ascontiguousarray(0.5 * (P + P.T))
 
 
 class _RLSStructured(Surrogate):
