@@ -155,18 +155,18 @@ class LSAuto(Surrogate):
 
     def fit(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray) -> Quadratic:
         n = len(pool)
-        best: tuple[float, int, BlockStructure, float, RidgePath, object, object] | None = None
-        for k, st in enumerate(self.structures(pool.dim, pool.max_size)):
+        best_mse, best = math.inf, None
+        for st in self.structures(pool.dim, pool.max_size):
             Z, y, wh, norm = structured_apply(self.preprocessing, pool, mean, cov, st.block)
             path = RidgePath(st.features(Z), y)
             for t in self.ridges:
                 mse, _ = path.loo(n * t)
-                if math.isfinite(mse) and (best is None or mse < best[0]):
-                    best = (mse, k, st, t, path, wh, norm)
+                if mse < best_mse:  # strict: ties go to the simpler model, the smaller ridge
+                    best_mse, best = mse, (st, t, path, wh, norm)
         if best is None:
             raise ValueError(f"ls-auto: no model has a finite leave-one-out error on {n} samples")
-        mse, _, st, t, path, wh, norm = best
-        self.last_choice = (st.name, t, mse)
-        self.choices[st.name] = self.choices.get(st.name, 0) + 1
+        st, t, path, wh, norm = best
+        self.last_choice = (st.name, t, best_mse)
+        self.choices[st.name] += 1
         beta = path.coefficients(n * t)
-        return self.preprocessing.to_original(st.to_quadratic(beta), wh, norm)  # type: ignore[arg-type]
+        return self.preprocessing.to_original(st.to_quadratic(beta), wh, norm)
