@@ -61,6 +61,13 @@ class StructuredKalmanState(KalmanState):
         self.P = np.ascontiguousarray(0.5 * (P + P.T))
 
 
+    def settle(self, wh: Whitening, norm: RewardNormalizer, pre: Preprocessing) -> Quadratic:
+        """After a fit: keep the coordinates, give the structured model in the original ones."""
+        assert self.structure is not None and self.m is not None
+        self.wh, self.norm = wh, norm
+        return pre.to_original(self.structure.to_quadratic(self.m), wh, norm)
+
+
 class _RLSStructured(Surrogate):
     """RLS (thesis Alg. 1-2, :class:`more.rls.RLS`) on the features of a structure."""
 
@@ -99,8 +106,7 @@ class _RLSStructured(Surrogate):
         if state.wh is not None:
             state.carry_to(wh, norm)
         state.update(st.features(Z), y, self.drift, self.noise_var)
-        state.wh, state.norm = wh, norm
-        return self.preprocessing.to_original(st.to_quadratic(state.m), wh, norm)
+        return state.settle(wh, norm, self.preprocessing)
 
 
 class RLSDiagonal(_RLSStructured):
