@@ -182,19 +182,20 @@ def run(args: argparse.Namespace) -> int:
     name = f"{config.name}, overridden on the command line" if overridden else config.name
     manifest = Manifest.of(name, config.description, specs, command=command)
     try:
-        with interrupt_on_sigterm():  # SIGTERM is handled like Ctrl-C
+        # SIGTERM is handled like Ctrl-C, during the sweep and while the outputs are written
+        with interrupt_on_sigterm():
             report = run_sweep(specs, out, engine=args.engine, workers=args.workers or None,
                                address=args.address, manifest=manifest,
                                on_run_stored=lambda store: write_leaderboard(store, out),
                                origin=config.origin, warnings=args.warnings)
+            print(f"{report.planned} runs: {report.skipped} already finished, "
+                  f"{report.finished} finished now, {len(report.failed)} failed; results in "
+                  f"{out / 'results.sqlite'}", file=sys.stderr)
+            write_outputs(out)
+            if not args.no_render and args.videos is not None:
+                render(out, args.videos)
+            with open_results(out) as store:
+                print(f"report page: {write_report_page(store, out)}", file=sys.stderr)
     except KeyboardInterrupt as exc:
         return _interrupted(exc, out)
-    print(f"{report.planned} runs: {report.skipped} already finished, {report.finished} "
-          f"finished now, {len(report.failed)} failed; results in {out / 'results.sqlite'}",
-          file=sys.stderr)
-    write_outputs(out)
-    if not args.no_render and args.videos is not None:
-        render(out, args.videos)
-    with open_results(out) as store:
-        print(f"report page: {write_report_page(store, out)}", file=sys.stderr)
     return 1 if report.failed else 0

@@ -152,7 +152,10 @@ def test_sigkill_of_the_driver_alone_leaves_no_process_and_resumes(tmp_path):
 @pytest.mark.slow
 def test_sigterm_is_one_line_exit_143_and_keeps_finished_runs(tmp_path):
     config = tmp_path / "sweep.toml"
-    config.write_text(CONFIG)
+    # runs of a few seconds each, so that the signal comes while the sweep is running even
+    # on an idle machine (CONFIG's runs take a fraction of a second there)
+    config.write_text('seeds = "0-5"\noptimizers = ["cmaes"]\n'
+                      '[[sweep]]\ntasks = ["viapoint"]\nbudget = 2500\n')
     out = tmp_path / "terminated"
     proc = reach_run(config, out)
     _wait_for_runs(proc, out)
@@ -168,6 +171,27 @@ def test_sigterm_is_one_line_exit_143_and_keeps_finished_runs(tmp_path):
     assert again.returncode == 0, err2
     finished_before = int(re.search(r"runs: (\d+) already finished", err2).group(1))
     assert finished_before >= 1  # the runs in flight at SIGTERM were kept
+    assert finished_before < 6  # the signal came during the sweep, not after it
+
+
+def test_sigterm_while_the_outputs_are_written_is_one_line_exit_143(tmp_path, monkeypatch,
+                                                                    capsys):
+    """After the sweep, while leaderboard and plots are written, SIGTERM is still one line
+    (a real signal, sent to this process from inside the output step)."""
+    import suite.cli.run as run_command
+
+    def signalled(out):
+        os.kill(os.getpid(), signal.SIGTERM)
+        time.sleep(5)  # the handler interrupts this
+
+    monkeypatch.setattr(run_command, "write_outputs", signalled)
+    code = suite.cli.main(["run", "--tasks", "sphere-2", "--optimizers", "cmaes", "--seeds",
+                           "0", "--instances", "1", "--budget", "60", "--workers", "1",
+                           "--no-render", "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert code == 143 and "Traceback" not in err
+    assert "reach: interrupted (SIGTERM)" in err.strip().splitlines()[-1]
+    assert signal.getsignal(signal.SIGTERM) == signal.SIG_DFL  # the handler was put back
 
 
 def test_workers_are_capped_by_cpus_and_memory(capsys):
