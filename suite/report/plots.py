@@ -165,6 +165,11 @@ def scaling_points(store: ResultsStore) -> dict[str, dict[str, list[tuple]]]:
     for row in store.runs(status="finished"):
         if row.summary.dim:
             dims.setdefault(row.key.task, int(row.summary.dim))
+    sizes: dict[str, set[int]] = {}
+    for task, d in dims.items():
+        sizes.setdefault(family_of(task), set()).add(d)
+    if all(len(v) < 2 for v in sizes.values()):
+        return {}  # no family spans two dimensions: spare the leaderboard's bootstrap
     out: dict[str, dict[str, list[tuple]]] = {}
     for board in compute_leaderboard(store).boards:
         if board.task not in dims:
