@@ -14,18 +14,18 @@ registry (:mod:`more.registry`).  Every optimiser maximises::
     opt.stop()               # reason string or None
 """
 
+from more.baselines.bobyqa import BOBYQA
+from more.baselines.cma import CMAES
+from more.baselines.ngopt import NGOpt
+from more.baselines.random_search import RandomSearch
 from more.blr import BLR
-from more.bobyqa import BOBYQA
-from more.cma import CMAES
 from more.core import MORE
 from more.features import Quadratic, n_features, quadratic_features
 from more.kalman import KalmanState, NoiseBelief
 from more.kf import KF, AdaptiveNoiseKF
 from more.ls import LS
-from more.ngopt import NGOpt
 from more.pool import SamplePool
 from more.preprocessing import Preprocessing, RewardNormalizer, Whitening
-from more.random_search import RandomSearch
 from more.registry import (
     OPTIMIZERS,
     Optimizer,

@@ -73,17 +73,13 @@ from more.dual import solve_dual
 from more.features import Quadratic
 from more.pool import SamplePool
 from more.preprocessing import Whitening
+from more.sampling import default_samples
 from more.schedules import EntropySchedule, PathSchedule
 from more.split import SplitUpdate
 from more.surrogate import Surrogate
 
 MAX_FAILURES = 30
 """Failed updates in a row after which :meth:`MORE.stop` gives up (``"failed: ..."``)."""
-
-
-def default_samples(dim: int) -> int:
-    """CMA-ES's population size ``4 + floor(3 ln d)`` (Hansen 2006)."""
-    return 4 + int(3 * math.log(dim))
 
 
 def gaussian_entropy(cov: np.ndarray) -> float:

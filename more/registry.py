@@ -3,7 +3,8 @@
 Every optimiser, built-in or plug-in, is an :class:`OptimizerSpec`; its options are read
 from signatures, so that an option, its type and its default live in one place:
 
-* a built-in optimiser is a class (``more.cma.CMAES``, ``more.bobyqa.BOBYQA``, ...) whose
+* a built-in optimiser is a class (``more.baselines.cma.CMAES``, ``more.baselines.bobyqa.BOBYQA``,
+  ...) whose
   keyword parameters are its options; one that reports convergence is wrapped in the one
   restart wrapper (:class:`more.restarts.Restarts`, IPOP), whose ``max_restarts`` and
   ``restart_growth`` join its options (:func:`restartable`);
@@ -50,23 +51,24 @@ from typing import Any, Protocol
 import numpy as np
 
 from more._validate import check_options, integer, is_number, positive, seed_generator, unknown_name
+from more.baselines.bobyqa import BOBYQA
+from more.baselines.cma import CMAES
+from more.baselines.lq_cmaes import lq_cmaes
+from more.baselines.ngopt import NGOpt
+from more.baselines.random_search import RandomSearch
 from more.blr import BLR, default_projection_dim
-from more.bobyqa import BOBYQA
-from more.cma import CMAES
-from more.core import MORE, default_samples
+from more.core import MORE
 from more.features import n_features
 from more.kf import KF
 from more.lowrank import DEFAULT_RANK, rank_for
-from more.lq_cmaes import lq_cmaes
 from more.ls import LS
 from more.ls_structured import LSAuto, LSBlock, LSDiagonal, LSGrowing, LSLowRank
-from more.ngopt import NGOpt
 from more.preprocessing import Preprocessing
-from more.random_search import RandomSearch
 from more.restarts import Restarts
 from more.rls import RLS
 from more.rls_auto import RLSAuto
 from more.rls_structured import RLSBlock, RLSDiagonal, RLSLowRank
+from more.sampling import default_samples
 from more.schedules import PathSchedule
 from more.split import SplitUpdate
 from more.structured import DEFAULT_BLOCK, BlockStructure

@@ -15,9 +15,9 @@ contract:
   BOBYQA: nlopt's run has finished), or None;
 * ``restarted(growth) -> search``: the search that follows, from the initial
   distribution, with the population grown by ``growth`` (rounded up) and the same
-  random generator (:meth:`more.core.MORE.restarted`, :meth:`more.cma.CMAES.restarted`;
+  random generator (:meth:`more.core.MORE.restarted`, :meth:`more.baselines.cma.CMAES.restarted`;
   BOBYQA asks one point at a time and restarts from its best point,
-  :meth:`more.bobyqa.BOBYQA.restarted`).
+  :meth:`more.baselines.bobyqa.BOBYQA.restarted`).
 
 After every ``tell`` the wrapper asks ``converged()`` (on a finite covariance) and, while
 restarts remain (``max_restarts``; None: until the budget ends), replaces the search by

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from more import make_optimizer
-from more.bobyqa import BOBYQA
+from more.baselines.bobyqa import BOBYQA
 
 
 def rosenbrock(x):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from threadpoolctl import threadpool_info
 
-from more.lq_cmaes import LQCMAES, cma_options
+from more.baselines.lq_cmaes import LQCMAES, cma_options
 
 
 def rosenbrock(x):

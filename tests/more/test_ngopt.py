@@ -11,7 +11,7 @@ ng = pytest.importorskip(
     "nevergrad", reason="nevergrad is an optional extra (pip install reach-bench[nevergrad])"
 )
 
-from more.ngopt import NGOpt, _import_nevergrad  # noqa: E402
+from more.baselines.ngopt import NGOpt, _import_nevergrad  # noqa: E402
 
 
 def sphere(X):

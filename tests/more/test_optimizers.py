@@ -329,7 +329,7 @@ def test_sigma_that_is_not_a_number_is_refused(sigma):
 @pytest.mark.parametrize("seed", [-1, "a", 1.5, True])
 def test_bad_seed_names_the_seed(name, seed):
     if name == "hillclimb":
-        name = "more.random_search:RandomSearch"  # a plug-in: make_optimizer checks it too
+        name = "more.baselines.random_search:RandomSearch"  # a plug-in: checked too
     with pytest.raises(ValueError, match=r"seed: expected None or an integer >= 0, got"):
         make_optimizer(name, dim=3, seed=seed)
 

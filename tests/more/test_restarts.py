@@ -115,7 +115,7 @@ def test_restart_leaves_the_rosenbrock_local_minimum():
 
 
 def test_cmaes_restarts_with_twice_the_population():
-    """IPOP-CMA-ES (more.cma): on convergence a new CMA from the initial distribution."""
+    """IPOP-CMA-ES (more.baselines.cma): on convergence a new CMA from the initial distribution."""
     opt = make_optimizer("cmaes", dim=2, mean=np.zeros(2), sigma=1.0, seed=0)
     n0 = opt.population_size
     while opt.restarts == 0:

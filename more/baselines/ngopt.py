@@ -40,7 +40,7 @@ from typing import Any
 import numpy as np
 
 from more._validate import check_asked, finite_array, integer, seed_generator, start_distribution
-from more.bobyqa import recent_spread
+from more.baselines.bobyqa import recent_spread
 
 INSTALL_HINT = "pip install reach-bench[nevergrad]"
 

@@ -21,7 +21,7 @@ import numpy as np
 from cmaes import CMA
 
 from more._validate import check_asked, finite_array, integer, seed_generator, start_distribution
-from more.core import default_samples
+from more.sampling import default_samples
 
 
 class CMAES:
