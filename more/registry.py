@@ -77,9 +77,15 @@ from more.structured import DEFAULT_BLOCK, BlockStructure
 class Optimizer(Protocol):
     """The contract every optimiser keeps (maximises)."""
 
-    def ask(self) -> np.ndarray: ...
-    def tell(self, X: np.ndarray, returns: np.ndarray) -> None: ...
-    def stop(self) -> str | None: ...
+    def ask(self) -> np.ndarray:
+        """The candidates of this iteration: an ``(n, dim)`` float64 array."""
+
+    def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
+        """Update on the asked ``X`` and their ``(n,)`` returns (higher is better)."""
+
+    def stop(self) -> str | None:
+        """Why the search should stop (converged, diverged, ...), or None."""
+
     @property
     def mean(self) -> np.ndarray: ...
     @property

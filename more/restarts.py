@@ -95,9 +95,11 @@ class Restarts:
         return self._info
 
     def ask(self) -> np.ndarray:
+        """This iteration's candidates, ``(n, dim)`` (see :class:`more.registry.Optimizer`)."""
         return self.search.ask()
 
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
+        """Update on the asked ``X`` and their returns (higher is better)."""
         self.search.tell(X, returns)
         returns = np.asarray(returns, dtype=np.float64)
         self.evaluations += len(returns)
@@ -120,6 +122,7 @@ class Restarts:
         self.search = self.search.restarted(self.restart_growth)
 
     def stop(self) -> str | None:
+        """Why the search should stop, or None."""
         return self.search.stop()
 
     def close(self) -> None:

@@ -242,6 +242,7 @@ class BOBYQA:
         self._advance()
 
     def stop(self) -> str | None:
+        """Why the search should stop, or None."""
         return self._stop
 
     def converged(self) -> str | None:

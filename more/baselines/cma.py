@@ -66,10 +66,12 @@ class CMAES:
         return self._cma._sigma**2 * np.array(self._cma._C, dtype=np.float64)
 
     def ask(self) -> np.ndarray:
+        """This iteration's candidates, ``(n, dim)`` (see :class:`more.registry.Optimizer`)."""
         self._asked = True
         return np.stack([self._cma.ask() for _ in range(self.population_size)])
 
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
+        """Update on the asked ``X`` and their returns (higher is better)."""
         check_asked(self._asked, "cmaes")
         X = finite_array(X, "X", (self.population_size, self.dim))
         returns = finite_array(returns, "returns", (self.population_size,))
@@ -89,6 +91,7 @@ class CMAES:
                      population_size=math.ceil(self.population_size * growth))
 
     def stop(self) -> str | None:
+        """Why the search should stop, or None."""
         if not np.all(np.isfinite(self.cov)):
             return "diverged: non-finite covariance"
         if self._cma.should_stop():

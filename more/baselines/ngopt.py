@@ -146,6 +146,7 @@ class NGOpt:
                 self.best_return, self.best_x = float(returns[i]), X[i].copy()
 
     def stop(self) -> str | None:
+        """Why the search should stop, or None."""
         if self._ng.num_ask >= self.budget:
             return f"budget: nevergrad's NGOpt was configured for {self.budget} evaluations"
         return None

@@ -39,10 +39,12 @@ class RandomSearch:
         return self.sigma**2 * np.eye(self.dim)
 
     def ask(self) -> np.ndarray:
+        """This iteration's candidates, ``(n, dim)`` (see :class:`more.registry.Optimizer`)."""
         self._asked = True
         return self._mean + self.sigma * self.rng.standard_normal((self.samples, self.dim))
 
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
+        """Update on the asked ``X`` and their returns (higher is better)."""
         check_asked(self._asked, "random")
         X = finite_array(X, "X", (None, self.dim))
         returns = finite_array(returns, "returns", (X.shape[0],))
@@ -53,4 +55,5 @@ class RandomSearch:
                 self.best_return, self.best_x = float(returns[i]), X[i].copy()
 
     def stop(self) -> str | None:
+        """Why the search should stop, or None."""
         return None

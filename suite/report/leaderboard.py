@@ -336,6 +336,7 @@ def manifest_lines(manifest: dict) -> list[str]:
 
 
 def format_markdown(board: Leaderboard) -> str:
+    """The leaderboard as the markdown of ``leaderboard.md`` (boards, ladders, pooled)."""
     lines = ["# Leaderboard", ""]
     lines += [f"- {line}" for line in manifest_lines(board.manifest)] + [""]
     if not board.boards:
@@ -387,6 +388,7 @@ def format_html_fragment(board: Leaderboard) -> str:
 
 
 def format_html(board: Leaderboard) -> str:
+    """The leaderboard as a stand-alone HTML page (``reach leaderboard --format html``)."""
     return ("<!doctype html>\n<html><head><meta charset='utf-8'><title>Leaderboard</title>"
             "</head><body>\n<h1>Leaderboard</h1>\n" + format_html_fragment(board)
             + "\n</body></html>\n")

@@ -80,11 +80,13 @@ class Manifest:
     @classmethod
     def of(cls, config: str, description: str, specs: list[RunSpec],
            command: str = "") -> Manifest:
+        """The manifest of a sweep of ``specs``, its runs' keys in a fixed order."""
         runs = sorted((s.key.as_dict() for s in specs),
                       key=lambda d: tuple(str(d[k]) for k in sorted(d)))
         return cls(config, description, runs, command=command)
 
     def as_dict(self) -> dict[str, Any]:
+        """The manifest as plain data (what the results file stores as JSON)."""
         return asdict(self)
 
 

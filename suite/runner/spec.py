@@ -48,10 +48,12 @@ class RunSpec:
 
     @classmethod
     def from_key(cls, key: RunKey) -> RunSpec:
+        """The run of a stored ``key`` (its options read back from JSON)."""
         return cls(key.task, key.optimizer, key.seed, key.budget, json.loads(key.options),
                    json.loads(key.objective_options), key.instance)
 
     def label(self) -> str:
+        """A short readable name of the run (its key's label)."""
         return self.key.label()
 
 
