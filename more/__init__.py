@@ -1,5 +1,6 @@
-"""Optimisers for episodic policy search: MORE (BLR, LS, RLS, KF surrogates), CMA-ES,
-BOBYQA, NGOpt, random search, and plug-ins.
+"""Optimisers for episodic policy search: MORE and its variants (the thesis's recursive
+least-squares surrogate and others, :data:`OPTIMIZERS`), CMA-ES, lq-CMA-ES, BOBYQA, NGOpt,
+random search, and plug-ins.
 
 A plain numpy/scipy/nlopt library (no MuJoCo, no suite): the MORE core (:mod:`more.core`,
 :mod:`more.dual`), entropy schedules (:mod:`more.schedules`), surrogates behind one

@@ -19,7 +19,7 @@ from signatures, so that an option, its type and its default live in one place:
 module and one entry here; adding a surrogate is a :class:`more.surrogate.Surrogate`
 subclass and one :func:`more_variant` line.
 
-Besides these names, ``make_optimizer`` takes plug-ins (``docs/plugins.md``): a
+Besides these names, ``make_optimizer`` takes plug-ins (``docs/howto/own-optimizer.md``): a
 ``"module:factory"`` string, or the name of an entry point of the group
 ``reach_bench.optimizers`` (:data:`ENTRY_POINT_GROUP`) of an installed distribution.
 The factory is called as ``factory(dim=..., mean=..., sigma=..., seed=..., **options)``

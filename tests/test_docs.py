@@ -120,3 +120,75 @@ def test_cli_reference_documents_every_flag():
                 if flag not in ("-h", "--help") and f"`{flag}" not in text:
                     missing.append(f"reach {command} {flag}")
     assert not missing, missing
+
+
+# -- the front page and stale claims ------------------------------------------------------
+README = ROOT / "README.md"
+README_COMMANDS = (  # CI (.ci/run) and the developers' guide run these lines as they are
+    "bash scripts/setup.sh && .venv/bin/reach run quick --out results/quick",
+    "bash scripts/setup.sh && .venv/bin/python -m pytest",
+)
+TABLE_START = "<!-- optimizers: generated from more.OPTIMIZERS, kept so by tests/test_docs.py -->"
+TABLE_END = "<!-- /optimizers -->"
+# What users read as the product's present state (lab and results pages are dated history).
+CURRENT_PAGES = [README, ROOT / "docs" / "index.md", ROOT / "docs" / "optimizers.md",
+                 *sorted((ROOT / "docs" / "howto").glob("*.md")),
+                 *sorted((ROOT / "docs" / "reference").rglob("*.md"))]
+SOURCES = sorted(p for pkg in ("more", "suite", "dmp", "renders", "scripts", "tests")
+                 for p in (ROOT / pkg).rglob("*.py"))
+# Claims that were true once; each pattern with what replaced it.
+STALE = {
+    r"four surrogates": "MORE has more variants than four surrogates (more.OPTIMIZERS)",
+    r"validity_gain`?,? (?:is )?off by default": "validity_gain was removed (issue 21)",
+    r"docs/plugins\.md": "the plug-in how-to is docs/howto/own-optimizer.md",
+    r"(?<![\w/])shared/": "shared/ lies outside the repository: cite a page of docs/",
+}
+OPTIMIZER_NAME = re.compile(r"`((?:more|cas|lq)-[a-z0-9-]+|cmaes|bobyqa|ngopt)`")
+
+
+def optimizer_table() -> str:
+    """The README's table of the built-in optimisers, as the registry has them."""
+    from more import OPTIMIZERS
+
+    rows = [f"| `{name}` | {spec.description} |" for name, spec in OPTIMIZERS.items()]
+    return "\n".join([TABLE_START, "| name | what it is |", "|---|---|", *rows, TABLE_END])
+
+
+def test_readme_keeps_the_two_commands():
+    text = README.read_text(encoding="utf-8")
+    assert all(command in text.splitlines() for command in README_COMMANDS)
+
+
+def test_readme_optimizer_table_is_the_registry():
+    text = README.read_text(encoding="utf-8")
+    start, end = text.find(TABLE_START), text.find(TABLE_END)
+    assert 0 <= start < end, f"README: no table between {TABLE_START!r} and {TABLE_END!r}"
+    table = text[start:end + len(TABLE_END)]
+    assert table == optimizer_table(), "README's optimiser table; paste:\n" + optimizer_table()
+
+
+@pytest.mark.parametrize("page", CURRENT_PAGES, ids=lambda p: str(p.relative_to(ROOT)))
+def test_current_pages_name_only_registered_optimizers(page):
+    from more import OPTIMIZERS
+
+    names = set(OPTIMIZER_NAME.findall(_prose(page.read_text(encoding="utf-8"))))
+    gone = sorted(n for n in names if n not in OPTIMIZERS)
+    assert not gone, f"{page.relative_to(ROOT)} names unregistered optimisers: {gone}"
+
+
+def test_no_stale_claim():
+    found = []
+    for path in [*CURRENT_PAGES, *SOURCES]:
+        if path == Path(__file__).resolve():
+            continue  # this file spells the patterns out
+        text = path.read_text(encoding="utf-8")
+        found += [f"{path.relative_to(ROOT)}: {m.group(0)!r}: {why}"
+                  for pattern, why in STALE.items() for m in re.finditer(pattern, text)]
+    assert not found, found
+
+
+def test_paths_cited_in_code_exist():
+    missing = sorted({f"{source.relative_to(ROOT)}: {p}" for source in SOURCES
+                      for p in REPO_PATH.findall(source.read_text(encoding="utf-8"))
+                      if not (ROOT / p).exists()})
+    assert not missing, missing

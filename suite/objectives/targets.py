@@ -17,9 +17,10 @@ test functions     the noise-free ``f(x) - f*`` (also for the ``-noisy`` variant
                    is :data:`~suite.objectives.testfunctions.TARGET_F`.
 =================  =======================================================================
 
-The ladder of reaching tasks stops at 1 mm: CMA-ES's optimum of the via-point task lies
-below 0.4 mm at both waypoints (``shared/design.md``), so 3 mm and 1 mm separate the
-optimisers that converge from those that merely get inside the headline target.
+The ladder of reaching tasks stops at 1 mm: within the thesis preset's budget CMA-ES's
+runs on the via-point task end with a median largest error of 0.52 mm, 9 of 10 below
+1 mm (``docs/results/thesis-viapoint.md``), so 3 mm and 1 mm separate the optimisers that
+converge from those that merely get inside the headline target.
 """
 
 from __future__ import annotations
