@@ -21,7 +21,8 @@ OFFERED = range(1, 16)  # the instances the docs measure and the main job draws 
 # returns of a fixed batch (rng 7, objective seed 3) on the code before instances existed
 # (commit 7e84ec1), as float.hex, recorded with OpenBLAS's SkylakeX kernels: instance 1 must
 # give them bit for bit there. Elsewhere the hole's start (a least-squares imitation, LAPACK)
-# may differ in its last bits, as every number does across CPUs (README, "What repeats").
+# may differ in its last bits, as every number does across CPUs (docs/results/main-job.md,
+# "What repeats").
 RECORDED_KERNELS = "SkylakeX"
 BEFORE_INSTANCES = {
     "viapoint": ["-0x1.2b0c4bb88375dp+18", "-0x1.3436744d473b9p+19", "-0x1.3078c5f13e687p+19",
