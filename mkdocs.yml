@@ -46,6 +46,7 @@ plugins:
             show_if_no_docstring: true
             extensions:
               - docs/require_docstrings.py
+              - docs/sphinx_roles.py
 nav:
   - Home: index.md
   - How-to:
