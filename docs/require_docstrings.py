@@ -5,8 +5,8 @@ turns into a failed build.
 Loaded by mkdocstrings-python (``mkdocs.yml``, ``extensions``). The names checked are
 those the pages render: every ``::: identifier`` of ``docs/``; for each, the object
 itself, then its members as mkdocstrings lists them: a module's ``__all__`` when it has
-one (each name followed to where it is defined), else the classes and functions defined
-in it (not its submodules); a class's own methods and nested classes. Names with a
+one, else its public names but its submodules (each followed to where it is defined,
+imports of this repository included); a class's own methods and nested classes. Names with a
 leading underscore and attributes (constants, documented in their module's docstring)
 are not checked. A method without a docstring that overrides one of a base class is
 documented by the base's (as :func:`inspect.getdoc` reads it): by a base of this
@@ -34,6 +34,17 @@ def rendered_identifiers(docs: Path = DOCS) -> set[str]:
     for page in docs.rglob("*.md"):
         found.update(IDENTIFIER.findall(page.read_text(encoding="utf-8")))
     return found
+
+
+def resolved(obj: griffe.Object | griffe.Alias) -> griffe.Object | None:
+    """``obj``, or the object an alias points at; None where it is defined outside this
+    repository (numpy, ``__future__``, ...)."""
+    if not obj.is_alias:
+        return obj
+    try:
+        return obj.final_target
+    except griffe.AliasResolutionError:
+        return None
 
 
 def inherits_docstring(obj: griffe.Object) -> bool:
@@ -73,11 +84,9 @@ class RequireDocstrings(griffe.Extension):
                 self._check(obj, members=True)
 
     def _check(self, obj: griffe.Object | griffe.Alias, members: bool) -> None:
-        if obj.is_alias:
-            try:
-                obj = obj.final_target
-            except griffe.AliasResolutionError:
-                return  # defined outside this repository (numpy, ...)
+        obj = resolved(obj)
+        if obj is None:
+            return
         if obj.path in self.seen or obj.is_attribute:
             return
         self.seen.add(obj.path)
@@ -93,6 +102,9 @@ class RequireDocstrings(griffe.Extension):
                     self._check(obj.members[name], members=True)
         elif obj.is_module or obj.is_class:
             for name, member in obj.members.items():
-                if name.startswith("_") or member.is_alias or member.is_module:
-                    continue
-                self._check(member, members=member.is_class)
+                if name.startswith("_") or (member.is_alias and obj.is_class):
+                    continue  # a class's aliases are inherited members, not rendered
+                target = resolved(member)
+                if target is None or target.is_module:
+                    continue  # defined elsewhere, or a module (submodules are not rendered)
+                self._check(target, members=target.is_class)
