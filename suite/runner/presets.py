@@ -5,7 +5,7 @@ preset     what it runs
 =========  ==========================================================================
 quick      the README's main job (minutes on 2 cores): viapoint and viapoint-noisy
            (6,000 episodes), hole (4,000) and rosenbrock-8 (5,000); the three MORE
-           variants, CMA-ES and random search; seeds 0-2
+           variants, CMA-ES, BOBYQA and random search; instances 1-5, seed 0
 thesis     the thesis's comparison at its scale: rosenbrock-15 (20,000 evaluations),
            rosenbrock-8 (10,000) and viapoint (10,000 episodes); seeds 0-9; the MORE
            variants (with the pool-free Kalman more-kf), CMA-ES, random search and the
