@@ -1,0 +1,124 @@
+"""The first iterations of every registered optimiser on Rosenbrock-10, pinned bit for bit.
+
+A refactor of ``more/`` (issue 29) must leave every run unchanged: the same candidates from
+``ask()`` and the same ``mean`` and ``cov`` after every ``tell``, to the last bit.  The
+reference values are in ``tests/more/data/pinned_iterations.npz``, written by the code as it
+was before the refactor (commit named in the data's ``commit`` entry).  Each name runs on
+the pure-numpy Rosenbrock below (``-f``: the optimisers maximise) from ``N(0, 0.5^2 I)``,
+seed 0, until its distribution has changed :data:`UPDATES` times (a pool-based surrogate
+waits for its pool to hold its features first) or :data:`MAX_ITERATIONS` iterations.
+
+Regenerate (only where a change of the numbers is intended, and say so in the commit)::
+
+    .venv/bin/python tests/more/test_pinned_iterations.py
+
+A name removed from the registry is dropped from the data on regeneration; a name added is
+pinned from then on (it is skipped until it is in the data).
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from more import OPTIMIZERS, make_optimizer
+from more.registry import is_available
+
+DATA = Path(__file__).parent / "data" / "pinned_iterations.npz"
+DIM, SIGMA, SEED = 10, 0.5, 0
+UPDATES = 3
+MAX_ITERATIONS = 40
+
+
+def rosenbrock(X: np.ndarray) -> np.ndarray:
+    """``sum_i 100 (x_{i+1} - x_i^2)^2 + (1 - x_i)^2`` on rows of ``X``."""
+    return np.sum(100.0 * (X[:, 1:] - X[:, :-1] ** 2) ** 2 + (1.0 - X[:, :-1]) ** 2, axis=1)
+
+
+def trajectory(name: str) -> dict[str, np.ndarray]:
+    """``asked`` (all rows of every ask, stacked), ``means`` (k, d) and ``covs`` (k, d, d)
+    after each of the first k tells, k the iteration of the UPDATES-th change (module doc)."""
+    opt = make_optimizer(name, dim=DIM, mean=np.zeros(DIM), sigma=SIGMA, seed=SEED)
+    asked, means, covs = [], [], []
+    changes, previous = 0, opt.mean
+    try:
+        for _ in range(MAX_ITERATIONS):
+            X = opt.ask()
+            opt.tell(X, -rosenbrock(X))
+            asked.append(X)
+            means.append(opt.mean)
+            covs.append(opt.cov)
+            changes += int(not np.array_equal(means[-1], previous))
+            previous = means[-1]
+            if changes >= UPDATES:
+                break
+    finally:
+        close = getattr(opt, "close", None)
+        if close is not None:
+            close()
+    return {"asked": np.vstack(asked), "means": np.array(means), "covs": np.array(covs)}
+
+
+def _pinned() -> dict[str, np.ndarray]:
+    with np.load(DATA) as data:
+        return {k: data[k] for k in data.files}
+
+
+PINNED_NAMES = sorted({k.split("/")[0] for k in _pinned() if "/" in k}) if DATA.exists() else []
+
+
+@pytest.mark.parametrize("name", PINNED_NAMES)
+def test_first_iterations_bit_for_bit(name):
+    if name not in OPTIMIZERS:
+        pytest.skip(f"{name} is no longer registered (regenerate the data)")
+    if not is_available(name):
+        pytest.skip(f"{name}: optional dependency missing")
+    pinned = _pinned()
+    got = trajectory(name)
+    for key, value in got.items():
+        want = pinned[f"{name}/{key}"]
+        assert value.shape == want.shape, f"{name} {key}: shape {value.shape} != {want.shape}"
+        assert np.array_equal(value, want), (
+            f"{name} {key}: differs from the pinned run (largest difference "
+            f"{np.max(np.abs(value - want)):.3g})"
+        )
+
+
+def test_every_registered_name_is_pinned():
+    """A registered name without pinned iterations fails until the data is regenerated."""
+    missing = sorted(set(OPTIMIZERS) - set(PINNED_NAMES))
+    assert not missing, f"not pinned (regenerate {DATA.name}): {missing}"
+
+
+def test_pinned_runs_move():
+    """The pins hold updates, not only initial distributions: every pinned run's mean
+    changed within the pinned iterations."""
+    pinned = _pinned()
+    for name in PINNED_NAMES:
+        if name == "random":  # random search keeps its initial distribution by design
+            continue
+        means = pinned[f"{name}/means"]
+        assert not np.array_equal(means[-1], np.zeros(DIM)), name
+
+
+def regenerate() -> None:
+    """Write :data:`DATA` from the current code (module doc)."""
+    commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
+                            cwd=Path(__file__).parent).stdout.strip()  # fmt: skip
+    arrays: dict[str, np.ndarray] = {"commit": np.array(commit)}
+    for name in OPTIMIZERS:
+        if not is_available(name):
+            raise SystemExit(f"{name}: install its optional dependency before regenerating")
+        for key, value in trajectory(name).items():
+            arrays[f"{name}/{key}"] = value
+    DATA.parent.mkdir(exist_ok=True)
+    np.savez_compressed(DATA, **arrays)
+    print(f"wrote {DATA} ({DATA.stat().st_size} bytes, {len(OPTIMIZERS)} names, at {commit})")
+
+
+if __name__ == "__main__":
+    sys.exit(regenerate())
