@@ -2,7 +2,8 @@
 BOBYQA, NGOpt, random search, and plug-ins.
 
 A plain numpy/scipy/nlopt library (no MuJoCo, no suite): the MORE core (:mod:`more.core`,
-:mod:`more.dual`), entropy schedules (:mod:`more.schedules`), surrogates behind one
+:mod:`more.updates`: the joint update with its entropy schedules and dual, the split
+update), surrogates behind one
 interface (:mod:`more.surrogate`; preprocessing :mod:`more.preprocessing`; the recursive
 ones share :mod:`more.kalman`), one restart wrapper (:mod:`more.restarts`) and the
 registry (:mod:`more.registry`).  Every optimiser maximises::
@@ -36,8 +37,10 @@ from more.registry import (
 )
 from more.restarts import Restarts
 from more.rls import RLS
-from more.schedules import PathSchedule, RelativeSchedule
 from more.surrogate import Surrogate
+from more.updates.joint import JointUpdate
+from more.updates.schedules import PathSchedule, RelativeSchedule
+from more.updates.split import SplitUpdate
 
 __all__ = [
     "BLR",
@@ -62,6 +65,8 @@ __all__ = [
     "RandomSearch",
     "RewardNormalizer",
     "SamplePool",
+    "JointUpdate",
+    "SplitUpdate",
     "Surrogate",
     "Whitening",
     "check_optimizer",

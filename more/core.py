@@ -1,18 +1,13 @@
 """MORE: model-based relative entropy stochastic search (thesis 2.4, Algorithm 2).
 
 Each iteration draws ``samples`` candidates from ``N(mean, cov)``, adds them to the sample
-pool, fits the quadratic surrogate (:mod:`more.surrogate`), solves the dual for ``eta``
-and ``omega`` (:mod:`more.dual`, thesis appendix A.1) and updates mean and covariance in
-closed form (eq. 2.2, corrected):
-
-    maximise E_pi[f]  subject to  KL(pi || q) <= epsilon,  H(pi) >= beta.
-
-The entropy bound ``beta`` comes from a schedule object (:mod:`more.schedules`; default
-:class:`~more.schedules.PathSchedule`, the thesis's relative bound 2.4.1 corrected by
-CSA's evolution path).  Every update satisfies ``KL <= epsilon`` and ``H(pi) >= beta``
-for the ``beta`` in ``last_update_info``; where ``beta > H(q)`` and the dual finds no
-update within the KL bound, the update is solved again with ``beta = H(q)``
-(``last_update_info["beta_clipped"]``).
+pool, fits the quadratic surrogate (:mod:`more.surrogate`), writes it in the whitened
+eigenbasis of the current distribution and hands it to the update rule (``update``, an
+object of the protocol :class:`more.updates.Update`: MORE's joint update under a KL and an
+entropy bound, :class:`more.updates.joint.JointUpdate`, or CAS-MORE's split update,
+:class:`more.updates.split.SplitUpdate`), which proposes the new distribution; the core
+takes it where it is finite and positive definite.  ``epsilon`` is the KL bound the core
+hands the rule: the joint bound of the joint update, the mean's bound of the split one.
 
 Convergence (:meth:`MORE.converged`, what the restart wrapper :class:`more.restarts.Restarts`
 asks): every standard deviation below ``tol_std`` (default ``1e-13 sigma``), or CMA-ES's
@@ -24,26 +19,11 @@ first (TolFun only triggers restarts), so that without restarts the run goes on 
 ``tol_std`` or the budget, as the thesis's MORE does.  :meth:`MORE.restarted` is the IPOP
 search that follows (Auger and Hansen 2005): the initial distribution, ``growth`` times the
 samples and the pool, the same generator; the surrogate forgets its carried state
-(:meth:`more.surrogate.Surrogate.reset`) and the schedule starts again.
+(:meth:`more.surrogate.Surrogate.reset`) and the update rule starts again.
 
-The split update.  With a :class:`more.split.SplitUpdate` as ``schedule``, the update is
-CAS-MORE's (Hüttenrauch and Neumann 2024; :mod:`more.split`): the mean under the KL bound
-``epsilon`` at the old covariance, the covariance under its own bound at the old mean,
-the entropy by the evolution path; the model is not repaired (the bounds alone keep the
-step finite), and ``last_update_info`` holds ``kl_mean``, ``kl_cov`` and ``beta`` (the
-entropy change is ``-beta``).
+Robust numerics (the joint update's repair of the model and its dual fallback are
+:mod:`more.updates.joint`'s; ``dual_fallbacks`` counts the updates that needed it):
 
-Robust numerics:
-
-* Repair of the surrogate: the quadratic term is projected onto the negative definite
-  matrices *in the whitened coordinates of the current distribution* by clipping its
-  eigenvalues, ``lam_i <- min(lam_i, -c)`` with ``c = 1e-8 max(|lam|, 1e-12)``; the count
-  of clipped eigenvalues is recorded.  (MORE reference implementations do the same; a
-  direction without negative curvature is then driven by the linear term and the KL
-  bound alone.)
-* When nlopt fails on the dual, a one-dimensional solver that always converges takes
-  over (:func:`more.dual.solve_profile_dual`); ``dual_fallbacks`` counts those updates
-  and ``last_update_info["dual_fallback"]`` marks them.
 * A failed update (non-finite model, surrogate exception, infeasible dual, covariance
   not positive definite) keeps the old distribution; the reason is in
   ``last_update_info["reason"]``.  Non-finite numbers never reach ``mean``/``cov``;
@@ -69,58 +49,32 @@ from more._validate import (
     seed_generator,
     start_distribution,
 )
-from more.dual import solve_dual
 from more.features import Quadratic
 from more.pool import SamplePool
 from more.preprocessing import Whitening
 from more.sampling import default_samples
-from more.schedules import EntropySchedule, PathSchedule
-from more.split import SplitUpdate
 from more.surrogate import Surrogate
+from more.updates import Update, UpdateFailed
 
 MAX_FAILURES = 30
 """Failed updates in a row after which :meth:`MORE.stop` gives up (``"failed: ..."``)."""
 
 
-def gaussian_entropy(cov: np.ndarray) -> float:
-    """``H(N(., cov)) = 1/2 log |2 pi e cov|``."""
-    d = cov.shape[0]
-    return 0.5 * (d * math.log(2.0 * math.pi * math.e) + float(np.linalg.slogdet(cov)[1]))
-
-
-def gaussian_kl(mean1, cov1, mean0, cov0) -> float:
-    """``KL(N(mean1, cov1) || N(mean0, cov0))``."""
-    d = len(mean0)
-    L0 = np.linalg.cholesky(cov0)
-    A = np.linalg.solve(L0, cov1)
-    A = np.linalg.solve(L0, A.T)  # L0^-1 cov1 L0^-T
-    dm = np.linalg.solve(L0, np.asarray(mean0) - np.asarray(mean1))
-    logdet = 2.0 * np.log(np.diag(L0)).sum() - np.linalg.slogdet(cov1)[1]
-    return 0.5 * float(np.trace(A) + dm @ dm - d + logdet)
-
-
-def repair_quadratic(lam: np.ndarray) -> tuple[np.ndarray, int]:
-    """Clip eigenvalues to ``<= -c`` with ``c = 1e-8 max(max|lam|, 1e-12)``."""
-    c = 1e-8 * max(float(np.max(np.abs(lam))), 1e-12)
-    clipped = lam > -c
-    return np.where(clipped, -c, lam), int(clipped.sum())
-
-
 class MORE:
-    """MORE with a pluggable surrogate and entropy schedule (maximises; module doc).
+    """MORE with a pluggable surrogate and update rule (maximises; module doc).
 
     Args:
         dim, mean, sigma: the initial distribution ``N(mean, sigma^2 I)`` (``mean`` zeros
             when None).
         seed: of the one ``numpy.random.Generator`` (or that generator itself).
         surrogate: the model learner (:class:`more.surrogate.Surrogate`).
-        schedule: the entropy bound (:mod:`more.schedules`; default a fresh
-            :class:`~more.schedules.PathSchedule`), or a :class:`~more.split.SplitUpdate`
-            for CAS-MORE's split update (module doc).
+        update: the update rule (:class:`more.updates.Update`: a
+            :class:`~more.updates.joint.JointUpdate` or a
+            :class:`~more.updates.split.SplitUpdate`).
         samples: candidates per iteration (default ``4 + floor(3 ln d)``).
         pool_size: samples the pool keeps (default the larger of ``samples`` and what the
             surrogate needs).
-        epsilon: the KL bound.
+        epsilon: the KL bound handed to the update rule (module doc).
         evaluate_mean: the first candidate of every batch is the mean itself (the policy
             one would deploy), the others are drawn as usual.
         tol_std, tol_fun: convergence (module doc; ``tol_std`` default ``1e-13 sigma``).
@@ -134,7 +88,7 @@ class MORE:
         seed: int | np.random.Generator | None = None,
         *,
         surrogate: Surrogate,
-        schedule: EntropySchedule | SplitUpdate | None = None,
+        update: Update,
         samples: int | None = None,
         pool_size: int | None = None,
         epsilon: float = 0.5,
@@ -145,9 +99,7 @@ class MORE:
         self.dim, self._start_mean, self.sigma0 = start_distribution(dim, mean, sigma)
         self.rng = seed_generator(seed)
         self.surrogate = surrogate
-        self.schedule: EntropySchedule | SplitUpdate = (
-            PathSchedule() if schedule is None else schedule
-        )
+        self.update = update
         self.samples = (
             default_samples(self.dim) if samples is None else integer(samples, "samples", 2)
         )
@@ -177,8 +129,7 @@ class MORE:
         self._mean = self._start_mean.copy()
         self._cov = self.sigma0**2 * np.eye(self.dim)
         self._chol = self.sigma0 * np.eye(self.dim)
-        self.schedule.reset(self.dim, self.sigma0)
-        self.eta, self.omega = 1.0, 1.0
+        self.update.reset(self.dim, self.sigma0)
         self.failures = 0
         self.pool = SamplePool(self.dim, self.pool_size)
         self.last_model: Quadratic | None = None
@@ -247,52 +198,16 @@ class MORE:
         Rz, rz, _ = wh.model_to_whitened(model)
         lam, V = np.linalg.eigh(Rz)
         rho = V.T @ rz
-        if isinstance(self.schedule, SplitUpdate):
-            self._split_update(lam, rho, V, info)
-            return
-        lam, n_clipped = repair_quadratic(lam)
-        h_q = gaussian_entropy(self._cov)
-        beta = self.schedule.bound(h_q)
-        info["beta"] = beta
-        beta_z = beta - wh.log_det_W_inv  # entropy in whitened coordinates
-        sol = solve_dual(lam, rho, self.epsilon, beta_z, self.eta, self.omega)
-        if not sol.feasible and beta > h_q:
-            # a forced entropy growth the KL bound cannot pay for: no growth this time
-            info.update(beta=h_q, beta_clipped=True)
-            sol = solve_dual(lam, rho, self.epsilon, h_q - wh.log_det_W_inv, self.eta, self.omega)
-        info.update(
-            eta=sol.eta,
-            omega=sol.omega,
-            kl=sol.kl,
-            clipped_eigenvalues=n_clipped,
-            dual=sol.message,
-            dual_evaluations=sol.evaluations,
-            dual_fallback=sol.fallback,
-        )
-        self.dual_fallbacks += int(sol.fallback)
-        if not sol.feasible:
-            self._fail(info, f"dual infeasible: {sol.message}")
-            return
-        old_mean, old_chol = self._mean, self._chol
-        if self._accept(V, sol.mean, sol.var, info):
-            self.schedule.observe(np.linalg.solve(old_chol, self._mean - old_mean), self.epsilon)
-            self.eta, self.omega = max(sol.eta, 1e-10), max(sol.omega, 1e-10)
-            info["entropy"] = sol.entropy + wh.log_det_W_inv
-
-    def _split_update(self, lam: np.ndarray, rho: np.ndarray, V: np.ndarray,
-                      info: dict[str, Any]) -> None:
-        """CAS-MORE's update (module doc, :mod:`more.split`) in the eigenbasis ``V``."""
-        split = self.schedule
-        assert isinstance(split, SplitUpdate)
         try:
-            step = split.step(lam, rho, V, self.epsilon)
-        except (ValueError, FloatingPointError, ZeroDivisionError) as exc:
-            self._fail(info, f"split update failed: {exc}")
+            proposal = self.update.propose(lam, rho, V, wh, self._cov, self.epsilon, info)
+        except UpdateFailed as exc:
+            self.dual_fallbacks += int(info.get("dual_fallback", False))
+            self._fail(info, str(exc))
             return
-        info.update(kl_mean=step.kl_mean, kl_cov=step.kl_cov, beta=step.beta,
-                    eta=step.eta, nu=step.nu, positive_eigenvalues=int(np.sum(lam > 0)))
-        if self._accept(V, step.mean, step.var, info):
-            split.accept(step)
+        self.dual_fallbacks += int(info.get("dual_fallback", False))
+        old_mean, old_chol = self._mean, self._chol
+        if self._accept(V, proposal.mean, proposal.var, info):
+            self.update.accepted(proposal, np.linalg.solve(old_chol, self._mean - old_mean), info)
 
     def _accept(self, V: np.ndarray, mean_z: np.ndarray, var_z: np.ndarray,
                 info: dict[str, Any]) -> bool:
@@ -339,11 +254,11 @@ class MORE:
     def restarted(self, growth: float) -> MORE:
         """The IPOP search after this one (module doc): the initial distribution, ``growth``
         times the samples and the pool (rounded up), the same generator, surrogate and
-        schedule (both start again); the best sample and the counts go on."""
+        update rule (both start again); the best sample and the counts go on."""
         self.surrogate.reset()
         nxt = MORE(
             self.dim, self._start_mean, self.sigma0, self.rng,
-            surrogate=self.surrogate, schedule=self.schedule,
+            surrogate=self.surrogate, update=self.update,
             samples=math.ceil(self.samples * growth),
             pool_size=math.ceil(self.pool_size * growth),
             epsilon=self.epsilon, evaluate_mean=self.evaluate_mean,

@@ -69,9 +69,10 @@ from more.rls import RLS
 from more.rls_auto import RLSAuto
 from more.rls_structured import RLSBlock, RLSDiagonal, RLSLowRank
 from more.sampling import default_samples
-from more.schedules import PathSchedule
-from more.split import SplitUpdate
 from more.structured import DEFAULT_BLOCK, BlockStructure
+from more.updates.joint import JointUpdate
+from more.updates.schedules import PathSchedule
+from more.updates.split import SplitUpdate
 
 
 class Optimizer(Protocol):
@@ -262,20 +263,21 @@ def plain(name: str, description: str, cls: Any, **kw: Any) -> OptimizerSpec:
 
 def more_variant(
     name: str, description: str, surrogate: type,
-    defaults: Callable[[int], dict[str, Any]] | None = None, *, step: type = PathSchedule,
+    defaults: Callable[[int], dict[str, Any]] | None = None, *, split: bool = False,
 ) -> OptimizerSpec:
     """MORE with a ``surrogate`` class, the path schedule and IPOP restarts (module doc).
 
-    ``step``: the class of the core's ``schedule``, :class:`~more.schedules.PathSchedule`
-    (MORE's joint update) or :class:`~more.split.SplitUpdate` (CAS-MORE's split update).
+    ``split``: CAS-MORE's split update (:class:`~more.updates.split.SplitUpdate`, its
+    options) instead of MORE's joint one (:class:`~more.updates.joint.JointUpdate` with a
+    :class:`~more.updates.schedules.PathSchedule`, the schedule's options).
 
     The surrogate gets a :class:`~more.preprocessing.Preprocessing` first; where it takes
     a ``seed`` (BLR's projections) it gets its own generator, derived from the one seed.
     ``defaults``: this variant's departures from the signatures, plus the restart growth of
     every MORE variant (:data:`MORE_RESTART_GROWTH`).
     """
-    core = _Part(MORE, ("surrogate", "schedule"))
-    schedule, pre = _Part(step), _Part(Preprocessing)
+    core = _Part(MORE, ("surrogate", "update"))
+    schedule, pre = _Part(SplitUpdate if split else PathSchedule), _Part(Preprocessing)
     model = _Part(surrogate, ("preprocessing",))
     restarts = _Part(Restarts, ("search",))
     own_seed = "seed" in inspect.signature(surrogate).parameters
@@ -287,7 +289,8 @@ def more_variant(
             sur["seed"] = None if child is None else np.random.default_rng(child)
         search = MORE(
             dim, mean, sigma, seed, surrogate=surrogate(Preprocessing(**pre.take(opts)), **sur),
-            schedule=step(**schedule.take(opts)), **core.take(opts),
+            update=SplitUpdate(**schedule.take(opts)) if split
+            else JointUpdate(PathSchedule(**schedule.take(opts))), **core.take(opts),
         )  # fmt: skip
         return Restarts(search, **restarts.take(opts))
 
@@ -432,7 +435,7 @@ OPTIMIZERS: dict[str, OptimizerSpec] = {
                      "new batches erred least", RLSAuto, _rls),
         more_variant("cas-more", "CAS-MORE (Hüttenrauch and Neumann 2024): mean and covariance "
                      "updated apart, step size by an evolution path, the model grown linear, "
-                     "diagonal, full with the pool", LSGrowing, _cas_more, step=SplitUpdate),
+                     "diagonal, full with the pool", LSGrowing, _cas_more, split=True),
         restartable("cmaes", "CMA-ES (cmaes.CMA) with IPOP restarts", CMAES),
         restartable("lq-cmaes", "lq-CMA-ES (Hansen 2019, pycma): CMA-ES with a "
                     "linear-quadratic global surrogate, with IPOP restarts", lq_cmaes,

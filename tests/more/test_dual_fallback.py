@@ -7,10 +7,12 @@ import numpy as np
 import pytest
 from test_dual_update import FixedModel, random_problem
 
-from more.core import MORE, gaussian_entropy, gaussian_kl
-from more.dual import Dual, solve_dual, solve_profile_dual
+from more.core import MORE
 from more.features import Quadratic
-from more.schedules import RelativeSchedule
+from more.gaussian import gaussian_entropy, gaussian_kl
+from more.updates.dual import Dual, solve_dual, solve_profile_dual
+from more.updates.joint import JointUpdate
+from more.updates.schedules import RelativeSchedule
 
 
 class FailingOpt(nlopt.opt):
@@ -98,7 +100,7 @@ def test_more_counts_fallbacks_and_keeps_bounds(trial, failing_nlopt):
     model = random_problem(rng, d, definite=trial % 2 == 0)
     opt = MORE(
         d, rng.standard_normal(d), 1.0, seed=trial, surrogate=FixedModel(model),
-        epsilon=eps, schedule=RelativeSchedule(gamma=gamma), samples=2,
+        epsilon=eps, update=JointUpdate(RelativeSchedule(gamma=gamma)), samples=2,
     )  # fmt: skip
     for k in range(1, 4):
         old_mean, old_cov = opt.mean, opt.cov
@@ -120,6 +122,6 @@ def test_more_counts_fallbacks_and_keeps_bounds(trial, failing_nlopt):
 def test_no_fallback_when_nlopt_works():
     d = 3
     model = Quadratic(-np.eye(d), np.ones(d), 0.0)
-    opt = MORE(d, None, 1.0, seed=0, surrogate=FixedModel(model), samples=2)
+    opt = MORE(d, None, 1.0, seed=0, update=JointUpdate(), surrogate=FixedModel(model), samples=2)
     opt.tell(opt.ask(), np.zeros(2))
     assert opt.dual_fallbacks == 0 and opt.last_update_info["dual_fallback"] is False

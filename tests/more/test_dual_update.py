@@ -5,11 +5,13 @@ import math
 import numpy as np
 import pytest
 
-from more.core import MORE, gaussian_entropy, gaussian_kl
-from more.dual import Dual, solve_dual
+from more.core import MORE
 from more.features import Quadratic
-from more.schedules import RelativeSchedule
+from more.gaussian import gaussian_entropy, gaussian_kl
 from more.surrogate import Surrogate
+from more.updates.dual import Dual, solve_dual
+from more.updates.joint import JointUpdate
+from more.updates.schedules import RelativeSchedule
 
 
 class FixedModel(Surrogate):
@@ -53,10 +55,10 @@ def test_update_satisfies_kl_and_entropy_bounds(trial):
         seed=trial,
         surrogate=FixedModel(model),
         epsilon=eps,
-        schedule=RelativeSchedule(gamma=gamma),
+        update=JointUpdate(RelativeSchedule(gamma=gamma)),
         samples=2,
     )
-    floor = opt.schedule.floor
+    floor = opt.update.schedule.floor
     for _ in range(3):
         old_mean, old_cov = opt.mean, opt.cov
         X = opt.ask()
@@ -75,7 +77,8 @@ def test_kl_bound_is_active_on_a_steep_problem():
     """A strong linear model should use the whole trust region."""
     d = 3
     model = Quadratic(-0.01 * np.eye(d), 100.0 * np.ones(d), 0.0)
-    opt = MORE(d, None, 1.0, seed=0, surrogate=FixedModel(model), epsilon=0.3, samples=2)
+    opt = MORE(d, None, 1.0, seed=0, update=JointUpdate(), surrogate=FixedModel(model),
+               epsilon=0.3, samples=2)
     X = opt.ask()
     opt.tell(X, np.zeros(2))
     assert math.isclose(opt.last_update_info["kl"], 0.3, rel_tol=1e-3)
@@ -156,7 +159,8 @@ def test_solve_dual_without_entropy_bound():
 def test_failed_update_keeps_distribution():
     d = 2
     bad = Quadratic(np.full((d, d), np.nan), np.zeros(d), 0.0)
-    opt = MORE(d, np.ones(d), 1.0, seed=0, surrogate=FixedModel(bad), samples=2)
+    opt = MORE(d, np.ones(d), 1.0, seed=0, update=JointUpdate(), surrogate=FixedModel(bad),
+               samples=2)
     X = opt.ask()
     opt.tell(X, np.zeros(2))
     assert not opt.last_update_info["updated"]

@@ -7,9 +7,11 @@ import numpy as np
 import pytest
 from test_dual_update import FixedModel, random_problem
 
-from more.core import MORE, gaussian_entropy, gaussian_kl
+from more.core import MORE
 from more.features import Quadratic
-from more.schedules import PathSchedule, RelativeSchedule, default_gamma
+from more.gaussian import gaussian_entropy, gaussian_kl
+from more.updates.joint import JointUpdate
+from more.updates.schedules import PathSchedule, RelativeSchedule, default_gamma
 
 
 @pytest.mark.parametrize("trial", range(12))
@@ -26,12 +28,12 @@ def test_path_schedule_keeps_kl_and_entropy_bounds(trial):
         surrogate=FixedModel(model),
         epsilon=eps,
         samples=2,
-        schedule=PathSchedule(gamma=0.9, path_damp=1 + 4.0 / (d + 7.0)),
+        update=JointUpdate(PathSchedule(gamma=0.9, path_damp=1 + 4.0 / (d + 7.0))),
     )
     for _ in range(6):
         old_mean, old_cov = opt.mean, opt.cov
         h = gaussian_entropy(old_cov)
-        expected = h - 0.1 * (h - opt.schedule.floor) + opt.schedule.correction
+        expected = h - 0.1 * (h - opt.update.schedule.floor) + opt.update.schedule.correction
         X = opt.ask()
         opt.tell(X, np.zeros(len(X)))
         info = opt.last_update_info
@@ -62,22 +64,22 @@ def test_path_by_hand_linear_model_grows_entropy():
         surrogate=FixedModel(model),
         epsilon=0.5,
         samples=2,
-        schedule=PathSchedule(gamma=0.99, min_std=1e-3, path_c=0.5, path_damp=1.5),
+        update=JointUpdate(PathSchedule(gamma=0.99, min_std=1e-3, path_c=0.5, path_damp=1.5)),
     )
     h0 = gaussian_entropy(opt.cov)
     X = opt.ask()
     opt.tell(X, np.zeros(2))
     info = opt.last_update_info
-    loss = 0.01 * (h0 - opt.schedule.floor)
+    loss = 0.01 * (h0 - opt.update.schedule.floor)
     assert math.isclose(info["beta"], h0 - loss - 1.0 / 6.0, rel_tol=1e-12)
     z1 = opt.mean[0] / 1.0  # whitened step from N(0, 1)
     assert z1 > 0
-    assert math.isclose(opt.schedule.path[0], math.sqrt(0.75) * z1, rel_tol=1e-12)
+    assert math.isclose(opt.update.schedule.path[0], math.sqrt(0.75) * z1, rel_tol=1e-12)
     for _ in range(10):
         X = opt.ask()
         opt.tell(X, np.zeros(2))
-    assert float(opt.schedule.path @ opt.schedule.path) >= 2.0
-    assert math.isclose(opt.schedule.correction, 1.0 / 6.0, rel_tol=1e-12)
+    assert float(opt.update.schedule.path @ opt.update.schedule.path) >= 2.0
+    assert math.isclose(opt.update.schedule.correction, 1.0 / 6.0, rel_tol=1e-12)
     h = gaussian_entropy(opt.cov)
     X = opt.ask()
     opt.tell(X, np.zeros(2))
@@ -98,15 +100,15 @@ def test_path_shrinks_faster_when_the_mean_stands_still():
         seed=1,
         surrogate=FixedModel(model),
         samples=2,
-        schedule=PathSchedule(gamma=0.99, path_damp=1 + 4.0 / (d + 7.0)),
+        update=JointUpdate(PathSchedule(gamma=0.99, path_damp=1 + 4.0 / (d + 7.0))),
     )
     for _ in range(30):
         h = gaussian_entropy(opt.cov)
         X = opt.ask()
         opt.tell(X, np.zeros(2))
     c = 4.0 / (d + 7.0)
-    loss = 0.01 * (h - opt.schedule.floor)
-    assert float(opt.schedule.path @ opt.schedule.path) < 1e-12
+    loss = 0.01 * (h - opt.update.schedule.floor)
+    assert float(opt.update.schedule.path @ opt.update.schedule.path) < 1e-12
     assert math.isclose(
         opt.last_update_info["beta"], h - loss - d * c / (2 * (1 + c)), rel_tol=1e-9
     )
@@ -115,8 +117,8 @@ def test_path_shrinks_faster_when_the_mean_stands_still():
 def test_default_schedule_is_the_path_schedule_of_the_registry():
     """One default per option: MORE's default schedule is what every MORE variant uses."""
     for d in (2, 8, 25):
-        opt = MORE(d, surrogate=FixedModel(None), sigma=0.5)
-        sched = opt.schedule
+        opt = MORE(d, update=JointUpdate(), surrogate=FixedModel(None), sigma=0.5)
+        sched = opt.update.schedule
         assert isinstance(sched, PathSchedule)
         assert sched.gamma == default_gamma(d) == 1.0 - 0.015 / d
         assert sched.damp == 4.0 and sched.c == 4.0 / (d + 7.0)
@@ -131,7 +133,7 @@ def test_relative_schedule_is_the_thesis_bound(trial):
     d = int(rng.integers(1, 6))
     opt = MORE(d, rng.standard_normal(d), 1.0, seed=trial,
                surrogate=FixedModel(random_problem(rng, d, definite=True)), samples=2,
-               schedule=RelativeSchedule(gamma=0.9, min_std=1e-4))
+               update=JointUpdate(RelativeSchedule(gamma=0.9, min_std=1e-4)))
     floor = 0.5 * d * math.log(2 * math.pi * math.e * 1e-8)
     for _ in range(5):
         h = gaussian_entropy(opt.cov)
@@ -147,14 +149,15 @@ def test_relative_schedule_is_the_thesis_bound(trial):
 def test_restart_starts_the_schedule_again():
     """The restarted search's schedule has an empty path (more.core.MORE.restarted)."""
     d = 2
-    opt = MORE(d, surrogate=FixedModel(Quadratic(np.zeros((d, d)), np.full(d, 10.0), 0.0)),
+    opt = MORE(d, update=JointUpdate(),
+               surrogate=FixedModel(Quadratic(np.zeros((d, d)), np.full(d, 10.0), 0.0)),
                samples=2)
     for _ in range(5):
         X = opt.ask()
         opt.tell(X, np.zeros(2))
-    assert float(opt.schedule.path @ opt.schedule.path) > 0
+    assert float(opt.update.schedule.path @ opt.update.schedule.path) > 0
     nxt = opt.restarted(1.5)
-    assert nxt.schedule is opt.schedule and np.array_equal(nxt.schedule.path, np.zeros(d))
+    assert nxt.update is opt.update and np.array_equal(nxt.update.schedule.path, np.zeros(d))
     assert (nxt.samples, nxt.pool_size) == (3, 3)
 
 

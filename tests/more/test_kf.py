@@ -135,7 +135,7 @@ def test_prediction_step_keeps_an_exact_model_exact():
 
 
 def test_step_kl_matches_the_gaussian_kl():
-    from more.core import gaussian_kl
+    from more.gaussian import gaussian_kl
 
     rng = np.random.default_rng(3)
     m0, c0 = random_distribution(rng, 4)

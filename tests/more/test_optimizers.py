@@ -13,7 +13,7 @@ from more.core import MORE
 from more.preprocessing import DEFAULT_CLIP, Preprocessing
 from more.registry import describe, is_available, keyword_options
 from more.restarts import Restarts
-from more.schedules import PathSchedule, default_gamma
+from more.updates.schedules import PathSchedule, default_gamma
 from suite.objectives.testfunctions import make_test_function
 from suite.runner.loop import iterate
 
@@ -203,9 +203,9 @@ def test_every_more_variant_shares_one_entropy_schedule():
         for name in ("more-rls", "more-ls", "more-blr", "more-blr-published", "more-kf",
                      "more-kf-noise"):
             opt = make_optimizer(name, dim=d, seed=0)
-            assert isinstance(opt.schedule, PathSchedule)
-            assert opt.schedule.damp == 4.0
-            assert opt.schedule.gamma == default_gamma(d) == 1.0 - 0.015 / d
+            assert isinstance(opt.update.schedule, PathSchedule)
+            assert opt.update.schedule.damp == 4.0
+            assert opt.update.schedule.gamma == default_gamma(d) == 1.0 - 0.015 / d
             assert opt.restart_growth == 1.5
             assert opt.tol_fun == 1e-12 and opt.max_restarts is None
             # the learned-noise variant keeps every candidate random (registry._kf_noise)
@@ -283,7 +283,7 @@ def test_more_variant_options_are_the_signatures_of_its_parts(name):
     """Options come from MORE, PathSchedule, Preprocessing, the surrogate and Restarts."""
     opt = make_optimizer(name, dim=3, seed=0)
     assert isinstance(opt, Restarts) and isinstance(opt.search, MORE)
-    parts = [keyword_options(MORE, ("surrogate", "schedule")), keyword_options(PathSchedule),
+    parts = [keyword_options(MORE, ("surrogate", "update")), keyword_options(PathSchedule),
              keyword_options(Preprocessing),
              keyword_options(type(opt.surrogate), ("preprocessing", "seed")),
              keyword_options(Restarts, ("search",))]

@@ -10,7 +10,8 @@ from more.core import MORE
 from more.ls import LS
 from more.preprocessing import Preprocessing
 from more.restarts import Restarts
-from more.schedules import RelativeSchedule
+from more.updates.joint import JointUpdate
+from more.updates.schedules import RelativeSchedule
 from suite.objectives.testfunctions import make_test_function
 from suite.runner.loop import iterate
 from suite.runner.spec import derive_seeds
@@ -20,7 +21,7 @@ def converge_on_sphere(max_restarts=None, **options) -> tuple[Restarts, list[dic
     """MORE-LS maximising -|x - 3|^2 in 2-d from x = 0 until it restarts or stops."""
     search = MORE(2, np.zeros(2), 1.0, seed=0,
                   surrogate=LS(Preprocessing(reward_transform="standardize")), samples=6,
-                  pool_size=12, epsilon=0.5, schedule=RelativeSchedule(gamma=0.9),
+                  pool_size=12, epsilon=0.5, update=JointUpdate(RelativeSchedule(gamma=0.9)),
                   evaluate_mean=False, **options)
     opt = Restarts(search, max_restarts=max_restarts, restart_growth=2.0)
     infos = []

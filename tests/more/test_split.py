@@ -9,7 +9,7 @@ from test_variant_bounds import random_quadratic
 from more import make_optimizer
 from more.core import MORE
 from more.ls_structured import LSGrowing
-from more.split import SplitUpdate, cov_step, default_epsilon_cov, default_path_c, mean_step
+from more.updates.split import SplitUpdate, cov_step, default_epsilon_cov, default_path_c, mean_step
 
 
 def test_mean_step_by_hand():
@@ -146,9 +146,9 @@ def test_cas_more_updates_keep_their_bounds(trial):
         dm = np.linalg.solve(np.linalg.cholesky(old_cov), opt.mean - old_mean)
         assert 0.5 * dm @ dm == pytest.approx(info["kl_mean"], rel=1e-6, abs=1e-12)
         assert info["kl_mean"] <= opt.epsilon * (1 + 1e-8)
-        assert info["kl_cov"] <= opt.schedule.epsilon_cov * (1 + 1e-8)
+        assert info["kl_cov"] <= opt.update.epsilon_cov * (1 + 1e-8)
         # the entropy moves by the covariance step's log-det change minus beta, at most 1 nat
-        assert abs(info["beta"]) <= opt.schedule.max_change
+        assert abs(info["beta"]) <= opt.update.max_change
         assert np.all(np.linalg.eigvalsh(opt.cov) > 0)
     assert updates >= 10, updates
 

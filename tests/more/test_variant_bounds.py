@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from more import OPTIMIZERS, make_optimizer
-from more.core import MORE, gaussian_entropy, gaussian_kl
+from more.core import MORE
+from more.gaussian import gaussian_entropy, gaussian_kl
 
 MORE_VARIANTS = sorted(n for n in OPTIMIZERS if n.startswith("more-"))
 
@@ -33,7 +34,7 @@ def test_every_update_respects_the_bounds(name, trial):
     updates = 0
     for _ in range(25):
         old_mean, old_cov = opt.mean, opt.cov
-        beta = opt.schedule.bound(gaussian_entropy(old_cov))  # what this update must keep
+        beta = opt.update.schedule.bound(gaussian_entropy(old_cov))  # what this update must keep
         X = opt.ask()
         opt.tell(X, f(X))
         info = opt.last_update_info

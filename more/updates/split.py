@@ -46,11 +46,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.optimize import brentq
 
 from more._validate import in_unit_interval, positive
+from more.preprocessing import Whitening
+from more.updates import Proposal, UpdateFailed
 
 BOUND_RTOL = 1e-10
 
@@ -182,3 +185,21 @@ class SplitUpdate:
     def accept(self, step: SplitStep) -> None:
         """The update ``step`` was taken: its path is the path now."""
         self.path, self.expected_length = step.path, step.expected_length
+
+    # -- the update protocol of more.updates: the core's view of CAS-MORE's update ----------
+    name = "split"
+
+    def propose(self, lam: np.ndarray, rho: np.ndarray, V: np.ndarray, wh: Whitening,
+                cov: np.ndarray, epsilon: float, info: dict[str, Any]) -> Proposal:
+        """:meth:`step` with the core's ``epsilon`` as the mean's bound; the model is not
+        repaired (module doc)."""
+        try:
+            step = self.step(lam, rho, V, epsilon)
+        except (ValueError, FloatingPointError, ZeroDivisionError) as exc:
+            raise UpdateFailed(f"split update failed: {exc}") from exc
+        info.update(kl_mean=step.kl_mean, kl_cov=step.kl_cov, beta=step.beta,
+                    eta=step.eta, nu=step.nu, positive_eigenvalues=int(np.sum(lam > 0)))
+        return Proposal(step.mean, step.var, step)
+
+    def accepted(self, proposal: Proposal, step: np.ndarray, info: dict[str, Any]) -> None:
+        self.accept(proposal.state)
