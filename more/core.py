@@ -122,7 +122,7 @@ class MORE:
         self.tol_fun = positive(tol_fun, "tol_fun")
         self.iteration = 0
         self.evaluations = 0
-        self.dual_fallbacks = 0  # updates whose dual nlopt failed on (more.dual, fallback)
+        self.dual_fallbacks = 0  # updates whose dual nlopt failed on (more.updates.dual, fallback)
         self.best_x: np.ndarray | None = None
         self.best_return = -math.inf
         self.last_update_info: dict[str, Any] = {}

@@ -37,12 +37,15 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from more._validate import positive
 from more.features import Quadratic
-from more.pool import SamplePool
+
+if TYPE_CHECKING:  # annotations only
+    from more.pool import SamplePool
 
 
 @dataclass(frozen=True)

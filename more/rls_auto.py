@@ -8,7 +8,7 @@ level      features ``D`` (d = 25)       filter, whitening
 =========  ============================  ===========================================
 linear     ``1 + d`` (26)                :class:`~more.rls_structured.StructuredKalmanState`,
                                          full Cholesky whitening
-diagonal   ``1 + 2 d`` (51)              as :class:`~more.rls_structured.RLSDiagonal`
+diagonal   ``1 + 2 d`` (51)              as :class:`~more.rls_structured.RLSBlock` (1)
                                          (whitening by the covariance's diagonal)
 block      ``1 + d + (d/b) b(b+1)/2``    as :class:`~more.rls_structured.RLSBlock`
            (101)                         (block-diagonal whitening)

@@ -102,18 +102,9 @@ class _RLSStructured(RLS, ABC):
         return state.settle(wh, norm, self.preprocessing)
 
 
-class RLSDiagonal(_RLSStructured):
-    """RLS on the diagonal quadratic ``[1, z, z_i^2]`` (``D = 1 + 2 d``)."""
-
-    name = "rls-diag"
-
-    def _block(self, dim: int) -> int:
-        return 1
-
-
 class RLSBlock(_RLSStructured):
     """RLS on the block quadratic by joint: blocks of ``block_size`` consecutive weights
-    (a divisor of ``d``; ``min(block_size, d)``)."""
+    (a divisor of ``d``; ``min(block_size, d)``; 1: the diagonal quadratic, ``D = 1 + 2 d``)."""
 
     name = "rls-block"
 
@@ -166,7 +157,7 @@ class LowRankKalmanState(StructuredKalmanState):
 class RLSLowRank(RLS):
     """RLS on ``diag(a) + U S U^T`` in the diagonal whitening, ``U`` the ``min(rank, d)``
     principal Hessian directions of the pool, recomputed at every fit
-    (:mod:`more.lowrank`); ``rank`` 0 is :class:`RLSDiagonal`."""
+    (:mod:`more.lowrank`); ``rank`` 0 is :class:`RLSBlock` with ``block_size`` 1."""
 
     name = "rls-lowrank"
     state_type = LowRankKalmanState

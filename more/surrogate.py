@@ -7,18 +7,21 @@ of its own (:class:`more.preprocessing.Preprocessing`: whitening, reward transfo
 clip), which every surrogate takes first; its other parameters are its own.  A new
 surrogate is a subclass with ``min_samples`` and ``fit`` (and ``reset`` where it carries
 state between fits); the registry then builds its options from its signature
-(:func:`more.registry.more_variant`).
+(:func:`more.registry.table.more_variant`).
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from more.features import Quadratic
-from more.pool import SamplePool
 from more.preprocessing import Preprocessing
+
+if TYPE_CHECKING:  # annotations only
+    from more.pool import SamplePool
 
 
 class Surrogate(ABC):

@@ -2,7 +2,7 @@
 
 Hüttenrauch and Neumann (2024, "Robust Black-Box Optimization for Stochastic Search and
 Episodic Reinforcement Learning", JMLR 25; "CAS-MORE") replace MORE's joint update (one KL
-bound shared by mean and covariance, an entropy bound from a schedule: :mod:`more.dual`)
+bound shared by mean and covariance, an entropy bound from a schedule: :mod:`more.updates.joint`)
 by coordinate ascent on the two:
 
 * **Mean** (KL bound ``epsilon_mean`` on the mean step at the old covariance):

@@ -1,4 +1,4 @@
-"""The entropy schedules (more.schedules): the path schedule (CSA's evolution path as an
+"""The entropy schedules (more.updates.schedules): the path schedule (CSA's evolution path as an
 entropy target) and the thesis's relative bound, through MORE's updates."""
 
 import math

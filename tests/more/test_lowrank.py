@@ -10,7 +10,7 @@ from more.features import Quadratic
 from more.lowrank import LowRankStructure, carry_map, phd_directions, rank_for
 from more.ls_structured import LSDiagonal, LSLowRank
 from more.preprocessing import Preprocessing, RewardNormalizer
-from more.rls_structured import RLSDiagonal, RLSLowRank
+from more.rls_structured import RLSBlock, RLSLowRank
 from more.structured import BlockStructure, block_whitening, ridge_fit
 
 STANDARDIZE = Preprocessing(reward_transform="standardize")
@@ -105,7 +105,7 @@ def test_rank_zero_is_the_diagonal_surrogate():
     b = LSDiagonal().fit(pool, mean, cov)
     np.testing.assert_allclose(a.R, b.R, rtol=1e-10, atol=1e-12)
     np.testing.assert_allclose(a.r, b.r, rtol=1e-10, atol=1e-12)
-    rls, diag = RLSLowRank(rank=0), RLSDiagonal()
+    rls, diag = RLSLowRank(rank=0), RLSBlock(block_size=1)
     for step in range(3):  # the carry-over too
         m, c = mean + 0.2 * step, cov * (1 + 0.3 * step)
         a, b = rls.fit(pool, m, c), diag.fit(pool, m, c)

@@ -10,7 +10,7 @@ from more.features import Quadratic
 from more.preprocessing import Preprocessing, RewardNormalizer
 from more.rls import RLS
 from more.rls_auto import RLSAuto, squared_innovations
-from more.rls_structured import RLSBlock, RLSDiagonal, _RLSStructured
+from more.rls_structured import RLSBlock, _RLSStructured
 
 STANDARDIZE = Preprocessing(reward_transform="standardize")
 
@@ -108,8 +108,8 @@ def test_every_level_equals_its_single_level_surrogate():
     mean, a pool that drops old samples) give each level the model of its own surrogate."""
     d, rng = 4, np.random.default_rng(5)
     auto = RLSAuto(models="linear,diagonal,block,full", block_size=2)
-    singles = {"linear": _RLSLinear(), "diagonal": RLSDiagonal(), "block2": RLSBlock(block_size=2),
-               "full": RLS()}  # fmt: skip
+    singles = {"linear": _RLSLinear(), "diagonal": RLSBlock(block_size=1),
+               "block2": RLSBlock(block_size=2), "full": RLS()}  # fmt: skip
     pool = SamplePool(d, 15)
     for k in range(6):
         mean = rng.standard_normal(d)

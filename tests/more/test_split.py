@@ -1,4 +1,4 @@
-"""CAS-MORE's split update (more.split) and its model (more.ls_structured.LSGrowing)."""
+"""CAS-MORE's split update (more.updates.split) and its model (more.ls_structured.LSGrowing)."""
 
 import math
 

@@ -8,12 +8,11 @@ from more import SamplePool, make_optimizer
 from more.features import Quadratic, affine_feature_map, quadratic_features
 from more.ls_structured import LSAuto, LSBlock, LSDiagonal
 from more.preprocessing import Preprocessing, RewardNormalizer
-from more.rls_structured import RLSBlock, RLSDiagonal
+from more.rls_structured import RLSBlock
 from more.structured import BlockStructure, RidgePath, block_size_for, block_whitening, ridge_fit
 
 STANDARDIZE = Preprocessing(reward_transform="standardize")
-NEW_VARIANTS = ["more-ls-diag", "more-ls-block", "more-ls-auto", "more-rls-diag",
-                "more-rls-block"]  # fmt: skip
+NEW_VARIANTS = ["more-ls-diag", "more-ls-block", "more-ls-auto", "more-rls-block"]
 
 
 def block_problem(seed, d, block, n, full_cov=True):
@@ -89,12 +88,11 @@ def test_ls_structured_recovers_a_structured_quadratic(cls, block, full_cov):
     assert_same_model(sur.fit(pool, mean, cov), true, rng, d)
 
 
-@pytest.mark.parametrize("cls,block", [(RLSDiagonal, 1), (RLSBlock, 3)])
-def test_rls_structured_recovers_a_structured_quadratic(cls, block):
+@pytest.mark.parametrize("block", [1, 3])
+def test_rls_structured_recovers_a_structured_quadratic(block):
     d = 6
     true, pool, mean, cov, rng = block_problem(3, d, block, 60)
-    kw = {"block_size": block} if cls is RLSBlock else {}
-    sur = cls(STANDARDIZE, drift=0.0, noise_var=1e-12, **kw)
+    sur = RLSBlock(STANDARDIZE, drift=0.0, noise_var=1e-12, block_size=block)
     assert_same_model(sur.fit(pool, mean, cov), true, rng, d)
     # carried over to a new distribution and fitted again: still the same function
     assert_same_model(sur.fit(pool, mean + 0.3, 0.5 * cov), true, rng, d)

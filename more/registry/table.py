@@ -1,0 +1,234 @@
+"""The built-in optimisers as rows of data (:data:`OPTIMIZERS`) and their departures.
+
+A baseline row is ``restartable(name, description, class, cost=...)`` (the class in the
+one restart wrapper) or ``plain(name, description, class, requires=...)``; a MORE row is
+``more_variant(name, description, estimator, departures, split=...)``: the surrogate class,
+the update rule (MORE's joint update, or CAS-MORE's split one) and the function of the
+dimension that gives the row's departures from its parts' signature defaults, whose
+docstring says why.  A departure that depends on what the surrogate needs asks the
+surrogate (:func:`pool_of`), so that a change of the surrogate carries over.
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from more.baselines.bobyqa import BOBYQA
+from more.baselines.cma import CMAES
+from more.baselines.lq_cmaes import lq_cmaes
+from more.baselines.ngopt import NGOpt
+from more.baselines.random_search import RandomSearch
+from more.blr import BLR, default_projection_dim
+from more.core import MORE
+from more.kf import KF
+from more.ls import LS
+from more.ls_structured import LSAuto, LSBlock, LSDiagonal, LSGrowing, LSLowRank
+from more.preprocessing import Preprocessing
+from more.registry.options import Optimizer, OptimizerSpec, _composed, _Part, plain, restartable
+from more.restarts import Restarts
+from more.rls import RLS
+from more.rls_auto import RLSAuto
+from more.rls_structured import RLSBlock, RLSLowRank
+from more.sampling import default_samples
+from more.updates.joint import JointUpdate
+from more.updates.schedules import PathSchedule
+from more.updates.split import SplitUpdate
+
+
+def more_variant(
+    name: str, description: str, surrogate: type,
+    defaults: Callable[[int], dict[str, Any]] | None = None, *, split: bool = False,
+) -> OptimizerSpec:
+    """MORE with a ``surrogate`` class, the path schedule and IPOP restarts (module doc).
+
+    ``split``: CAS-MORE's split update (:class:`~more.updates.split.SplitUpdate`, its
+    options) instead of MORE's joint one (:class:`~more.updates.joint.JointUpdate` with a
+    :class:`~more.updates.schedules.PathSchedule`, the schedule's options).
+
+    The surrogate gets a :class:`~more.preprocessing.Preprocessing` first; where it takes
+    a ``seed`` (BLR's projections) it gets its own generator, derived from the one seed.
+    ``defaults``: this variant's departures from the signatures, plus the restart growth of
+    every MORE variant (:data:`MORE_RESTART_GROWTH`).
+    """
+    core = _Part(MORE, ("surrogate", "update"))
+    schedule, pre = _Part(SplitUpdate if split else PathSchedule), _Part(Preprocessing)
+    model = _Part(surrogate, ("preprocessing",))
+    restarts = _Part(Restarts, ("search",))
+    own_seed = "seed" in inspect.signature(surrogate).parameters
+
+    def build(dim: int, mean: Any, sigma: float, seed: Any, **opts: Any) -> Optimizer:
+        sur = model.take(opts)
+        if own_seed:  # the projections get their own stream, derived from the one seed
+            child = None if seed is None else np.random.SeedSequence(seed).spawn(1)[0]
+            sur["seed"] = None if child is None else np.random.default_rng(child)
+        search = MORE(
+            dim, mean, sigma, seed, surrogate=surrogate(Preprocessing(**pre.take(opts)), **sur),
+            update=SplitUpdate(**schedule.take(opts)) if split
+            else JointUpdate(PathSchedule(**schedule.take(opts))), **core.take(opts),
+        )  # fmt: skip
+        return Restarts(search, **restarts.take(opts))
+
+    def variant_defaults(d: int) -> dict[str, Any]:
+        return {"restart_growth": MORE_RESTART_GROWTH, **(defaults(d) if defaults else {})}
+
+    return _composed(name, description, (core, schedule, pre, model, restarts), build,
+                     variant_defaults, cost=MORE_COST)
+
+
+# -- the built-ins and their departures from the signatures -------------------------------
+MORE_COST = 3.0
+"""A MORE variant's time per episode relative to CMA-ES's (surrogate fit and dual), for
+scheduling; ``ngopt``'s meta-models cost about 20 (:attr:`OptimizerSpec.cost`)."""
+
+MORE_RESTART_GROWTH = 1.5
+"""Batch growth of every MORE variant's IPOP restart.  IPOP (Auger and Hansen 2005)
+doubles the population (``Restarts``' default, kept by ``cmaes``); with 1.5 the restarted
+Rosenbrock runs on tuning seeds cost less and none went back to the local minimum, with 1
+one did (``docs/lab/more-tuning.md``)."""
+
+RECURSIVE_EPSILON = 0.3
+"""KL bound of ``more-rls`` and ``more-kf`` (MORE's default is 0.5): at 0.5 via-point runs
+stalled; 0.3 is the smallest bound tried that kept Rosenbrock within 3 %
+(``docs/lab/more-tuning.md``)."""
+
+
+def recursive_samples(d: int) -> int:
+    """``max(4, ceil(d / 2))``: the recursive surrogates keep what earlier samples taught them."""
+    return max(4, math.ceil(d / 2))
+
+
+def _rls(d: int) -> dict[str, Any]:
+    """more-rls: a small batch, a pool of five batches, the smaller KL bound."""
+    n = recursive_samples(d)
+    return {"samples": n, "pool_size": 5 * n, "epsilon": RECURSIVE_EPSILON}
+
+
+def pool_of(surrogate: Any, d: int) -> int:
+    """``ceil(1.5 D)``: a pool of 1.5 times the coefficients ``D`` the surrogate needs at
+    least (its :meth:`~more.surrogate.Surrogate.min_samples` at ``d``, with its defaults;
+    another ``block_size`` or ``rank`` may need a ``pool_size``).  A block size the
+    dimension refuses gives the full quadratic's pool; the surrogate then refuses the
+    dimension itself, with its own message, when the optimiser is built."""
+    try:
+        need = surrogate().min_samples(d)
+    except ValueError:
+        need = LS().min_samples(d)
+    return math.ceil(1.5 * need)
+
+
+def _ls(d: int) -> dict[str, Any]:
+    """more-ls: a pool of 1.5 times the features ``D`` the fit needs at least."""
+    return {"pool_size": pool_of(LS, d)}
+
+
+def _blr(d: int) -> dict[str, Any]:
+    """more-blr: at least ten batches in the pool (``docs/lab/more-tuning.md``)."""
+    return {"pool_size": max(pool_of(LS, d), 10 * default_samples(d))}
+
+
+def _blr_published(d: int) -> dict[str, Any]:
+    """more-blr's pool with the published surrogate: ``p = ceil(d / 3)`` dimensions in 30
+    random projections, weighted by their evidence (Abdolmaleki et al. 2015, sec. 3.3).
+    Kept beside more-blr so that a leaderboard can show the published method and the
+    departure; on Rosenbrock it did not reach ``f < 1e-8`` within the budgets."""
+    return {**_blr(d), "projection_dim": default_projection_dim(d), "n_projections": 30}
+
+
+def _kf(d: int) -> dict[str, Any]:
+    """more-kf: more-rls's batch and KL bound, no pool (it holds only the current batch,
+    which supplies the reward normalisation; every sample enters the filter once)."""
+    n = recursive_samples(d)
+    return {"samples": n, "pool_size": n, "epsilon": RECURSIVE_EPSILON}
+
+
+def _kf_noise(d: int) -> dict[str, Any]:
+    """more-kf-noise, the variant for noisy objectives: the measurement noise learned
+    (forgetting 0.99), and the mean not evaluated: a candidate at the mean informs only the
+    model's constant, and the learned-noise filter, which has no pool to make up for it,
+    then failed on viapoint-noisy far more often (``docs/lab/more-tuning.md``)."""
+    return {**_kf(d), "noise_forgetting": 0.99, "evaluate_mean": False}
+
+
+def _structured_pool(surrogate: type) -> Callable[[int], dict[str, Any]]:
+    """more-ls-diag, -block, -lowrank: like more-ls, a pool of 1.5 times the features ``D``
+    of the structure (:func:`pool_of`)."""
+    return lambda d: {"pool_size": pool_of(surrogate, d)}
+
+
+def _cas_more(d: int) -> dict[str, Any]:
+    """cas-more: the authors' pool, ``max(ceil(1.5 D_full), 8 (d + 1))`` samples, and the
+    ``"robust"`` reward transform, the nearest of this package's to their standardisation
+    with outliers clipped; their KL bound of the mean is the core's default 0.5."""
+    return {"pool_size": max(pool_of(LS, d), 8 * (d + 1)),
+            "reward_transform": "robust"}
+
+
+AUTO_POOL_CAP = 1000
+"""The largest pool of more-ls-auto's default: its fits cost ``O(n D^2)`` per model."""
+
+
+def _ls_auto(d: int) -> dict[str, Any]:
+    """more-ls-auto: the pool of more-ls (1.5 D of the full quadratic), at most
+    :data:`AUTO_POOL_CAP` samples (the full model is then off the ladder: d >= 32)."""
+    return {"pool_size": min(pool_of(LS, d), AUTO_POOL_CAP)}
+
+
+OPTIMIZERS: dict[str, OptimizerSpec] = {
+    spec.name: spec
+    for spec in (
+        more_variant("more-rls", "MORE with the recursive least-squares (Kalman) surrogate, "
+                     "thesis Alg. 2", RLS, _rls),
+        more_variant("more-ls", "MORE with a ridge-regression surrogate on the sample pool",
+                     LS, _ls),
+        more_variant("more-blr", "original MORE: Bayesian regression in random projections",
+                     BLR, _blr),
+        more_variant("more-blr-published", "more-blr with the surrogate as published "
+                     "(Abdolmaleki et al. 2015): 30 random projections to p = ceil(d/3), "
+                     "averaged by their evidence", BLR, _blr_published),
+        more_variant("more-kf", "MORE with a pool-free Kalman-filter surrogate and "
+                     "prediction step (thesis 6.2)", KF, _kf),
+        more_variant("more-kf-noise", "more-kf with the measurement noise learned online "
+                     "(variational Bayes)", KF, _kf_noise),
+        more_variant("more-ls-diag", "more-ls on a diagonal quadratic (D = 1 + 2d)", LSDiagonal,
+                     _structured_pool(LSDiagonal)),
+        more_variant("more-ls-block", "more-ls on a block-diagonal quadratic by joint "
+                     "(blocks of block_size weights)", LSBlock,
+                     _structured_pool(LSBlock)),
+        more_variant("more-ls-auto", "MORE with ridge regression whose model (linear, diagonal, "
+                     "block, full) and ridge are chosen by leave-one-out error at every fit",
+                     LSAuto, _ls_auto),
+        more_variant("more-rls-block", "more-rls on a block-diagonal quadratic by joint "
+                     "(blocks of block_size weights)", RLSBlock, _rls),
+        more_variant("more-ls-lowrank", "more-ls on a low-rank-plus-diagonal quadratic "
+                     "(rank principal Hessian directions)", LSLowRank, _structured_pool(LSLowRank)),
+        more_variant("more-rls-lowrank", "more-rls on a low-rank-plus-diagonal quadratic "
+                     "(rank principal Hessian directions)", RLSLowRank, _rls),
+        more_variant("more-rls-auto", "more-rls on a ladder (diagonal, block, full while it has "
+                     "at most 400 coefficients), the model of the level whose predictions of the "
+                     "new batches erred least", RLSAuto, _rls),
+        more_variant("cas-more", "CAS-MORE (Hüttenrauch and Neumann 2024): mean and covariance "
+                     "updated apart, step size by an evolution path, the model grown linear, "
+                     "diagonal, full with the pool", LSGrowing, _cas_more, split=True),
+        restartable("cmaes", "CMA-ES (cmaes.CMA) with IPOP restarts", CMAES),
+        restartable("lq-cmaes", "lq-CMA-ES (Hansen 2019, pycma): CMA-ES with a "
+                    "linear-quadratic global surrogate, with IPOP restarts", lq_cmaes,
+                    cost=20.0),
+        plain("random", "random search from the fixed initial distribution", RandomSearch),
+        restartable("bobyqa", "BOBYQA (Powell 2009, nlopt): model-based trust region, one "
+                    "point per ask, restarted from its best point", BOBYQA, growth=False),
+        plain("ngopt", "nevergrad's NGOpt portfolio (optional extra reach-bench[nevergrad])",
+              NGOpt, requires="nevergrad", cost=20.0),
+    )
+}  # fmt: skip
+
+
+def describe(name: str, dim: int) -> dict[str, Any]:
+    """Every option of the built-in ``name`` with its default for ``dim`` (None: computed
+    from the dimension or the initial distribution, as the class documents)."""
+    spec = OPTIMIZERS[name]
+    return {**spec.signature_defaults, **spec.defaults(dim)}
