@@ -81,6 +81,7 @@ nav:
       - lab/index.md
       - lab/more-tuning.md
       - lab/removed-options.md
+      - lab/removed-variants.md
       - lab/structured-surrogates.md
       - lab/rls-auto.md
       - lab/lowrank-surrogate.md

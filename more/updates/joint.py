@@ -55,6 +55,7 @@ class JointUpdate:
 
     def propose(self, lam: np.ndarray, rho: np.ndarray, V: np.ndarray, wh: Whitening,
                 cov: np.ndarray, epsilon: float, info: dict[str, Any]) -> Proposal:
+        """The joint KL/entropy step (thesis 2.4, eq. 2.2; module doc) on the repaired model."""
         lam, n_clipped = repair_quadratic(lam)
         h_q = gaussian_entropy(cov)
         beta = self.schedule.bound(h_q)

@@ -202,4 +202,5 @@ class SplitUpdate:
         return Proposal(step.mean, step.var, step)
 
     def accepted(self, proposal: Proposal, step: np.ndarray, info: dict[str, Any]) -> None:
+        """The core took ``proposal``: its step-size path moves (:meth:`accept`)."""
         self.accept(proposal.state)
