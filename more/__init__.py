@@ -19,12 +19,13 @@ from more.baselines.bobyqa import BOBYQA
 from more.baselines.cma import CMAES
 from more.baselines.ngopt import NGOpt
 from more.baselines.random_search import RandomSearch
-from more.blr import BLR
 from more.core import MORE
+from more.estimators.blr import BLR
+from more.estimators.kf import KF, AdaptiveNoiseKF
+from more.estimators.ls import LS
+from more.estimators.rls import RLS
 from more.features import Quadratic, n_features, quadratic_features
 from more.kalman import KalmanState, NoiseBelief
-from more.kf import KF, AdaptiveNoiseKF
-from more.ls import LS
 from more.pool import SamplePool
 from more.preprocessing import Preprocessing, RewardNormalizer, Whitening
 from more.registry import (
@@ -36,7 +37,6 @@ from more.registry import (
     optimizer_names,
 )
 from more.restarts import Restarts
-from more.rls import RLS
 from more.surrogate import Surrogate
 from more.updates.joint import JointUpdate
 from more.updates.schedules import PathSchedule, RelativeSchedule

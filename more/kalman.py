@@ -14,15 +14,17 @@ time:
 :class:`KalmanState` holds the belief, the coordinates it is expressed in (the whitening
 and reward normalisation of the fit that left it) and the operations on it:
 
-* :meth:`KalmanState.start`: the prior ``m0 = (0, 0, tril(-I))``, i.e. ``R = -I``: we
-  *maximise*, so the prior model is concave (the thesis's ``R = I`` is the minimisation
-  convention); ``P0 = delta I``;
+* :meth:`KalmanState.start`: the prior ``m0``, the coefficients of ``R = -I`` on the
+  belief's feature map (:mod:`more.maps`): we *maximise*, so the prior model is concave
+  (the thesis's ``R = I`` is the minimisation convention); ``P0 = delta I``;
 * :meth:`KalmanState.carry_to`: the whitened coordinates ``z = W (x - mu)`` and the
   reward normalisation ``y_n = (y - o) / s`` change every iteration.  Both are affine, so
   the belief over the old coefficients maps *exactly* to a belief over the new ones:
   ``m' = T m + c``, ``P' = T P T^T`` with ``T = (s_old / s_new) M`` where ``M``
-  re-expresses a quadratic in old coordinates as one in new coordinates
-  (:func:`more.features.affine_feature_map`) and ``c = (o_old - o_new) / s_new e_0``.
+  re-expresses a quadratic in old coordinates as one in new coordinates (the feature
+  map's :meth:`~more.maps.FeatureMap.carry`: dense for the full quadratic, sparse for a
+  block one, a projection for the low-rank one, whose basis changes) and ``c = (o_old -
+  o_new) / s_new e_0``.
   With a warping reward transform (``"log"``, ``"robust"``) only its affine part is mapped;
   the drift absorbs the change of the warp between iterations;
 * :meth:`KalmanState.update`: Algorithm 1 over the rows of a design matrix, with drift
@@ -31,26 +33,33 @@ and reward normalisation of the fit that left it) and the operations on it:
   ``Q_n > 0`` a block update is *not* equivalent); the rank-one downdate of ``P`` is done
   in place with BLAS ``dger`` (a d = 25 ask+tell went from ~20 ms to ~12 ms).
 
-Used by :class:`more.rls.RLS` and :class:`more.kf.KF`, which differ only in which samples
-they process and what happens to the belief between fits.
+Used by the recursive estimators (:mod:`more.estimators.rls`, :mod:`more.estimators.kf`,
+:mod:`more.estimators.auto`),
+which differ only in which samples they process and what happens to the belief between fits.
 """
 
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.linalg.blas import dger as _dger
 
-from more._validate import in_unit_interval, positive
-from more.features import (
-    Quadratic,
-    affine_feature_map,
-    beta_to_quadratic,
-    n_features,
-    quadratic_to_beta,
-)
+from more._validate import in_unit_interval, non_negative, positive
+from more.features import Quadratic
 from more.preprocessing import Preprocessing, RewardNormalizer, Whitening
+
+if TYPE_CHECKING:  # annotations only
+    from more.maps import FeatureMap
+
+
+def filter_options(drift: float, noise_var: float, prior_var: float) -> tuple[float, float, float]:
+    """The options every recursive estimator shares, validated: ``drift >= 0`` (``Q_n =
+    drift I`` per sample), ``noise_var > 0`` (the measurement noise), ``prior_var > 0``
+    (``P0 = prior_var I``); a ValueError naming the option otherwise."""
+    return (non_negative(drift, "drift"), positive(noise_var, "noise_var"),
+            positive(prior_var, "prior_var"))
 
 
 class NoiseBelief:
@@ -96,11 +105,13 @@ class NoiseBelief:
 
 
 class KalmanState:
-    """The belief ``N(m, P)`` over the quadratic's coefficients and its coordinates."""
+    """The belief ``N(m, P)`` over a feature map's coefficients, and its coordinates."""
 
     def __init__(self) -> None:
         self.m: np.ndarray | None = None
         self.P: np.ndarray | None = None
+        self.map: FeatureMap | None = None
+        self.prior_var = 1.0
         self.wh: Whitening | None = None
         self.norm: RewardNormalizer | None = None
 
@@ -110,36 +121,40 @@ class KalmanState:
 
     def clear(self) -> None:
         """Forget the belief; the next fit starts from the prior."""
-        self.m = self.P = self.wh = self.norm = None
+        self.m = self.P = self.map = self.wh = self.norm = None
 
-    @staticmethod
-    def prior(dim: int, prior_var: float) -> tuple[np.ndarray, np.ndarray]:
-        """``m0`` (model ``-z^T z``) and ``P0 = delta I``."""
-        m0 = quadratic_to_beta(Quadratic(-np.eye(dim), np.zeros(dim), 0.0))
-        return m0, prior_var * np.eye(n_features(dim))
+    def start(self, fmap: FeatureMap, prior_var: float) -> None:
+        """Begin from the prior: ``m0`` the map's ``R = -I``, ``P0 = prior_var I``."""
+        self.map, self.prior_var = fmap, prior_var
+        self.m = fmap.prior_mean()
+        self.P = prior_var * np.eye(fmap.n_features)
 
-    def start(self, dim: int, prior_var: float) -> None:
-        """Begin from the prior."""
-        self.m, self.P = self.prior(dim, prior_var)
-
-    def carry_to(self, wh: Whitening, norm: RewardNormalizer) -> None:
-        """Re-express ``N(m, P)`` in the new whitened/normalised coordinates (exactly)."""
-        old_wh, old_norm = self.wh, self.norm
-        assert old_wh is not None and old_norm is not None
+    def carry_to(
+        self, wh: Whitening, norm: RewardNormalizer, fmap: FeatureMap | None = None
+    ) -> None:
+        """Re-express ``N(m, P)`` in the new whitened/normalised coordinates, on ``fmap``
+        (default: the map it is on; module doc): the map's :meth:`~more.maps.FeatureMap.carry`,
+        and ``prior_var nu`` on the variances it names."""
+        old_wh, old_norm, old = self.wh, self.norm, self.map
+        assert old_wh is not None and old_norm is not None and old is not None
+        new = old if fmap is None else fmap
         # z_old = W_old (x - mu_old) with x = mu + W^-1 z  =>  z_old = A z + b
         A = old_wh.W @ wh.W_inv
         b = old_wh.W @ (wh.mu - old_wh.mu)
-        T = (old_norm.scale / norm.scale) * affine_feature_map(A, b)
-        self.m = T @ self.m
-        self.m[0] += (old_norm.offset - norm.offset) / norm.scale
-        P = T @ self.P @ T.T
-        self.P = 0.5 * (P + P.T)
+        self.m, P, added = new.carry(old, self.m, self.P, A, b, old_norm.scale / norm.scale,
+                                     (old_norm.offset - norm.offset) / norm.scale)
+        if added is not None:
+            s, nu = added
+            P[s, s] += self.prior_var * nu
+        self.P = np.ascontiguousarray(P)
+        self.map = new
 
     def settle(self, wh: Whitening, norm: RewardNormalizer, pre: Preprocessing) -> Quadratic:
         """After a fit: keep the coordinates the belief is now in, give the model it means
         in the original coordinates and reward scale."""
+        assert self.map is not None and self.m is not None
         self.wh, self.norm = wh, norm
-        return pre.to_original(beta_to_quadratic(self.m, len(wh.mu)), wh, norm)
+        return pre.to_original(self.map.to_quadratic(self.m), wh, norm)
 
     def update(
         self, H: np.ndarray, y: np.ndarray, drift: float, noise_var: float,

@@ -279,7 +279,7 @@ class Preprocessing:
     ) -> tuple[np.ndarray, np.ndarray, Whitening, RewardNormalizer]:
         """Whitened samples, normalised rewards and the two (invertible) transformations;
         ``whitening(mean, cov)`` builds the whitening (the structured surrogates pass the
-        block-diagonal one, :func:`more.structured.block_whitening`)."""
+        block-diagonal one, :meth:`more.maps.FeatureMap.whitening`)."""
         d = pool.dim
         if self.whiten:
             wh = whitening(mean, cov)

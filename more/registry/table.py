@@ -23,17 +23,15 @@ from more.baselines.cma import CMAES
 from more.baselines.lq_cmaes import lq_cmaes
 from more.baselines.ngopt import NGOpt
 from more.baselines.random_search import RandomSearch
-from more.blr import BLR, default_projection_dim
 from more.core import MORE
-from more.kf import KF
-from more.ls import LS
-from more.ls_structured import LSAuto, LSBlock, LSDiagonal, LSGrowing, LSLowRank
+from more.estimators.auto import LSAuto, RLSAuto
+from more.estimators.blr import BLR, default_projection_dim
+from more.estimators.kf import KF
+from more.estimators.ls import LS, LSBlock, LSDiagonal, LSGrowing, LSLowRank
+from more.estimators.rls import RLS, RLSBlock, RLSLowRank
 from more.preprocessing import Preprocessing
 from more.registry.options import Optimizer, OptimizerSpec, _composed, _Part, plain, restartable
 from more.restarts import Restarts
-from more.rls import RLS
-from more.rls_auto import RLSAuto
-from more.rls_structured import RLSBlock, RLSLowRank
 from more.sampling import default_samples
 from more.updates.joint import JointUpdate
 from more.updates.schedules import PathSchedule

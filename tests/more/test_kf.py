@@ -1,12 +1,14 @@
-"""Pool-free Kalman surrogates (more.kf): batch posterior, exact prediction, learned noise."""
+"""Pool-free Kalman surrogates (more.estimators.kf): batch posterior, exact prediction,
+learned noise."""
 
 import numpy as np
 import pytest
 
 from more import make_optimizer
+from more.estimators.kf import KF, AdaptiveNoiseKF, whitened_step_kl
 from more.features import Quadratic, affine_feature_map, quadratic_features
 from more.kalman import KalmanState
-from more.kf import KF, AdaptiveNoiseKF, whitened_step_kl
+from more.maps.full import FullMap
 from more.pool import SamplePool
 from more.preprocessing import Preprocessing, Whitening
 
@@ -58,7 +60,7 @@ def test_zero_drift_equals_the_batch_posterior(moving):
         ys.append(y)
     X, y = np.vstack(Xs), np.concatenate(ys)
     H = quadratic_features(first.transform(X))
-    m0, P0 = KalmanState.prior(d, kf.prior_var)
+    m0, P0 = FullMap(d).prior_mean(), kf.prior_var * np.eye(len(H.T))
     P0i = np.linalg.inv(P0)
     P = np.linalg.inv(P0i + H.T @ H / s2)
     m = P @ (H.T @ y / s2 + P0i @ m0)
@@ -109,6 +111,7 @@ def test_prediction_step_keeps_an_exact_model_exact():
     cov2 = 0.1 * random_distribution(rng, d)[1]
     wh2 = Whitening.from_distribution(mean2, cov2)
     T_noise_free = KalmanState()
+    T_noise_free.start(FullMap(d), 1.0)
     T_noise_free.m, T_noise_free.P = kf.state.m.copy(), kf.state.P.copy()
     T_noise_free.wh, T_noise_free.norm = kf.state.wh, kf.state.norm
     T_noise_free.carry_to(wh2, kf.state.norm)

@@ -6,12 +6,13 @@ import numpy as np
 import pytest
 
 from more import SamplePool, make_optimizer
+from more.estimators.ls import LSDiagonal, LSLowRank
+from more.estimators.ridge import ridge_fit
+from more.estimators.rls import RLSBlock, RLSLowRank
 from more.features import Quadratic
-from more.lowrank import LowRankStructure, carry_map, phd_directions, rank_for
-from more.ls_structured import LSDiagonal, LSLowRank
+from more.maps.block import BlockMap, block_whitening
+from more.maps.lowrank import LowRankMap, carry_map, phd_directions, rank_for
 from more.preprocessing import Preprocessing, RewardNormalizer
-from more.rls_structured import RLSBlock, RLSLowRank
-from more.structured import BlockStructure, block_whitening, ridge_fit
 
 STANDARDIZE = Preprocessing(reward_transform="standardize")
 
@@ -38,20 +39,20 @@ def pool_of(X, y):
 def test_features_match_the_model_and_rank_zero_is_the_diagonal_structure():
     rng = np.random.default_rng(0)
     d, k = 7, 3
-    st = LowRankStructure(orthonormal(rng, d, k))
+    st = LowRankMap(orthonormal(rng, d, k))
     assert st.n_features == 1 + 2 * d + k * (k + 1) // 2
     Z = rng.standard_normal((11, d))
     beta = rng.standard_normal(st.n_features)
     np.testing.assert_allclose(st.features(Z) @ beta, st.to_quadratic(beta)(Z), rtol=1e-12)
-    np.testing.assert_array_equal(LowRankStructure(np.zeros((d, 0))).features(Z),
-                                  BlockStructure(d, 1).features(Z))  # fmt: skip
+    np.testing.assert_array_equal(LowRankMap(np.zeros((d, 0))).features(Z),
+                                  BlockMap(d, 1).features(Z))  # fmt: skip
 
 
 def test_ridge_recovers_a_diagonal_plus_rank_k_quadratic_with_the_basis_given():
     rng = np.random.default_rng(1)
     d, k = 8, 2
     true, U = planted(rng, d, k)
-    st = LowRankStructure(U)
+    st = LowRankMap(U)
     Z = rng.standard_normal((3 * st.n_features, d))
     beta = ridge_fit(st.features(Z), true(Z), 0.0)
     model = st.to_quadratic(beta)
@@ -137,16 +138,16 @@ def _carried(seed, same_subspace):
     sur = RLSLowRank(STANDARDIZE, drift=0.0, noise_var=0.5, rank=k)
     sur.fit(pool_of(X, true(X)), mean, cov)
     st = sur.state
-    old = st.structure
+    old = st.map
     X_test = rng.standard_normal((10, d))
     before_model = st.norm.model_to_original(old.to_quadratic(st.m))
     before_model = st.wh.model_to_original(before_model)
     wh = block_whitening(mean + 1.0, np.diag(rng.uniform(0.3, 3.0, d)), 1)
     alpha = np.diag(st.wh.W @ wh.W_inv)
     U = np.linalg.qr(alpha[:, None] * old.U)[0] if same_subspace else orthonormal(rng, d, k)
-    new = LowRankStructure(U)
+    new = LowRankMap(U)
     norm = RewardNormalizer(5.0, 7.0)
-    st.carry_to(wh, norm, new, prior_var=1.0)
+    st.carry_to(wh, norm, new)
     after_model = wh.model_to_original(norm.model_to_original(new.to_quadratic(st.m)))
     return before_model, after_model, X_test, st, wh
 
@@ -171,14 +172,14 @@ def test_rls_carry_over_keeps_constant_linear_and_diagonal_on_a_new_subspace():
 def test_carry_map_adds_prior_variance_only_for_new_directions():
     rng = np.random.default_rng(7)
     d, k = 6, 2
-    old = LowRankStructure(orthonormal(rng, d, k))
+    old = LowRankMap(orthonormal(rng, d, k))
     alpha, b = rng.uniform(0.5, 2.0, d), rng.standard_normal(d)
-    same = LowRankStructure(np.linalg.qr(alpha[:, None] * old.U)[0])
+    same = LowRankMap(np.linalg.qr(alpha[:, None] * old.U)[0])
     _, nu = carry_map(old, same, alpha, b)
     np.testing.assert_allclose(nu, 0.0, atol=1e-12)
     # a basis orthogonal to the old subspace: every coefficient new
     Q = np.linalg.qr(np.hstack([alpha[:, None] * old.U, rng.standard_normal((d, k))]))[0]
-    _, nu = carry_map(old, LowRankStructure(Q[:, k:]), alpha, b)
+    _, nu = carry_map(old, LowRankMap(Q[:, k:]), alpha, b)
     np.testing.assert_allclose(nu, 1.0, atol=1e-12)
 
 

@@ -7,7 +7,7 @@ import pytest
 
 from more import make_optimizer
 from more.core import MORE
-from more.ls import LS
+from more.estimators.ls import LS
 from more.preprocessing import Preprocessing
 from more.restarts import Restarts
 from more.updates.joint import JointUpdate

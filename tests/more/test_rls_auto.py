@@ -6,20 +6,20 @@ import numpy as np
 import pytest
 
 from more import SamplePool, make_optimizer
+from more.estimators.auto import RLSAuto, squared_innovations
+from more.estimators.rls import RLS, RLSBlock
 from more.features import Quadratic
+from more.maps.block import BlockMap
 from more.preprocessing import Preprocessing, RewardNormalizer
-from more.rls import RLS
-from more.rls_auto import RLSAuto, squared_innovations
-from more.rls_structured import RLSBlock, _RLSStructured
 
 STANDARDIZE = Preprocessing(reward_transform="standardize")
 
 
-class _RLSLinear(_RLSStructured):
+class _RLSLinear(RLSBlock):
     """The linear level as a single-level surrogate (block 0), for the comparison."""
 
-    def _block(self, dim: int) -> int:
-        return 0
+    def feature_map(self, dim: int) -> BlockMap:
+        return BlockMap(dim, 0)
 
 
 def test_first_batch_score_is_the_squared_innovations_under_the_prior():
@@ -66,7 +66,7 @@ def test_scores_forget_and_count_only_new_samples():
     old = RewardNormalizer.fit(pool.y[:5], "standardize")  # W = I both times: carry by hand
     carried = (old.scale / norm.scale) * m
     carried[0] += (old.offset - norm.offset) / norm.scale
-    H2 = level.structure.features(X2)
+    H2 = level.map.features(X2)
     y2 = norm.transform(pool.y[5:])
     want = 0.5 * before + squared_innovations(H2, y2, carried)
     assert level.score == pytest.approx(want, rel=1e-10)
@@ -157,13 +157,13 @@ def test_the_full_level_is_left_out_above_max_full_features():
     """Default cap 400: the full quadratic (D = 1 + d + d(d+1)/2) up to d = 26 (378), not at
     d = 28 (435); the block level stays (d = 100: D = 401); it is dropped where it is the
     full one."""
-    assert [s.name for s in RLSAuto(block_size=2).structures(26)] == [
+    assert [s.name for s in RLSAuto(block_size=2).maps(26)] == [
         "diagonal", "block2", "full"]  # fmt: skip
-    assert [s.name for s in RLSAuto(block_size=2).structures(28)] == ["diagonal", "block2"]
-    assert [s.name for s in RLSAuto().structures(25)] == ["diagonal", "block5", "full"]
-    assert [s.name for s in RLSAuto(models="full,linear").structures(5)] == ["linear", "full"]
-    assert [s.name for s in RLSAuto().structures(100)] == ["diagonal", "block5"]
-    assert [s.name for s in RLSAuto(models="full", max_full_features=10).structures(30)] == [
+    assert [s.name for s in RLSAuto(block_size=2).maps(28)] == ["diagonal", "block2"]
+    assert [s.name for s in RLSAuto().maps(25)] == ["diagonal", "block5", "full"]
+    assert [s.name for s in RLSAuto(models="full,linear").maps(5)] == ["linear", "full"]
+    assert [s.name for s in RLSAuto().maps(100)] == ["diagonal", "block5"]
+    assert [s.name for s in RLSAuto(models="full", max_full_features=10).maps(30)] == [
         "full"]  # fmt: skip
 
 

@@ -1,4 +1,4 @@
-"""CAS-MORE's split update (more.updates.split) and its model (more.ls_structured.LSGrowing)."""
+"""CAS-MORE's split update (more.updates.split) and its model (more.estimators.ls.LSGrowing)."""
 
 import math
 
@@ -8,7 +8,7 @@ from test_variant_bounds import random_quadratic
 
 from more import make_optimizer
 from more.core import MORE
-from more.ls_structured import LSGrowing
+from more.estimators.ls import LSGrowing
 from more.updates.split import SplitUpdate, cov_step, default_epsilon_cov, default_path_c, mean_step
 
 

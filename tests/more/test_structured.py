@@ -5,11 +5,13 @@ import numpy as np
 import pytest
 
 from more import SamplePool, make_optimizer
+from more.estimators.auto import LSAuto
+from more.estimators.ls import LSBlock, LSDiagonal
+from more.estimators.ridge import RidgePath, ridge_fit
+from more.estimators.rls import RLSBlock
 from more.features import Quadratic, affine_feature_map, quadratic_features
-from more.ls_structured import LSAuto, LSBlock, LSDiagonal
+from more.maps.block import BlockMap, block_size_for, block_whitening
 from more.preprocessing import Preprocessing, RewardNormalizer
-from more.rls_structured import RLSBlock
-from more.structured import BlockStructure, RidgePath, block_size_for, block_whitening, ridge_fit
 
 STANDARDIZE = Preprocessing(reward_transform="standardize")
 NEW_VARIANTS = ["more-ls-diag", "more-ls-block", "more-ls-auto", "more-rls-block"]
@@ -28,8 +30,8 @@ def block_problem(seed, d, block, n, full_cov=True):
     B = rng.standard_normal((d, d))
     cov = 0.3 * (B @ B.T) + 0.2 * np.eye(d)
     if not full_cov:
-        cov = np.where(BlockStructure(d, block).to_quadratic(np.ones(1 + d + len(
-            BlockStructure(d, block).I))).R != 0, cov, 0.0)  # fmt: skip
+        cov = np.where(BlockMap(d, block).to_quadratic(np.ones(1 + d + len(
+            BlockMap(d, block).I))).R != 0, cov, 0.0)  # fmt: skip
     X = rng.multivariate_normal(mean, cov, size=n)
     pool = SamplePool(d, n)
     pool.add(X, true(X))
@@ -44,12 +46,12 @@ def assert_same_model(model, true, rng, d):
 
 
 def test_feature_counts_and_full_structure_is_the_full_quadratic():
-    assert BlockStructure(25, 1).n_features == 1 + 2 * 25
-    assert BlockStructure(25, 5).n_features == 1 + 25 + 5 * 15
-    assert BlockStructure(25, 0).n_features == 26
+    assert BlockMap(25, 1).n_features == 1 + 2 * 25
+    assert BlockMap(25, 5).n_features == 1 + 25 + 5 * 15
+    assert BlockMap(25, 0).n_features == 26
     Z = np.random.default_rng(0).standard_normal((7, 6))
-    np.testing.assert_array_equal(BlockStructure(6, 6).features(Z), quadratic_features(Z))
-    st = BlockStructure(6, 3)
+    np.testing.assert_array_equal(BlockMap(6, 6).features(Z), quadratic_features(Z))
+    st = BlockMap(6, 3)
     beta = np.random.default_rng(1).standard_normal(st.n_features)
     model = st.to_quadratic(beta)
     np.testing.assert_allclose(st.features(Z) @ beta, model(Z), rtol=1e-12)
@@ -70,7 +72,7 @@ def test_block_whitening_is_block_diagonal_and_whitens_each_block():
     d, b = 6, 3
     _, _, mean, cov, _ = block_problem(0, d, b, 5)
     wh = block_whitening(mean, cov, b)
-    mask = BlockStructure(d, b).to_quadratic(np.ones(1 + d + 12)).R != 0
+    mask = BlockMap(d, b).to_quadratic(np.ones(1 + d + 12)).R != 0
     assert np.all(wh.W[~mask] == 0)
     Cz = wh.W @ cov @ wh.W.T
     np.testing.assert_allclose(Cz[mask], np.eye(d)[mask], atol=1e-12)
@@ -80,11 +82,11 @@ def test_block_whitening_is_block_diagonal_and_whitens_each_block():
 @pytest.mark.parametrize("full_cov", [True, False])
 def test_ls_structured_recovers_a_structured_quadratic(cls, block, full_cov):
     d = 6
-    n = 3 * BlockStructure(d, block).n_features
+    n = 3 * BlockMap(d, block).n_features
     true, pool, mean, cov, rng = block_problem(2, d, block, n, full_cov)
     kw = {"block_size": block} if cls is LSBlock else {}
     sur = cls(STANDARDIZE, ridge=0.0, **kw)
-    assert sur.min_samples(d) == BlockStructure(d, block).n_features
+    assert sur.min_samples(d) == BlockMap(d, block).n_features
     assert_same_model(sur.fit(pool, mean, cov), true, rng, d)
 
 
@@ -102,7 +104,7 @@ def test_rls_structured_recovers_a_structured_quadratic(block):
 def test_structured_affine_map_is_exact_for_block_diagonal_maps(block):
     d = 6
     rng = np.random.default_rng(block)
-    st = BlockStructure(d, block)
+    st = BlockMap(d, block)
     A = np.zeros((d, d))
     for s in range(0, d, block):
         A[s : s + block, s : s + block] = rng.standard_normal((block, block))
@@ -112,7 +114,7 @@ def test_structured_affine_map_is_exact_for_block_diagonal_maps(block):
     M = st.affine_map(A, c)
     np.testing.assert_allclose(st.features(Z) @ (M @ beta), st.features(Z @ A.T + c) @ beta,
                                rtol=1e-10, atol=1e-10)  # fmt: skip
-    full = BlockStructure(d, d)
+    full = BlockMap(d, d)
     np.testing.assert_allclose(full.affine_map(A, c), affine_feature_map(A, c), atol=1e-14)
 
 
@@ -122,7 +124,7 @@ def test_rls_structured_carry_over_keeps_the_predictions():
     sur = RLSBlock(STANDARDIZE, drift=0.0, noise_var=0.5, block_size=3)
     sur.fit(pool, mean, cov)
     st, X = sur.state, rng.standard_normal((10, d))
-    f = st.structure.features
+    f = st.map.features
     before = st.norm.inverse(f(st.wh.transform(X)) @ st.m)
     wh = block_whitening(mean + 1.0, 0.3 * cov + 0.1 * np.eye(d), 3)
     norm = RewardNormalizer(5.0, 7.0)
@@ -171,9 +173,9 @@ def test_auto_ladder_grows_with_the_evidence():
 
 def test_auto_leaves_out_models_the_pool_cannot_hold():
     auto = LSAuto(block_size=5)
-    names = [s.name for s in auto.structures(50, 1000)]
+    names = [s.name for s in auto.maps(50, 1000)]
     assert names == ["linear", "diagonal", "block5"]  # the full quadratic has 1,326 features
-    assert [s.name for s in auto.structures(4, 1000)] == ["linear", "diagonal", "full"]
+    assert [s.name for s in auto.maps(4, 1000)] == ["linear", "diagonal", "full"]
     with pytest.raises(ValueError, match="models"):
         LSAuto(models="linear,cubic")
 

@@ -6,6 +6,7 @@ import pytest
 from more import BLR, LS, RLS, SamplePool
 from more.features import Quadratic, n_features, quadratic_features
 from more.kalman import KalmanState
+from more.maps.full import FullMap
 from more.preprocessing import Preprocessing, RewardNormalizer, Whitening
 
 STANDARDIZE = Preprocessing(reward_transform="standardize")  # exact for any reward scale
@@ -75,7 +76,7 @@ def test_rls_without_drift_equals_batch_least_squares():
     for prior_var in (0.5, 1e6):
         rls = RLS(Preprocessing(whiten=False, normalize=False), drift=0.0, noise_var=1.0,
                   prior_var=prior_var)
-        rls.state.start(d, rls.prior_var)
+        rls.state.start(FullMap(d), rls.prior_var)
         m0 = rls.state.m.copy()
         rls.state.update(H, y, 0.0, rls.noise_var)
         A = np.eye(D) / prior_var + H.T @ H
@@ -110,7 +111,7 @@ def test_rls_fit_equals_the_filter_run_by_hand():
     rls.fit(pool, mean, cov)
     Z, y, wh, norm = rls.preprocessing.apply(pool, mean, cov)
     ref = KalmanState()
-    ref.start(d, 2.0)
+    ref.start(FullMap(d), 2.0)
     ref.update(quadratic_features(Z), y, 1e-3, 0.7)
     np.testing.assert_array_equal(rls.state.m, ref.m)
     np.testing.assert_array_equal(rls.state.P, ref.P)

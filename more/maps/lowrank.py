@@ -1,4 +1,5 @@
-"""The low-rank-plus-diagonal quadratic: feature map, principal Hessian directions, carry-over.
+"""The low-rank-plus-diagonal feature map: its features, its basis (principal Hessian
+directions), its carry-over.
 
 In the whitened coordinates ``z`` of the search distribution the model is
 
@@ -12,12 +13,12 @@ it is linear in its coefficients, with the features
 (``tril`` in ``numpy.tril_indices`` order; the coefficient of ``p_a^2`` is ``S_aa``, that
 of ``p_a p_b``, ``a > b``, is ``2 S_ab``, the convention of :mod:`more.features`), so the
 ridge fit and the Kalman update apply unchanged.  ``k = 0`` is the diagonal quadratic of
-:mod:`more.structured` (same features, same order).  ``D`` at d = 25 / 100 / 200 with
+:mod:`more.maps.block` (same features, same order).  ``D`` at d = 25 / 100 / 200 with
 ``k = 5``: 66 / 216 / 416 (full quadratic: 351 / 5,151 / 20,301).
 
 Decisions (issue 22; the measurements in ``docs/lab/lowrank-surrogate.md``):
 
-* **Coordinates: the diagonal whitening** (:func:`more.structured.block_whitening` with
+* **Coordinates: the diagonal whitening** (:func:`more.maps.block.block_whitening` with
   block 1, as the diagonal variants), ``z = D^-1 (x - mu)``, ``D = diag(Sigma)^1/2``.
   ``diag(a)`` in ``z`` is then diagonal in ``x`` (``R_x = D^-1 R_z D^-1``), so ``a`` is
   the curvature of each weight, whatever the covariance; and the change of coordinates
@@ -61,7 +62,7 @@ Decisions (issue 22; the measurements in ``docs/lab/lowrank-surrogate.md``):
   / 100 / 200; rank 5 measured 4.2 / 16.6 / 69.1 ms, with the sparse carry-over).
   ``ceil(sqrt(d))`` is 5 at d = 25 too; a constant keeps the cost at d = 200 down.
 * **The recursive carry-over** (:func:`carry_map`).  ``U`` changes between fits, so the
-  exact map of :mod:`more.kalman` does not apply to the subspace part.  The old model,
+  exact map of :mod:`more.maps.full` does not apply to the subspace part.  The old model,
   re-expressed in the new ``z`` (``A`` diagonal), is ``diag(A^2 a) + U~ S U~^T`` with
   ``U~ = A U``; its constant and linear coefficients (the low-rank part's contributions
   included) are carried exactly; the subspace part is projected onto the new basis,
@@ -76,10 +77,17 @@ Decisions (issue 22; the measurements in ``docs/lab/lowrank-surrogate.md``):
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from more._validate import integer
 from more.features import Quadratic
+from more.maps.block import block_whitening
+from more.preprocessing import Whitening
+
+if TYPE_CHECKING:  # annotations only
+    from more.maps import Added, FeatureMap
 
 DEFAULT_RANK = 5
 """The default rank ``k`` of the pool-based form, ``more-ls-lowrank`` (module doc)."""
@@ -97,8 +105,10 @@ def rank_for(rank: int, dim: int) -> int:
     return min(integer(rank, "rank", minimum=0), dim)
 
 
-class LowRankStructure:
-    """The features of ``diag(a) + U S U^T`` for a fixed orthonormal basis ``U`` (d, k)."""
+class LowRankMap:
+    """The features of ``diag(a) + U S U^T`` for an orthonormal basis ``U`` (d, k); the basis
+    is the pool's principal Hessian directions, found anew at every fit (:meth:`adapt`; a
+    map made with a zero basis, :meth:`of_rank`, is what a surrogate holds before it)."""
 
     def __init__(self, basis: np.ndarray) -> None:
         self.U = np.asarray(basis, dtype=np.float64)
@@ -106,9 +116,23 @@ class LowRankStructure:
         self.I, self.J = np.tril_indices(self.rank)
         self.n_features = 1 + 2 * self.dim + len(self.I)
 
+    @classmethod
+    def of_rank(cls, dim: int, rank: int) -> LowRankMap:
+        """The map at ``dim`` of rank ``min(rank, d)`` before its first fit (zero basis)."""
+        return cls(np.zeros((dim, rank_for(rank, dim))))
+
     @property
     def name(self) -> str:
         return f"lowrank{self.rank}"
+
+    def whitening(self, mean: np.ndarray, cov: np.ndarray) -> Whitening:
+        """The diagonal whitening (module doc)."""
+        return block_whitening(mean, cov, 1)
+
+    def adapt(self, Z: np.ndarray, y: np.ndarray, wh: Whitening, cov: np.ndarray) -> LowRankMap:
+        """The map on the principal Hessian directions of these samples (module doc)."""
+        cov_z = wh.W @ cov @ wh.W.T
+        return LowRankMap(phd_directions(Z, y, cov_z, self.rank))
 
     def features(self, Z: np.ndarray) -> np.ndarray:
         """Design matrix (n, D): rows ``[1, z, z^2, p_I p_J]``, ``p = U^T z``."""
@@ -134,6 +158,22 @@ class LowRankStructure:
         """``R = -I`` (concave: we maximise) as ``a = -1``, ``S = 0``; ``g = 0``, ``c = 0``."""
         d = self.dim
         return np.concatenate([np.zeros(1 + d), -np.ones(d), np.zeros(len(self.I))])
+
+    def carry(
+        self, old: FeatureMap, m: np.ndarray, P: np.ndarray, A: np.ndarray, b: np.ndarray,
+        scale: float, shift: float,
+    ) -> tuple[np.ndarray, np.ndarray, Added]:
+        """From ``old``'s basis to this one (:func:`carry_map`; ``A`` diagonal: both
+        whitenings are diagonal): ``m' = T m``, ``P' = T P T^T``, and the fractions ``nu``
+        of the prior variance for the subspace coefficients the new basis adds."""
+        M, nu = carry_map(old, self, np.diag(A).copy(), b)
+        # T dense: its subspace columns are full (nnz 23-71 % at d = 200-25, rank 15), and
+        # dense T P T^T was 2-6x faster than the sparse product there
+        T = scale * M
+        m = T @ m
+        m[0] += shift
+        P = T @ P @ T.T
+        return m, 0.5 * (P + P.T), (np.arange(1 + 2 * self.dim, self.n_features), nu)
 
 
 def phd_hessian(Z: np.ndarray, y: np.ndarray, cov_z: np.ndarray) -> np.ndarray:
@@ -188,7 +228,7 @@ def phd_directions(Z: np.ndarray, y: np.ndarray, cov_z: np.ndarray, rank: int) -
 
 
 def carry_map(
-    old: LowRankStructure, new: LowRankStructure, alpha: np.ndarray, b: np.ndarray
+    old: LowRankMap, new: LowRankMap, alpha: np.ndarray, b: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray]:
     """``M`` (D_new, D_old) and the prior-variance fractions ``nu`` (k_new (k_new + 1) / 2,)
     for ``z_old = diag(alpha) z_new + b`` (module doc): ``beta' = M beta`` keeps the

@@ -17,7 +17,7 @@ samples at every fit (4.2.1 calls this "theoretically unsound").  Here:
   moves: the whitened coordinates ``z = W (x - mu)`` and the reward normalisation
   ``(y - o) / s`` of the new iteration are affine in the old ones, so a quadratic in the
   old coordinates is *exactly* a quadratic in the new ones, and its coefficients map
-  linearly, ``T = (s_old / s_new) M(A, b)`` (:func:`more.features.affine_feature_map`,
+  linearly, ``T = (s_old / s_new) M(A, b)`` (:meth:`more.maps.full.FullMap.carry`,
   ``z_old = A z_new + b``), ``c = (o_old - o_new) / s_new e_0``.  This is the thesis's
   missing "good state transition model" (4.2: "As we did not find a good state
   transition model we only use the update step").  The process noise grows with the
@@ -40,20 +40,21 @@ samples at every fit (4.2.1 calls this "theoretically unsound").  Here:
   contracted on a noise-free sphere (the evidence of four samples per iteration could
   not keep up); the forgetting ``rho`` lets the estimate track the ratio instead.
 
-The filter itself (eq. 2.8 and its typos corrected) is :class:`more.kalman.KalmanState`,
-shared with :class:`more.rls.RLS`.
+The filter itself (eq. 2.8 and its typos corrected) is :class:`more.kalman.KalmanState`;
+:class:`KF` is :class:`more.estimators.rls.Recursive` (the template, its options) with the
+prediction step, the noise belief and each sample once.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from more._validate import non_negative, positive
-from more.features import Quadratic, quadratic_features
-from more.kalman import KalmanState, NoiseBelief
+from more._validate import non_negative
+from more.estimators.rls import Recursive
+from more.kalman import NoiseBelief
+from more.maps import FeatureMap
 from more.pool import SamplePool
 from more.preprocessing import Preprocessing, RewardNormalizer, Whitening
-from more.surrogate import Surrogate
 
 
 def whitened_step_kl(old: Whitening, new: Whitening) -> float:
@@ -69,7 +70,7 @@ def whitened_step_kl(old: Whitening, new: Whitening) -> float:
     return max(0.0, 0.5 * (float(np.sum(A * A)) + float(b @ b) - len(b) - 2.0 * logdet))
 
 
-class KF(Surrogate):
+class KF(Recursive):
     """Pool-free Kalman filter over the quadratic's coefficients, with a prediction step.
 
     ``noise_forgetting`` None: the measurement noise is ``noise_var`` (``more-kf``); a
@@ -88,15 +89,11 @@ class KF(Surrogate):
         noise_forgetting: float | None = None,
         noise_prior_count: float = 2.0,
     ) -> None:
-        super().__init__(preprocessing)
-        self.drift = non_negative(drift, "drift")
+        super().__init__(preprocessing, drift=drift, noise_var=noise_var, prior_var=prior_var)
         self.kl_noise = non_negative(kl_noise, "kl_noise")
-        self.noise_var = positive(noise_var, "noise_var")
-        self.prior_var = positive(prior_var, "prior_var")
         self.noise = (None if noise_forgetting is None
                       else NoiseBelief(noise_forgetting, noise_prior_count, self.noise_var))
         self.name = "kf" if self.noise is None else "kf-noise"
-        self.state = KalmanState()
         self.last_step_kl = 0.0
 
     @property
@@ -104,35 +101,26 @@ class KF(Surrogate):
         """The measurement-noise variance the filter uses (normalised reward units)."""
         return self.noise_var if self.noise is None else self.noise.estimate
 
-    def min_samples(self, dim: int) -> int:
-        return 1
-
     def reset(self) -> None:
         """Forget the belief (and the learned noise); the next fit starts from the prior."""
-        self.state.clear()
+        super().reset()
         if self.noise is not None:
             self.noise.reset()
 
-    def predict(self, wh: Whitening, norm: RewardNormalizer) -> None:
+    def predict(
+        self, wh: Whitening, norm: RewardNormalizer, fmap: FeatureMap | None = None
+    ) -> None:
         """Prediction step (eq. 2.7): exact map to the new coordinates plus KL-scaled noise."""
         state = self.state
         assert state.wh is not None
         self.last_step_kl = whitened_step_kl(state.wh, wh)
-        state.carry_to(wh, norm)
+        state.carry_to(wh, norm, fmap)
         if self.kl_noise > 0.0 and self.last_step_kl > 0.0:
             state.P[np.diag_indices_from(state.P)] += self.kl_noise * self.last_step_kl
 
-    def fit(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray) -> Quadratic:
-        Z, y, wh, norm = self.preprocessing.apply(pool, mean, cov)
-        state = self.state
-        if state.empty:
-            state.start(pool.dim, self.prior_var)
-        else:
-            self.predict(wh, norm)
-        rows = np.flatnonzero(np.asarray(pool.counts) == 0)  # each sample enters once
-        state.update(quadratic_features(Z[rows]), y[rows], self.drift, self.noise_var,
-                     self.noise)
-        return state.settle(wh, norm, self.preprocessing)
+    def rows(self, pool: SamplePool) -> np.ndarray:
+        """Each sample enters once: the batch no fit has used (``pool.counts == 0``)."""
+        return np.flatnonzero(np.asarray(pool.counts) == 0)
 
 
 def AdaptiveNoiseKF(  # noqa: N802 - a constructor by name: more-kf-noise's surrogate

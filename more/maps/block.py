@@ -1,4 +1,4 @@
-"""Structured quadratic feature maps: linear, diagonal, block-diagonal by joint, full.
+"""The block feature map: linear, diagonal, block-diagonal by joint (and full, with a sparse carry).
 
 A structured quadratic is ``f(z) = z^T R z + z^T r + r0`` with ``R`` restricted to a
 block-diagonal pattern: ``d`` coordinates in consecutive blocks of ``b`` (the DMP's layout:
@@ -12,7 +12,8 @@ order), so that
 * ``b = 1`` is the **diagonal** quadratic, features ``[1, z, z_i^2]``, ``D = 1 + 2 d``;
 * ``1 < b < d`` is the **block** quadratic, ``D = 1 + d + (d / b) b (b + 1) / 2``
   (``1 + 25 + 5 * 15 = 101`` at d = 25, b = 5, against 351 for the full one);
-* ``b = d`` is the full quadratic of :mod:`more.features` (same features, same order);
+* ``b = d`` is the full quadratic of :mod:`more.features` (same features, same order;
+  :class:`more.maps.full.FullMap` is that map with the dense carry-over);
 * ``b = 0`` is the **linear** model ``[1, z]`` (``D = 1 + d``), used by the auto ladder.
 
 The coefficient of ``z_i^2`` is ``R_ii`` and that of ``z_i z_j`` (``i > j``) is ``2 R_ij``,
@@ -31,10 +32,11 @@ W``), and each block's samples are still white.  Two further reasons:
   ``blockdiag(Sigma)`` is ``Sigma`` and this is the full Cholesky whitening: the structure
   in ``z`` that CAS-MORE uses for its diagonal model;
 * the recursive surrogates carry their belief between iterations by the exact change of
-  coordinates ``z_old = A z_new + c`` (:mod:`more.kalman`); with block-diagonal ``W``'s,
-  ``A = W_old W_new^-1`` is block diagonal and ``A^T Q A`` keeps ``Q``'s pattern, so the
-  carry-over maps the structured family onto itself *exactly*
-  (:meth:`BlockStructure.affine_map`): no projection and no restart of the recursion.
+  coordinates ``z_old = A z_new + c`` (:meth:`more.kalman.KalmanState.carry_to`); with
+  block-diagonal ``W``'s, ``A = W_old W_new^-1`` is block diagonal and ``A^T Q A`` keeps
+  ``Q``'s pattern, so the carry-over maps the structured family onto itself *exactly*
+  (:meth:`BlockMap.affine_map`, :meth:`BlockMap.carry`): no projection and no restart of
+  the recursion.
 
 The MORE update itself (:mod:`more.core`) takes the model in ``x`` and is the same closed
 form for every structure: the dual stays exact, the KL and entropy bounds hold.
@@ -42,15 +44,18 @@ form for every structure: the dual stays exact, the KL and entropy bounds hold.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
+from scipy import sparse
 
 from more._validate import integer
 from more.features import Quadratic, affine_feature_map
-from more.pool import SamplePool
-from more.preprocessing import Preprocessing, RewardNormalizer, Whitening
+from more.preprocessing import Whitening
+
+if TYPE_CHECKING:  # annotations only
+    from more.maps import Added, FeatureMap
 
 DEFAULT_BLOCK = 5
 """The default block size: the basis functions per joint of the 5 x 5 DMP (d = 25)."""
@@ -68,7 +73,7 @@ def block_size_for(block_size: int, dim: int) -> int:
     return b
 
 
-class BlockStructure:
+class BlockMap:
     """The feature map of a block quadratic with blocks of ``block`` consecutive coordinates
     (``block`` 0: linear; 1: diagonal; ``dim``: full; module doc)."""
 
@@ -94,6 +99,14 @@ class BlockStructure:
         if self.block == 1:
             return "diagonal"
         return "full" if self.block == self.dim else f"block{self.block}"
+
+    def whitening(self, mean: np.ndarray, cov: np.ndarray) -> Whitening:
+        """:func:`block_whitening` by this map's blocks (module doc)."""
+        return block_whitening(mean, cov, self.block)
+
+    def adapt(self, Z: np.ndarray, y: np.ndarray, wh: Whitening, cov: np.ndarray) -> BlockMap:
+        """The map is fixed by its blocks: itself."""
+        return self
 
     def features(self, Z: np.ndarray) -> np.ndarray:
         """Design matrix (n, D): rows ``[1, z, z_I z_J]``."""
@@ -145,25 +158,19 @@ class BlockStructure:
             M[np.ix_(q, q)] = Mk[1 + b :, 1 + b :]
         return M
 
-
-def ladder_structures(
-    models: tuple[str, ...], dim: int, block_size: int,
-    keep: Callable[[BlockStructure, list[BlockStructure]], bool],
-) -> list[BlockStructure]:
-    """The feature maps of a ladder of ``models`` (names of ``"linear"``, ``"diagonal"``,
-    ``"block"``, ``"full"``) at ``dim``, in that order; duplicates dropped (at d <= block
-    the block model is the full one), and a structure left out where ``keep(structure,
-    those so far)`` is false."""
-    blocks = {"linear": 0, "diagonal": 1, "full": dim, "block": block_size_for(block_size, dim)}
-    out: list[BlockStructure] = []
-    for m in models:
-        b = blocks[m]
-        if any(s.block == b for s in out):
-            continue
-        st = BlockStructure(dim, b)
-        if keep(st, out):
-            out.append(st)
-    return out
+    def carry(
+        self, old: FeatureMap, m: np.ndarray, P: np.ndarray, A: np.ndarray, b: np.ndarray,
+        scale: float, shift: float,
+    ) -> tuple[np.ndarray, np.ndarray, Added]:
+        """The exact carry-over, structure kept (``A`` block diagonal: module doc); ``T =
+        scale M`` is sparse (a dense constant row, the rest block by block): ``O(nnz(T) D)``,
+        not ``D^3``."""
+        T = sparse.csr_array(scale * self.affine_map(A, b))
+        m = T @ m
+        m[0] += shift
+        TP = T @ P
+        P = (T @ TP.T).T
+        return m, 0.5 * (P + P.T), None
 
 
 def block_whitening(mean: np.ndarray, cov: np.ndarray, block: int) -> Whitening:
@@ -187,86 +194,3 @@ def block_whitening(mean: np.ndarray, cov: np.ndarray, block: int) -> Whitening:
     except np.linalg.LinAlgError:
         s = np.sqrt(np.clip(np.diag(cov), np.finfo(float).tiny, None))
         return Whitening(mean.copy(), np.diag(1.0 / s), np.diag(s), "standardise")
-
-
-def structured_apply(
-    pre: Preprocessing, pool: SamplePool, mean: np.ndarray, cov: np.ndarray, block: int
-) -> tuple[np.ndarray, np.ndarray, Whitening, RewardNormalizer]:
-    """:meth:`more.preprocessing.Preprocessing.apply` with :func:`block_whitening`."""
-    return pre.apply(pool, mean, cov, lambda m, c: block_whitening(m, c, block))
-
-
-# -- ridge regression with an unpenalised intercept, and its leave-one-out error -----------
-def ridge_fit(H: np.ndarray, y: np.ndarray, ridge: float) -> np.ndarray:
-    """``argmin |H beta - y|^2 + ridge |beta_{1:}|^2`` (column 0 of ``H`` the intercept)."""
-    D = H.shape[1]
-    A = H.T @ H
-    A[np.diag_indices(D)] += ridge * np.r_[0.0, np.ones(D - 1)]
-    try:
-        beta = np.linalg.solve(A, H.T @ y)
-    except np.linalg.LinAlgError:
-        beta = np.full(D, np.nan)
-    if not np.all(np.isfinite(beta)):
-        beta = np.linalg.lstsq(H, y, rcond=None)[0]
-    return beta
-
-
-class RidgePath:
-    """Ridge fits of one design matrix for any ridge, with closed-form leave-one-out errors.
-
-    With the intercept unpenalised, the hat matrix of ``argmin |y - c - G w|^2 + lam |w|^2``
-    is ``1/n 1 1^T + Gc (Gc^T Gc + lam I)^-1 Gc^T`` (``Gc``: ``G`` with its columns centred).
-    From one eigendecomposition (of ``Gc^T Gc`` or of ``Gc Gc^T``, whichever is smaller)
-    every ``lam`` costs ``O(n rank)``: the fitted values ``y_hat`` and ``h_ii``, and the
-    leave-one-out residuals of ridge regression, exact for a fixed penalty,
-
-        e_(i) = (y_i - y_hat_i) / (1 - h_ii)
-
-    (the refit without sample ``i`` predicts ``y_i - e_(i)``; tested against refits).
-    """
-
-    def __init__(self, H: np.ndarray, y: np.ndarray) -> None:
-        self.n = len(y)
-        G = H[:, 1:]
-        self.G_mean = G.mean(axis=0)
-        self.y_mean = float(y.mean())
-        Gc = G - self.G_mean
-        yc = y - self.y_mean
-        p = G.shape[1]
-        if p == 0:
-            self.s, self.U = np.zeros(0), np.zeros((self.n, 0))
-        elif p <= self.n:
-            s, V = np.linalg.eigh(Gc.T @ Gc)
-            s = np.clip(s, 0.0, None)
-            keep = s > 1e-12 * max(float(s[-1]), 1e-300)
-            s, V = s[keep], V[:, keep]
-            self.U = (Gc @ V) / np.sqrt(s)  # left singular vectors
-            self.s = s
-        else:
-            s, U = np.linalg.eigh(Gc @ Gc.T)
-            s = np.clip(s, 0.0, None)
-            keep = s > 1e-12 * max(float(s[-1]) if len(s) else 0.0, 1e-300)
-            self.s, self.U = s[keep], U[:, keep]
-        self.Gc, self.yc = Gc, yc
-        self.Uy = self.U.T @ yc
-
-    def loo(self, ridge: float) -> tuple[float, np.ndarray]:
-        """Mean squared leave-one-out residual and the residuals (n,) at ``ridge``."""
-        shrink = self.s / (self.s + ridge)
-        fitted = self.y_mean + self.U @ (shrink * self.Uy)
-        h = 1.0 / self.n + (self.U**2) @ shrink
-        one_minus = 1.0 - h
-        if self.n < 2 or np.any(one_minus <= 1e-10):
-            return np.inf, np.full(self.n, np.inf)
-        e = (self.yc + self.y_mean - fitted) / one_minus
-        return float(np.mean(e**2)), e
-
-    def coefficients(self, ridge: float) -> np.ndarray:
-        """``beta`` (D,) at ``ridge``: ``w = (Gc^T Gc + lam I)^-1 Gc^T yc``,
-        ``c = y_mean - G_mean w``."""
-        if len(self.s) == 0:
-            return np.concatenate([[self.y_mean], np.zeros(len(self.G_mean))])
-        # Gc = U sqrt(s) V^T  =>  w = V diag(sqrt(s) / (s + lam)) U^T yc
-        #                         = Gc^T U diag(1 / (s + lam)) U^T yc
-        w = self.Gc.T @ (self.U @ (self.Uy / (self.s + ridge)))
-        return np.concatenate([[self.y_mean - float(self.G_mean @ w)], w])

@@ -1,19 +1,27 @@
-"""The recursive ladder (``more-rls-auto``): the model's complexity chosen by the filters'
-innovations (issue 22).
+"""The automatic choice among feature maps: a ladder of maps (linear, diagonal, block, full),
+the model chosen at every fit by out-of-sample error (issue 22).
+
+* :class:`LSAuto` (``more-ls-auto``): ridge regression on every map of the ladder; the map
+  *and* the ridge chosen by the closed-form leave-one-out error of ridge regression
+  (:class:`more.estimators.ridge.RidgePath`), so that a fit is possible from the first
+  batch (3 samples) and the full quadratic is taken only once it predicts left-out samples
+  better than the structured ones.
+* :class:`RLSAuto` (``more-rls-auto``): the recursive ladder, the model's complexity chosen
+  by the filters' innovations; the rest of this page.
 
 One recursive filter per level of the ladder, simplest first:
 
 =========  ============================  ===========================================
 level      features ``D`` (d = 25)       filter, whitening
 =========  ============================  ===========================================
-linear     ``1 + d`` (26)                :class:`~more.rls_structured.StructuredKalmanState`,
+linear     ``1 + d`` (26)                :class:`~more.maps.block.BlockMap` (0),
                                          full Cholesky whitening
-diagonal   ``1 + 2 d`` (51)              as :class:`~more.rls_structured.RLSBlock` (1)
+diagonal   ``1 + 2 d`` (51)              as :class:`~more.estimators.rls.RLSBlock` (1)
                                          (whitening by the covariance's diagonal)
-block      ``1 + d + (d/b) b(b+1)/2``    as :class:`~more.rls_structured.RLSBlock`
+block      ``1 + d + (d/b) b(b+1)/2``    as :class:`~more.estimators.rls.RLSBlock`
            (101)                         (block-diagonal whitening)
-full       ``1 + d + d(d+1)/2`` (351)    as :class:`more.rls.RLS` (dense
-                                         :class:`~more.kalman.KalmanState`, full Cholesky
+full       ``1 + d + d(d+1)/2`` (351)    as :class:`~more.estimators.rls.RLS` (dense
+                                         :class:`~more.maps.full.FullMap`, full Cholesky
                                          whitening)
 =========  ============================  ===========================================
 
@@ -21,10 +29,10 @@ Every level sees the same pool, processes it as its single-level surrogate does 
 belief to the new coordinates exactly, then the Kalman update over the whole pool, oldest
 first), and so holds exactly the belief that surrogate would hold (tested).  Whitening:
 the structured levels need the block-diagonal whitening for an exact, structure-keeping
-carry-over (:mod:`more.structured`); the linear and the full level carry over exactly under
+carry-over (:mod:`more.maps.block`); the linear and the full level carry over exactly under
 *any* affine change of coordinates (a linear function stays linear, a quadratic stays
 quadratic: :func:`more.features.affine_feature_map`), so they take the full Cholesky
-whitening of :class:`more.rls.RLS`.  The full level is left out where its ``D`` exceeds
+whitening of :class:`~more.estimators.rls.RLS`.  The full level is left out where its ``D`` exceeds
 ``max_full_features`` (default 400): it costs ``O(n D^2)`` per fit, ``D ~ d^2 / 2`` (18.7 ms
 per ask+tell at d = 25, 479 ms at d = 50, ``docs/lab/structured-surrogates.md``), so with
 the default it is on the ladder up to d = 26 (``D`` = 378; 406 at d = 27); above, the
@@ -42,7 +50,7 @@ the batch's squared innovations
 
     e_k = sum_n (y_n - h_n^T m)^2
 
-(the recursive counterpart of :class:`~more.ls_structured.LSAuto`'s leave-one-out squared
+(the recursive counterpart of :class:`LSAuto`'s leave-one-out squared
 error: every new sample is an out-of-sample test of every level).  The scores accumulate
 with exponential forgetting, ``score_k = forgetting * score_{k-1} + e_k`` (default
 ``forgetting`` 0.9 per batch: an effective memory of about 10 batches, two pools), so that
@@ -79,22 +87,129 @@ are given in.
 
 from __future__ import annotations
 
+import math
 from collections import Counter
+from collections.abc import Callable
 
 import numpy as np
 
-from more._validate import in_unit_interval, integer, non_negative, positive
+from more._validate import in_unit_interval, integer, positive
+from more.estimators.ridge import RidgePath
 from more.features import Quadratic
-from more.kalman import KalmanState
-from more.ls_structured import ladder_models
+from more.kalman import KalmanState, filter_options
+from more.maps.block import DEFAULT_BLOCK, BlockMap, block_size_for
+from more.maps.full import FullMap
 from more.pool import SamplePool
 from more.preprocessing import Preprocessing
-from more.rls_structured import StructuredKalmanState
-from more.structured import DEFAULT_BLOCK, BlockStructure, ladder_structures, structured_apply
 from more.surrogate import Surrogate
 
+LADDER = ("linear", "diagonal", "block", "full")
+"""The models of :class:`LSAuto`, simplest first."""
+
+
+def ladder_models(models: str) -> tuple[str, ...]:
+    """The option ``models`` (comma-separated names of :data:`LADDER`) as a tuple in the
+    ladder's order; a ``ValueError`` naming ``models`` otherwise."""
+    names = [m.strip() for m in str(models).split(",") if m.strip()]
+    bad = [m for m in names if m not in LADDER]
+    if not names or bad:
+        raise ValueError(
+            f"models: expected comma-separated names of {', '.join(LADDER)}, got {models!r}"
+        )
+    return tuple(m for m in LADDER if m in names)
+
+DEFAULT_RIDGES = (1e-6, 1e-4, 1e-3, 1e-2, 1e-1, 1.0, 10.0)
+"""The ridges :class:`LSAuto` chooses from, per sample: ``lam = n t`` (the Gram matrix of
+``n`` whitened samples has eigenvalues of order ``n``)."""
+
+
+class LSAuto(Surrogate):
+    """The model and its ridge chosen at every fit by leave-one-out error (module doc).
+
+    ``models``: the ladder, comma-separated names of :data:`LADDER`; a model with more
+    features than the pool can hold (``pool_size``, known at the first fit) is left out,
+    as it never has the evidence (the full quadratic at d = 50 with the default pool).
+    ``ridges``: the per-sample ridges ``t`` (``lam = n t``).  Every candidate is fitted in
+    its own whitening (:func:`more.maps.block.block_whitening`: full Cholesky for linear
+    and full, the block-diagonal part for block, the diagonal for diagonal); the LOO errors
+    compare predictions of the same normalised rewards.  Ties go to the simpler model.
+    ``choices`` counts the models chosen; ``last_choice`` is ``(model, t, loo_mse)``.
+    """
+
+    name = "ls-auto"
+
+    def __init__(
+        self,
+        preprocessing: Preprocessing | None = None,
+        *,
+        models: str = ",".join(LADDER),
+        ridges: float | list[float] = DEFAULT_RIDGES,
+        block_size: int = DEFAULT_BLOCK,
+    ) -> None:
+        super().__init__(preprocessing)
+        self.models = ladder_models(models)
+        ridges = [ridges] if np.ndim(ridges) == 0 else list(ridges)
+        self.ridges = tuple(positive(t, "ridges") for t in ridges)
+        if not self.ridges:
+            raise ValueError("ridges: expected at least one positive number, got none")
+        self.block_size = block_size
+        self.choices: Counter[str] = Counter()
+        self.last_choice: tuple[str, float, float] | None = None
+
+    def maps(self, dim: int, capacity: int | None = None) -> list[BlockMap]:
+        """The ladder's feature maps at ``dim`` (duplicates dropped: at d <= block the block
+        model is the full one), those with more features than ``capacity`` left out."""
+        def keep(st: BlockMap, out: list[BlockMap]) -> bool:
+            return capacity is None or st.n_features <= capacity or not out
+
+        return ladder_maps(self.models, dim, self.block_size, keep)
+
+    def min_samples(self, dim: int) -> int:
+        self.maps(dim)  # validates block_size against d
+        return 3
+
+    def fit(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray) -> Quadratic:
+        n = len(pool)
+        best_mse, best = math.inf, None
+        for st in self.maps(pool.dim, pool.max_size):
+            Z, y, wh, norm = self.preprocessing.apply(pool, mean, cov, st.whitening)
+            path = RidgePath(st.features(Z), y)
+            for t in self.ridges:
+                mse, _ = path.loo(n * t)
+                if mse < best_mse:  # strict: ties go to the simpler model, the smaller ridge
+                    best_mse, best = mse, (st, t, path, wh, norm)
+        if best is None:
+            raise ValueError(f"ls-auto: no model has a finite leave-one-out error on {n} samples")
+        st, t, path, wh, norm = best
+        self.last_choice = (st.name, t, best_mse)
+        self.choices[st.name] += 1
+        beta = path.coefficients(n * t)
+        return self.preprocessing.to_original(st.to_quadratic(beta), wh, norm)
+
+
+def ladder_maps(
+    models: tuple[str, ...], dim: int, block_size: int,
+    keep: Callable[[BlockMap, list[BlockMap]], bool],
+) -> list[BlockMap]:
+    """The feature maps of a ladder of ``models`` (names of ``"linear"``, ``"diagonal"``,
+    ``"block"``, ``"full"``) at ``dim``, in that order (the full one with its dense carry-over,
+    :class:`~more.maps.full.FullMap`); duplicates dropped (at d <= block
+    the block model is the full one), and a structure left out where ``keep(structure,
+    those so far)`` is false."""
+    blocks = {"linear": 0, "diagonal": 1, "full": dim, "block": block_size_for(block_size, dim)}
+    out: list[BlockMap] = []
+    for m in models:
+        b = blocks[m]
+        if any(s.block == b for s in out):
+            continue
+        st = FullMap(dim) if b == dim else BlockMap(dim, b)
+        if keep(st, out):
+            out.append(st)
+    return out
+
+
 DEFAULT_MODELS = "diagonal,block,full"
-"""The default ladder: :data:`more.ls_structured.LADDER` without the linear model (module doc)."""
+"""The default ladder: :data:`LADDER` without the linear model (module doc)."""
 
 DEFAULT_FORGETTING = 0.9
 """The factor per batch by which a level's accumulated score forgets (module doc)."""
@@ -113,18 +228,15 @@ def squared_innovations(H: np.ndarray, y: np.ndarray, m: np.ndarray) -> float:
 class Level:
     """One level of the ladder: its feature map, its Kalman belief and its score."""
 
-    def __init__(self, structure: BlockStructure) -> None:
-        self.structure = structure
-        self.full = structure.block == structure.dim
-        # the full level is RLS's dense state (its carry-over: affine_feature_map); the others
-        # carry the structure (exact under their block-diagonal whitening)
-        self.state: KalmanState = KalmanState() if self.full else StructuredKalmanState()
+    def __init__(self, fmap: BlockMap) -> None:
+        self.map = fmap
+        self.state = KalmanState()
         self.score = 0.0
         self.model: Quadratic | None = None
 
     @property
     def name(self) -> str:
-        return self.structure.name
+        return self.map.name
 
     def clear(self) -> None:
         self.state.clear()
@@ -135,13 +247,10 @@ class Level:
             *, drift: float, noise_var: float, prior_var: float,
             forgetting: float) -> None:  # fmt: skip
         """Score the new batch from the carried belief, then assimilate the pool."""
-        st, state = self.structure, self.state
-        Z, y, wh, norm = structured_apply(pre, pool, mean, cov, st.block)
+        st, state = self.map, self.state
+        Z, y, wh, norm = pre.apply(pool, mean, cov, st.whitening)
         if state.empty:
-            if isinstance(state, StructuredKalmanState):
-                state.start_structured(st, prior_var)
-            else:
-                state.start(st.dim, prior_var)
+            state.start(st, prior_var)
         else:
             state.carry_to(wh, norm)
         H = st.features(Z)
@@ -156,8 +265,8 @@ class RLSAuto(Surrogate):
     """RLS on every level of a ladder (linear, diagonal, block, full), the model of the level
     with the smallest accumulated squared innovations taken at every fit (module doc).
 
-    ``drift``, ``noise_var``, ``prior_var``: as :class:`more.rls.RLS`, for every level;
-    ``models``: the ladder, comma-separated names of :data:`more.ls_structured.LADDER`
+    ``drift``, ``noise_var``, ``prior_var``: as :class:`~more.estimators.rls.RLS`, for every level;
+    ``models``: the ladder, comma-separated names of :data:`LADDER`
     (default :data:`DEFAULT_MODELS`);
     ``block_size``: the block level's block (a divisor of ``d``; ``min(block_size, d)``);
     ``forgetting``: the scores' factor per batch, in (0, 1]; ``max_full_features``: the full
@@ -179,9 +288,7 @@ class RLSAuto(Surrogate):
         max_full_features: int = DEFAULT_MAX_FULL_FEATURES,
     ) -> None:
         super().__init__(preprocessing)
-        self.drift = non_negative(drift, "drift")
-        self.noise_var = positive(noise_var, "noise_var")
-        self.prior_var = positive(prior_var, "prior_var")
+        self.drift, self.noise_var, self.prior_var = filter_options(drift, noise_var, prior_var)
         self.models = ladder_models(models)
         self.block_size = block_size
         self.forgetting = in_unit_interval(forgetting, "forgetting")
@@ -193,17 +300,17 @@ class RLSAuto(Surrogate):
         self.last_choice: str | None = None
         self.last_scores: dict[str, float] = {}
 
-    def structures(self, dim: int) -> list[BlockStructure]:
+    def maps(self, dim: int) -> list[BlockMap]:
         """The ladder's feature maps at ``dim``, simplest first (duplicates dropped: at d <=
         block the block level is the full one; the full one above ``max_full_features`` left
         out unless it is the only one)."""
-        def keep(st: BlockStructure, out: list[BlockStructure]) -> bool:
+        def keep(st: BlockMap, out: list[BlockMap]) -> bool:
             return not (st.block == dim and out and st.n_features > self.max_full_features)
 
-        return ladder_structures(self.models, dim, self.block_size, keep)
+        return ladder_maps(self.models, dim, self.block_size, keep)
 
     def min_samples(self, dim: int) -> int:
-        self.structures(dim)  # validates block_size against d
+        self.maps(dim)  # validates block_size against d
         return 1
 
     def reset(self) -> None:
@@ -213,7 +320,7 @@ class RLSAuto(Surrogate):
 
     def fit(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray) -> Quadratic:
         if not self.levels:
-            self.levels = [Level(st) for st in self.structures(pool.dim)]
+            self.levels = [Level(st) for st in self.maps(pool.dim)]
         best: Level | None = None
         for level in self.levels:
             level.fit(pool, mean, cov, self.preprocessing, drift=self.drift,

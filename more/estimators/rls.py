@@ -1,0 +1,147 @@
+"""Recursive least squares with a drift model on a sample pool (thesis chapter 4, Alg. 1-2),
+on any feature map.
+
+The map's coefficients follow a Gaussian random walk and are tracked with the Kalman
+filter's update step (:class:`more.kalman.KalmanState`, eq. 2.8 with ``A = I``).
+:class:`Recursive` is the template, written once (start, carry, update): whiten as the map
+needs it, let the map adapt (the low-rank basis), start from the prior or carry the belief
+to the new coordinates (:meth:`more.kalman.KalmanState.carry_to`: exact for the full and
+the block maps, a projection for the low-rank one; :meth:`Recursive.predict`, where
+:class:`more.estimators.kf.KF` adds its process noise), update over :meth:`Recursive.rows`
+and map the belief's mean back to the original coordinates.  The choices the thesis leaves
+open, made here:
+
+* Drift ``Q_n = q I`` per processed sample, in the whitened and normalised coordinates.
+* Sample pool (thesis 4.2.1): every fit processes the whole pool, oldest first and newest
+  last, on top of the state carried over from the previous fit.
+* Warm start: the first fit processes everything in the pool from the prior.
+
+The forms, by the map: :class:`RLS` (``more-rls``, the full quadratic), :class:`RLSBlock`
+(``more-rls-block``; ``block_size`` 1: the diagonal quadratic) and :class:`RLSLowRank`
+(``more-rls-lowrank``).  Under the block-diagonal whitening a block belief is carried
+exactly, neither projected nor restarted (:mod:`more.maps.block`), at ``O(D^2)`` per sample
+instead of ``O(d^4)``.
+
+The thesis's "more model noise for older samples" (4.2.1, formula missing), the pure
+recursion without a pool and the restart from the prior at every fit were switches of
+RLS (``age_weight``, ``use_pool``, ``carry_state``); measured and removed
+(``docs/lab/removed-options.md``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from more.features import Quadratic
+from more.kalman import KalmanState, NoiseBelief, filter_options
+from more.maps import FeatureMap
+from more.maps.block import DEFAULT_BLOCK, BlockMap, block_size_for
+from more.maps.full import FullMap
+from more.maps.lowrank import RECURSIVE_RANK, LowRankMap, rank_for
+from more.pool import SamplePool
+from more.preprocessing import Preprocessing, RewardNormalizer, Whitening
+from more.surrogate import Surrogate
+
+
+class Recursive(Surrogate):
+    """A Kalman belief over a feature map's coefficients, refined at every fit (module doc).
+
+    ``drift``: ``Q_n = drift I`` per processed sample; ``noise_var``: the measurement noise
+    (``noise`` a :class:`~more.kalman.NoiseBelief` where it is learned); ``prior_var``:
+    ``P0 = prior_var I``.
+    """
+
+    noise: NoiseBelief | None = None
+
+    def __init__(
+        self, preprocessing: Preprocessing | None = None, *, drift: float, noise_var: float,
+        prior_var: float,
+    ) -> None:  # fmt: skip
+        super().__init__(preprocessing)
+        self.drift, self.noise_var, self.prior_var = filter_options(drift, noise_var, prior_var)
+        self.state = KalmanState()
+
+    def feature_map(self, dim: int) -> FeatureMap:
+        """The map a belief at ``dim`` starts on."""
+        return FullMap(dim)
+
+    def min_samples(self, dim: int) -> int:
+        self.feature_map(dim)  # validates the map's options against d
+        return 1
+
+    def reset(self) -> None:
+        """Forget the carried state; the next fit starts from the prior."""
+        self.state.clear()
+
+    def predict(self, wh: Whitening, norm: RewardNormalizer, fmap: FeatureMap) -> None:
+        """Between fits: the belief carried to the new coordinates (and map)."""
+        self.state.carry_to(wh, norm, fmap)
+
+    def rows(self, pool: SamplePool) -> np.ndarray | slice:
+        """The pool's samples a fit processes: all of them, oldest first."""
+        return slice(None)
+
+    def fit(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray) -> Quadratic:
+        state = self.state
+        fmap = self.feature_map(pool.dim) if state.map is None else state.map
+        Z, y, wh, norm = self.preprocessing.apply(pool, mean, cov, fmap.whitening)
+        fmap = fmap.adapt(Z, y, wh, cov)
+        if state.empty:
+            state.start(fmap, self.prior_var)
+        else:
+            self.predict(wh, norm, fmap)
+        rows = self.rows(pool)
+        state.update(fmap.features(Z[rows]), y[rows], self.drift, self.noise_var, self.noise)
+        return state.settle(wh, norm, self.preprocessing)
+
+
+class RLS(Recursive):
+    """Recursive least squares (Kalman update, identity transition) over the sample pool,
+    on the full quadratic."""
+
+    name = "rls"
+
+    def __init__(
+        self, preprocessing: Preprocessing | None = None, *, drift: float = 1e-4,
+        noise_var: float = 1.0, prior_var: float = 1.0,
+    ) -> None:  # fmt: skip
+        super().__init__(preprocessing, drift=drift, noise_var=noise_var, prior_var=prior_var)
+
+
+class RLSBlock(RLS):
+    """RLS on the block quadratic by joint: blocks of ``block_size`` consecutive weights
+    (a divisor of ``d``; ``min(block_size, d)``; 1: the diagonal quadratic, ``D = 1 + 2 d``),
+    whitened by the covariance's block-diagonal part, carried exactly (module doc)."""
+
+    name = "rls-block"
+
+    def __init__(
+        self, preprocessing: Preprocessing | None = None, *, drift: float = 1e-4,
+        noise_var: float = 1.0, prior_var: float = 1.0, block_size: int = DEFAULT_BLOCK,
+    ) -> None:  # fmt: skip
+        super().__init__(preprocessing, drift=drift, noise_var=noise_var, prior_var=prior_var)
+        self.block_size = block_size
+
+    def feature_map(self, dim: int) -> FeatureMap:
+        return BlockMap(dim, block_size_for(self.block_size, dim))
+
+
+class RLSLowRank(RLS):
+    """RLS on ``diag(a) + U S U^T`` in the diagonal whitening, ``U`` the ``min(rank, d)``
+    principal Hessian directions of the pool, recomputed at every fit; the carry-over is
+    exact for the constant, the linear term and the diagonal of ``R`` and projects the
+    subspace part (:mod:`more.maps.lowrank`); ``rank`` 0 is :class:`RLSBlock` with
+    ``block_size`` 1."""
+
+    name = "rls-lowrank"
+
+    def __init__(
+        self, preprocessing: Preprocessing | None = None, *, drift: float = 1e-4,
+        noise_var: float = 1.0, prior_var: float = 1.0, rank: int = RECURSIVE_RANK,
+    ) -> None:  # fmt: skip
+        super().__init__(preprocessing, drift=drift, noise_var=noise_var, prior_var=prior_var)
+        rank_for(rank, 1)  # validates rank
+        self.rank = rank
+
+    def feature_map(self, dim: int) -> FeatureMap:
+        return LowRankMap.of_rank(dim, self.rank)
