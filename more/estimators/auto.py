@@ -156,7 +156,7 @@ class LSAuto(Surrogate):
         self.choices: Counter[str] = Counter()
         self.last_choice: tuple[str, float, float] | None = None
 
-    def maps(self, dim: int, capacity: int | None = None) -> list[BlockMap]:
+    def ladder(self, dim: int, capacity: int | None = None) -> list[BlockMap]:
         """The ladder's feature maps at ``dim`` (duplicates dropped: at d <= block the block
         model is the full one), those with more features than ``capacity`` left out."""
         def keep(st: BlockMap, out: list[BlockMap]) -> bool:
@@ -165,13 +165,13 @@ class LSAuto(Surrogate):
         return ladder_maps(self.models, dim, self.block_size, keep)
 
     def min_samples(self, dim: int) -> int:
-        self.maps(dim)  # validates block_size against d
+        self.ladder(dim)  # validates block_size against d
         return 3
 
     def fit(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray) -> Quadratic:
         n = len(pool)
         best_mse, best = math.inf, None
-        for st in self.maps(pool.dim, pool.max_size):
+        for st in self.ladder(pool.dim, pool.max_size):
             Z, y, wh, norm = self.preprocessing.apply(pool, mean, cov, st.whitening)
             path = RidgePath(st.features(Z), y)
             for t in self.ridges:
@@ -300,7 +300,7 @@ class RLSAuto(Surrogate):
         self.last_choice: str | None = None
         self.last_scores: dict[str, float] = {}
 
-    def maps(self, dim: int) -> list[BlockMap]:
+    def ladder(self, dim: int) -> list[BlockMap]:
         """The ladder's feature maps at ``dim``, simplest first (duplicates dropped: at d <=
         block the block level is the full one; the full one above ``max_full_features`` left
         out unless it is the only one)."""
@@ -310,7 +310,7 @@ class RLSAuto(Surrogate):
         return ladder_maps(self.models, dim, self.block_size, keep)
 
     def min_samples(self, dim: int) -> int:
-        self.maps(dim)  # validates block_size against d
+        self.ladder(dim)  # validates block_size against d
         return 1
 
     def reset(self) -> None:
@@ -320,7 +320,7 @@ class RLSAuto(Surrogate):
 
     def fit(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray) -> Quadratic:
         if not self.levels:
-            self.levels = [Level(st) for st in self.maps(pool.dim)]
+            self.levels = [Level(st) for st in self.ladder(pool.dim)]
         best: Level | None = None
         for level in self.levels:
             level.fit(pool, mean, cov, self.preprocessing, drift=self.drift,

@@ -52,7 +52,7 @@ import numpy as np
 from more._validate import non_negative
 from more.estimators.rls import Recursive
 from more.kalman import NoiseBelief
-from more.maps import FeatureMap
+from more.maps import FeatureMap, MapRule
 from more.pool import SamplePool
 from more.preprocessing import Preprocessing, RewardNormalizer, Whitening
 
@@ -78,9 +78,12 @@ class KF(Recursive):
     ``noise_var`` (``more-kf-noise``; module doc).
     """
 
+    kind = "kf"
+
     def __init__(
         self,
         preprocessing: Preprocessing | None = None,
+        maps: MapRule | None = None,
         *,
         drift: float = 1e-3,
         kl_noise: float = 0.1,
@@ -89,11 +92,13 @@ class KF(Recursive):
         noise_forgetting: float | None = None,
         noise_prior_count: float = 2.0,
     ) -> None:
-        super().__init__(preprocessing, drift=drift, noise_var=noise_var, prior_var=prior_var)
+        super().__init__(preprocessing, maps, drift=drift, noise_var=noise_var,
+                         prior_var=prior_var)  # fmt: skip
         self.kl_noise = non_negative(kl_noise, "kl_noise")
         self.noise = (None if noise_forgetting is None
                       else NoiseBelief(noise_forgetting, noise_prior_count, self.noise_var))
-        self.name = "kf" if self.noise is None else "kf-noise"
+        if self.noise is not None:
+            self.name += "-noise"
         self.last_step_kl = 0.0
 
     @property
@@ -125,9 +130,10 @@ class KF(Recursive):
 
 def AdaptiveNoiseKF(  # noqa: N802 - a constructor by name: more-kf-noise's surrogate
     preprocessing: Preprocessing | None = None,
+    maps: MapRule | None = None,
     *,
     noise_forgetting: float = 0.99,
     **options: float,
 ) -> KF:
     """:class:`KF` whose measurement noise is learned online (variational Bayes, module doc)."""
-    return KF(preprocessing, noise_forgetting=noise_forgetting, **options)
+    return KF(preprocessing, maps, noise_forgetting=noise_forgetting, **options)

@@ -16,11 +16,12 @@ open, made here:
   last, on top of the state carried over from the previous fit.
 * Warm start: the first fit processes everything in the pool from the prior.
 
-The forms, by the map: :class:`RLS` (``more-rls``, the full quadratic), :class:`RLSBlock`
-(``more-rls-block``; ``block_size`` 1: the diagonal quadratic) and :class:`RLSLowRank`
-(``more-rls-lowrank``).  Under the block-diagonal whitening a block belief is carried
-exactly, neither projected nor restarted (:mod:`more.maps.block`), at ``O(D^2)`` per sample
-instead of ``O(d^4)``.
+The registered forms, by the map rule (:mod:`more.maps`): ``more-rls`` (the full quadratic),
+``more-rls-block`` (:class:`~more.maps.block.Block`; ``block_size`` 1: the diagonal
+quadratic) and ``more-rls-lowrank`` (:class:`~more.maps.lowrank.LowRank`: exact for the
+constant, the linear term and the diagonal of ``R``, the subspace part projected).  Under
+the block-diagonal whitening a block belief is carried exactly, neither projected nor
+restarted (:mod:`more.maps.block`), at ``O(D^2)`` per sample instead of ``O(d^4)``.
 
 The thesis's "more model noise for older samples" (4.2.1, formula missing), the pure
 recursion without a pool and the restart from the prior at every fit were switches of
@@ -34,39 +35,37 @@ import numpy as np
 
 from more.features import Quadratic
 from more.kalman import KalmanState, NoiseBelief, filter_options
-from more.maps import FeatureMap
-from more.maps.block import DEFAULT_BLOCK, BlockMap, block_size_for
-from more.maps.full import FullMap
-from more.maps.lowrank import RECURSIVE_RANK, LowRankMap, rank_for
+from more.maps import FeatureMap, MapRule
+from more.maps.full import Full
 from more.pool import SamplePool
 from more.preprocessing import Preprocessing, RewardNormalizer, Whitening
 from more.surrogate import Surrogate
 
 
 class Recursive(Surrogate):
-    """A Kalman belief over a feature map's coefficients, refined at every fit (module doc).
+    """A Kalman belief over the coefficients of ``maps``' feature map (default the full
+    quadratic), refined at every fit (module doc).
 
     ``drift``: ``Q_n = drift I`` per processed sample; ``noise_var``: the measurement noise
     (``noise`` a :class:`~more.kalman.NoiseBelief` where it is learned); ``prior_var``:
     ``P0 = prior_var I``.
     """
 
+    kind = "recursive"
     noise: NoiseBelief | None = None
 
     def __init__(
-        self, preprocessing: Preprocessing | None = None, *, drift: float, noise_var: float,
-        prior_var: float,
+        self, preprocessing: Preprocessing | None = None, maps: MapRule | None = None, *,
+        drift: float, noise_var: float, prior_var: float,
     ) -> None:  # fmt: skip
         super().__init__(preprocessing)
+        self.maps = Full() if maps is None else maps
+        self.name = "-".join(filter(None, (self.kind, self.maps.name)))
         self.drift, self.noise_var, self.prior_var = filter_options(drift, noise_var, prior_var)
         self.state = KalmanState()
 
-    def feature_map(self, dim: int) -> FeatureMap:
-        """The map a belief at ``dim`` starts on."""
-        return FullMap(dim)
-
     def min_samples(self, dim: int) -> int:
-        self.feature_map(dim)  # validates the map's options against d
+        self.maps.at(dim)  # validates the map's options against d
         return 1
 
     def reset(self) -> None:
@@ -83,7 +82,7 @@ class Recursive(Surrogate):
 
     def fit(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray) -> Quadratic:
         state = self.state
-        fmap = self.feature_map(pool.dim) if state.map is None else state.map
+        fmap = self.maps.at(pool.dim) if state.map is None else state.map
         Z, y, wh, norm = self.preprocessing.apply(pool, mean, cov, fmap.whitening)
         fmap = fmap.adapt(Z, y, wh, cov)
         if state.empty:
@@ -96,52 +95,13 @@ class Recursive(Surrogate):
 
 
 class RLS(Recursive):
-    """Recursive least squares (Kalman update, identity transition) over the sample pool,
-    on the full quadratic."""
+    """Recursive least squares (Kalman update, identity transition) over the sample pool."""
 
-    name = "rls"
-
-    def __init__(
-        self, preprocessing: Preprocessing | None = None, *, drift: float = 1e-4,
-        noise_var: float = 1.0, prior_var: float = 1.0,
-    ) -> None:  # fmt: skip
-        super().__init__(preprocessing, drift=drift, noise_var=noise_var, prior_var=prior_var)
-
-
-class RLSBlock(RLS):
-    """RLS on the block quadratic by joint: blocks of ``block_size`` consecutive weights
-    (a divisor of ``d``; ``min(block_size, d)``; 1: the diagonal quadratic, ``D = 1 + 2 d``),
-    whitened by the covariance's block-diagonal part, carried exactly (module doc)."""
-
-    name = "rls-block"
+    kind = "rls"
 
     def __init__(
-        self, preprocessing: Preprocessing | None = None, *, drift: float = 1e-4,
-        noise_var: float = 1.0, prior_var: float = 1.0, block_size: int = DEFAULT_BLOCK,
+        self, preprocessing: Preprocessing | None = None, maps: MapRule | None = None, *,
+        drift: float = 1e-4, noise_var: float = 1.0, prior_var: float = 1.0,
     ) -> None:  # fmt: skip
-        super().__init__(preprocessing, drift=drift, noise_var=noise_var, prior_var=prior_var)
-        self.block_size = block_size
-
-    def feature_map(self, dim: int) -> FeatureMap:
-        return BlockMap(dim, block_size_for(self.block_size, dim))
-
-
-class RLSLowRank(RLS):
-    """RLS on ``diag(a) + U S U^T`` in the diagonal whitening, ``U`` the ``min(rank, d)``
-    principal Hessian directions of the pool, recomputed at every fit; the carry-over is
-    exact for the constant, the linear term and the diagonal of ``R`` and projects the
-    subspace part (:mod:`more.maps.lowrank`); ``rank`` 0 is :class:`RLSBlock` with
-    ``block_size`` 1."""
-
-    name = "rls-lowrank"
-
-    def __init__(
-        self, preprocessing: Preprocessing | None = None, *, drift: float = 1e-4,
-        noise_var: float = 1.0, prior_var: float = 1.0, rank: int = RECURSIVE_RANK,
-    ) -> None:  # fmt: skip
-        super().__init__(preprocessing, drift=drift, noise_var=noise_var, prior_var=prior_var)
-        rank_for(rank, 1)  # validates rank
-        self.rank = rank
-
-    def feature_map(self, dim: int) -> FeatureMap:
-        return LowRankMap.of_rank(dim, self.rank)
+        super().__init__(preprocessing, maps, drift=drift, noise_var=noise_var,
+                         prior_var=prior_var)  # fmt: skip

@@ -14,6 +14,14 @@ A :class:`FeatureMap` at dimension ``d`` owns
 * :meth:`~FeatureMap.adapt`: the map a fit on these samples uses (itself, except for the
   low-rank map, whose basis is the samples' principal Hessian directions).
 
+An estimator takes a :class:`MapRule`, the map's options: which map a fit at ``d`` on ``n``
+samples starts from (:meth:`MapRule.at`) and the fewest samples a fit on the pool needs
+(:meth:`MapRule.min_samples`).  The rules, with their options (the registry reads them from
+the signatures): :class:`~more.maps.full.Full`; :class:`~more.maps.block.Linear`,
+:class:`~more.maps.block.Diagonal`, :class:`~more.maps.block.Block` (``block_size``);
+:class:`~more.maps.lowrank.LowRank` (``rank``); :class:`~more.maps.block.Growing`
+(``data_ratio``: CAS-MORE's linear, diagonal, full as the pool grows).
+
 The implementations: :class:`~more.maps.full.FullMap` (the full quadratic, dense exact
 carry-over), :class:`~more.maps.block.BlockMap` (blocks of ``b`` consecutive coordinates:
 ``b = 1`` diagonal, ``b = 0`` linear; sparse exact carry-over) and
@@ -23,6 +31,7 @@ changes between fits; its carry-over projects and returns the variance it adds).
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from typing import Protocol
 
 import numpy as np
@@ -72,3 +81,19 @@ class FeatureMap(Protocol):
         ``y_old = scale y + shift``-normalised (:mod:`more.kalman`), as a belief over this
         map's: ``m' = T m + shift e_0``, ``P' = T P T^T`` and what it adds to the variance."""
         ...
+
+
+class MapRule(ABC):
+    """Which feature map a fit uses, and its options (module doc); ``name`` is the suffix
+    of the surrogate's name (``ls-block``; empty for the full quadratic)."""
+
+    name = ""
+
+    @abstractmethod
+    def at(self, dim: int, n: int = 0) -> FeatureMap:
+        """The map a fit at ``dim`` on ``n`` pool samples starts from (a ValueError naming
+        the option where the dimension refuses it)."""
+
+    def min_samples(self, dim: int) -> int:
+        """The fewest pool samples a fit on the pool needs: the map's ``n_features``."""
+        return self.at(dim).n_features

@@ -44,14 +44,17 @@ form for every structure: the dual stays exact, the KL and entropy bounds hold.
 
 from __future__ import annotations
 
+import math
+from collections import Counter
 from functools import cached_property
 from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy import sparse
 
-from more._validate import integer
+from more._validate import integer, positive
 from more.features import Quadratic, affine_feature_map
+from more.maps import MapRule
 from more.preprocessing import Whitening
 
 if TYPE_CHECKING:  # annotations only
@@ -71,6 +74,69 @@ def block_size_for(block_size: int, dim: int) -> int:
             f"d = joints x basis), got {block_size}"
         )
     return b
+
+
+class Linear(MapRule):
+    """The rule of the linear model ``[1, z]`` (block 0; :mod:`more.maps`)."""
+
+    name = "linear"
+
+    def at(self, dim: int, n: int = 0) -> BlockMap:
+        return BlockMap(dim, 0)
+
+
+class Diagonal(MapRule):
+    """The rule of the diagonal quadratic ``[1, z, z_i^2]`` (block 1; :mod:`more.maps`)."""
+
+    name = "diag"
+
+    def at(self, dim: int, n: int = 0) -> BlockMap:
+        return BlockMap(dim, 1)
+
+
+class Block(MapRule):
+    """The rule of the block quadratic by joint: blocks of ``block_size`` consecutive
+    weights (a divisor of ``d``; ``min(block_size, d)``; :func:`block_size_for`)."""
+
+    name = "block"
+
+    def __init__(self, *, block_size: int = DEFAULT_BLOCK) -> None:
+        self.block_size = block_size
+
+    def at(self, dim: int, n: int = 0) -> BlockMap:
+        return BlockMap(dim, block_size_for(self.block_size, dim))
+
+
+class Growing(MapRule):
+    """CAS-MORE's incrementally completed quadratic (Hüttenrauch and Neumann 2024): the
+    richest of linear, diagonal and full whose features ``D`` the pool covers ``data_ratio``
+    times (1.1, as the authors' code), each in its own whitening (full Cholesky for linear
+    and full, the diagonal for diagonal).  ``choices`` counts the maps taken."""
+
+    name = "growing"
+
+    def __init__(self, *, data_ratio: float = 1.1) -> None:
+        self.data_ratio = positive(data_ratio, "data_ratio")
+        self.choices: Counter[str] = Counter()
+
+    def structure(self, dim: int, n: int) -> BlockMap | None:
+        """The map for ``n`` samples, None while even the linear one lacks the data."""
+        best = None
+        for block in (0, 1, dim):
+            st = BlockMap(dim, block)
+            if n >= self.data_ratio * st.n_features:
+                best = st
+        return best
+
+    def at(self, dim: int, n: int = 0) -> BlockMap:
+        st = self.structure(dim, n)
+        if st is None:
+            raise ValueError(f"ls-growing: {n} samples are too few for the linear model")
+        self.choices[st.name] += 1
+        return st
+
+    def min_samples(self, dim: int) -> int:
+        return math.ceil(self.data_ratio * BlockMap(dim, 0).n_features)
 
 
 class BlockMap:

@@ -16,10 +16,18 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from more.features import affine_feature_map
+from more.maps import MapRule
 from more.maps.block import BlockMap
 
 if TYPE_CHECKING:  # annotations only
     from more.maps import Added, FeatureMap
+
+
+class Full(MapRule):
+    """The rule of the full quadratic (:mod:`more.maps`): no options."""
+
+    def at(self, dim: int, n: int = 0) -> FullMap:
+        return FullMap(dim)
 
 
 class FullMap(BlockMap):

@@ -83,6 +83,7 @@ import numpy as np
 
 from more._validate import integer
 from more.features import Quadratic
+from more.maps import MapRule
 from more.maps.block import block_whitening
 from more.preprocessing import Whitening
 
@@ -103,6 +104,20 @@ PHD_REFINE_STEPS = 20
 def rank_for(rank: int, dim: int) -> int:
     """``min(rank, d)``; ``rank`` must be an integer >= 0 (a ValueError naming ``rank``)."""
     return min(integer(rank, "rank", minimum=0), dim)
+
+
+class LowRank(MapRule):
+    """The rule of ``diag(a) + U S U^T`` of rank ``min(rank, d)`` (module doc; ``rank`` 0:
+    the diagonal quadratic)."""
+
+    name = "lowrank"
+
+    def __init__(self, *, rank: int = DEFAULT_RANK) -> None:
+        rank_for(rank, 1)  # validates rank
+        self.rank = rank
+
+    def at(self, dim: int, n: int = 0) -> LowRankMap:
+        return LowRankMap.of_rank(dim, self.rank)
 
 
 class LowRankMap:

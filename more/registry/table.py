@@ -2,11 +2,13 @@
 
 A baseline row is ``restartable(name, description, class, cost=...)`` (the class in the
 one restart wrapper) or ``plain(name, description, class, requires=...)``; a MORE row is
-``more_variant(name, description, estimator, departures, split=...)``: the surrogate class,
-the update rule (MORE's joint update, or CAS-MORE's split one) and the function of the
-dimension that gives the row's departures from its parts' signature defaults, whose
-docstring says why.  A departure that depends on what the surrogate needs asks the
-surrogate (:func:`pool_of`), so that a change of the surrogate carries over.
+``more_variant(name, description, estimator, maps, departures, split=...)``: MORE =
+estimator x feature map x update: the estimator (:mod:`more.estimators`), the map rule
+(:mod:`more.maps`; None where the estimator chooses among maps itself or projects, as the
+auto ladders and BLR), the update rule (MORE's joint update, or CAS-MORE's split one) and
+the function of the dimension that gives the row's departures from its parts' signature
+defaults, whose docstring says why.  A departure that depends on what the surrogate needs
+asks the surrogate (:func:`pool_of`), so that a change of the surrogate carries over.
 """
 
 from __future__ import annotations
@@ -27,8 +29,12 @@ from more.core import MORE
 from more.estimators.auto import LSAuto, RLSAuto
 from more.estimators.blr import BLR, default_projection_dim
 from more.estimators.kf import KF
-from more.estimators.ls import LS, LSBlock, LSDiagonal, LSGrowing, LSLowRank
-from more.estimators.rls import RLS, RLSBlock, RLSLowRank
+from more.estimators.ls import LS
+from more.estimators.rls import RLS
+from more.maps import MapRule
+from more.maps.block import Block, Diagonal, Growing
+from more.maps.full import Full
+from more.maps.lowrank import RECURSIVE_RANK, LowRank
 from more.preprocessing import Preprocessing
 from more.registry.options import Optimizer, OptimizerSpec, _composed, _Part, plain, restartable
 from more.restarts import Restarts
@@ -39,10 +45,11 @@ from more.updates.split import SplitUpdate
 
 
 def more_variant(
-    name: str, description: str, surrogate: type,
+    name: str, description: str, surrogate: type, maps: type[MapRule] | None = None,
     defaults: Callable[[int], dict[str, Any]] | None = None, *, split: bool = False,
 ) -> OptimizerSpec:
-    """MORE with a ``surrogate`` class, the path schedule and IPOP restarts (module doc).
+    """MORE with a ``surrogate`` (an estimator) on the feature maps of ``maps`` (a map rule,
+    or None: the estimator's own), the path schedule and IPOP restarts (module doc).
 
     ``split``: CAS-MORE's split update (:class:`~more.updates.split.SplitUpdate`, its
     options) instead of MORE's joint one (:class:`~more.updates.joint.JointUpdate` with a
@@ -55,7 +62,8 @@ def more_variant(
     """
     core = _Part(MORE, ("surrogate", "update"))
     schedule, pre = _Part(SplitUpdate if split else PathSchedule), _Part(Preprocessing)
-    model = _Part(surrogate, ("preprocessing",))
+    model = _Part(surrogate, ("preprocessing", "maps"))
+    rule = None if maps is None else _Part(maps)
     restarts = _Part(Restarts, ("search",))
     own_seed = "seed" in inspect.signature(surrogate).parameters
 
@@ -64,8 +72,10 @@ def more_variant(
         if own_seed:  # the projections get their own stream, derived from the one seed
             child = None if seed is None else np.random.SeedSequence(seed).spawn(1)[0]
             sur["seed"] = None if child is None else np.random.default_rng(child)
+        on = () if rule is None else (rule.factory(**rule.take(opts)),)  # the map rule
         search = MORE(
-            dim, mean, sigma, seed, surrogate=surrogate(Preprocessing(**pre.take(opts)), **sur),
+            dim, mean, sigma, seed, surrogate=surrogate(Preprocessing(**pre.take(opts)), *on,
+                                                        **sur),
             update=SplitUpdate(**schedule.take(opts)) if split
             else JointUpdate(PathSchedule(**schedule.take(opts))), **core.take(opts),
         )  # fmt: skip
@@ -74,8 +84,8 @@ def more_variant(
     def variant_defaults(d: int) -> dict[str, Any]:
         return {"restart_growth": MORE_RESTART_GROWTH, **(defaults(d) if defaults else {})}
 
-    return _composed(name, description, (core, schedule, pre, model, restarts), build,
-                     variant_defaults, cost=MORE_COST)
+    parts = (core, schedule, pre, model, *(() if rule is None else (rule,)), restarts)
+    return _composed(name, description, parts, build, variant_defaults, cost=MORE_COST)
 
 
 # -- the built-ins and their departures from the signatures -------------------------------
@@ -106,14 +116,14 @@ def _rls(d: int) -> dict[str, Any]:
     return {"samples": n, "pool_size": 5 * n, "epsilon": RECURSIVE_EPSILON}
 
 
-def pool_of(surrogate: Any, d: int) -> int:
+def pool_of(surrogate: Any, d: int, maps: type[MapRule] | None = None) -> int:
     """``ceil(1.5 D)``: a pool of 1.5 times the coefficients ``D`` the surrogate needs at
-    least (its :meth:`~more.surrogate.Surrogate.min_samples` at ``d``, with its defaults;
-    another ``block_size`` or ``rank`` may need a ``pool_size``).  A block size the
-    dimension refuses gives the full quadratic's pool; the surrogate then refuses the
-    dimension itself, with its own message, when the optimiser is built."""
+    least (its :meth:`~more.surrogate.Surrogate.min_samples` at ``d`` on ``maps``, with
+    their defaults; another ``block_size`` or ``rank`` may need a ``pool_size``).  A block
+    size the dimension refuses gives the full quadratic's pool; the surrogate then refuses
+    the dimension itself, with its own message, when the optimiser is built."""
     try:
-        need = surrogate().min_samples(d)
+        need = (surrogate() if maps is None else surrogate(None, maps())).min_samples(d)
     except ValueError:
         need = LS().min_samples(d)
     return math.ceil(1.5 * need)
@@ -152,10 +162,18 @@ def _kf_noise(d: int) -> dict[str, Any]:
     return {**_kf(d), "noise_forgetting": 0.99, "evaluate_mean": False}
 
 
-def _structured_pool(surrogate: type) -> Callable[[int], dict[str, Any]]:
+def _map_pool(maps: type[MapRule]) -> Callable[[int], dict[str, Any]]:
     """more-ls-diag, -block, -lowrank: like more-ls, a pool of 1.5 times the features ``D``
-    of the structure (:func:`pool_of`)."""
-    return lambda d: {"pool_size": pool_of(surrogate, d)}
+    of the map (:func:`pool_of`)."""
+    return lambda d: {"pool_size": pool_of(LS, d, maps)}
+
+
+def _rls_lowrank(d: int) -> dict[str, Any]:
+    """more-rls-lowrank: more-rls's batch, pool and KL bound, and rank
+    :data:`~more.maps.lowrank.RECURSIVE_RANK` (15) where the pool-based form has 5: the
+    recursive form needed the larger rank on the tuning instances
+    (``docs/lab/lowrank-surrogate.md``, :mod:`more.maps.lowrank`)."""
+    return {**_rls(d), "rank": RECURSIVE_RANK}
 
 
 def _cas_more(d: int) -> dict[str, Any]:
@@ -180,38 +198,37 @@ OPTIMIZERS: dict[str, OptimizerSpec] = {
     spec.name: spec
     for spec in (
         more_variant("more-rls", "MORE with the recursive least-squares (Kalman) surrogate, "
-                     "thesis Alg. 2", RLS, _rls),
+                     "thesis Alg. 2", RLS, Full, _rls),
         more_variant("more-ls", "MORE with a ridge-regression surrogate on the sample pool",
-                     LS, _ls),
+                     LS, Full, _ls),
         more_variant("more-blr", "original MORE: Bayesian regression in random projections",
-                     BLR, _blr),
+                     BLR, None, _blr),
         more_variant("more-blr-published", "more-blr with the surrogate as published "
                      "(Abdolmaleki et al. 2015): 30 random projections to p = ceil(d/3), "
-                     "averaged by their evidence", BLR, _blr_published),
+                     "averaged by their evidence", BLR, None, _blr_published),
         more_variant("more-kf", "MORE with a pool-free Kalman-filter surrogate and "
-                     "prediction step (thesis 6.2)", KF, _kf),
+                     "prediction step (thesis 6.2)", KF, Full, _kf),
         more_variant("more-kf-noise", "more-kf with the measurement noise learned online "
-                     "(variational Bayes)", KF, _kf_noise),
-        more_variant("more-ls-diag", "more-ls on a diagonal quadratic (D = 1 + 2d)", LSDiagonal,
-                     _structured_pool(LSDiagonal)),
+                     "(variational Bayes)", KF, Full, _kf_noise),
+        more_variant("more-ls-diag", "more-ls on a diagonal quadratic (D = 1 + 2d)", LS,
+                     Diagonal, _map_pool(Diagonal)),
         more_variant("more-ls-block", "more-ls on a block-diagonal quadratic by joint "
-                     "(blocks of block_size weights)", LSBlock,
-                     _structured_pool(LSBlock)),
+                     "(blocks of block_size weights)", LS, Block, _map_pool(Block)),
         more_variant("more-ls-auto", "MORE with ridge regression whose model (linear, diagonal, "
                      "block, full) and ridge are chosen by leave-one-out error at every fit",
-                     LSAuto, _ls_auto),
+                     LSAuto, None, _ls_auto),
         more_variant("more-rls-block", "more-rls on a block-diagonal quadratic by joint "
-                     "(blocks of block_size weights)", RLSBlock, _rls),
+                     "(blocks of block_size weights)", RLS, Block, _rls),
         more_variant("more-ls-lowrank", "more-ls on a low-rank-plus-diagonal quadratic "
-                     "(rank principal Hessian directions)", LSLowRank, _structured_pool(LSLowRank)),
+                     "(rank principal Hessian directions)", LS, LowRank, _map_pool(LowRank)),
         more_variant("more-rls-lowrank", "more-rls on a low-rank-plus-diagonal quadratic "
-                     "(rank principal Hessian directions)", RLSLowRank, _rls),
+                     "(rank principal Hessian directions)", RLS, LowRank, _rls_lowrank),
         more_variant("more-rls-auto", "more-rls on a ladder (diagonal, block, full while it has "
                      "at most 400 coefficients), the model of the level whose predictions of the "
-                     "new batches erred least", RLSAuto, _rls),
+                     "new batches erred least", RLSAuto, None, _rls),
         more_variant("cas-more", "CAS-MORE (Hüttenrauch and Neumann 2024): mean and covariance "
                      "updated apart, step size by an evolution path, the model grown linear, "
-                     "diagonal, full with the pool", LSGrowing, _cas_more, split=True),
+                     "diagonal, full with the pool", LS, Growing, _cas_more, split=True),
         restartable("cmaes", "CMA-ES (cmaes.CMA) with IPOP restarts", CMAES),
         restartable("lq-cmaes", "lq-CMA-ES (Hansen 2019, pycma): CMA-ES with a "
                     "linear-quadratic global surrogate, with IPOP restarts", lq_cmaes,

@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 
 from more import SamplePool, make_optimizer
-from more.estimators.ls import LSDiagonal, LSLowRank
+from more.estimators.ls import LS
 from more.estimators.ridge import ridge_fit
-from more.estimators.rls import RLSBlock, RLSLowRank
+from more.estimators.rls import RLS
 from more.features import Quadratic
-from more.maps.block import BlockMap, block_whitening
-from more.maps.lowrank import LowRankMap, carry_map, phd_directions, rank_for
+from more.maps.block import Block, BlockMap, Diagonal, block_whitening
+from more.maps.lowrank import LowRank, LowRankMap, carry_map, phd_directions, rank_for
 from more.preprocessing import Preprocessing, RewardNormalizer
 
 STANDARDIZE = Preprocessing(reward_transform="standardize")
@@ -89,7 +89,7 @@ def test_ls_lowrank_fits_a_planted_coupling_better_than_the_diagonal_model():
     pool = pool_of(X, true(X))
     Xt = rng.multivariate_normal(mean, cov, size=200)
     err = {}
-    for sur in (LSLowRank(STANDARDIZE, rank=k), LSDiagonal(STANDARDIZE)):
+    for sur in (LS(STANDARDIZE, LowRank(rank=k)), LS(STANDARDIZE, Diagonal())):
         err[sur.name] = np.sqrt(np.mean((sur.fit(pool, mean, cov)(Xt) - true(Xt)) ** 2))
     # pHd's sampling error leaves a residual (its directions ~5-8 degrees off at n = 3000)
     assert err["ls-lowrank"] < 0.25 * err["ls-diag"], err
@@ -102,11 +102,11 @@ def test_rank_zero_is_the_diagonal_surrogate():
     mean, cov = np.zeros(d), np.diag(rng.uniform(0.5, 2.0, d))
     X = rng.multivariate_normal(mean, cov, size=40)
     pool = pool_of(X, true(X) + rng.standard_normal(40))
-    a = LSLowRank(rank=0).fit(pool, mean, cov)
-    b = LSDiagonal().fit(pool, mean, cov)
+    a = LS(None, LowRank(rank=0)).fit(pool, mean, cov)
+    b = LS(None, Diagonal()).fit(pool, mean, cov)
     np.testing.assert_allclose(a.R, b.R, rtol=1e-10, atol=1e-12)
     np.testing.assert_allclose(a.r, b.r, rtol=1e-10, atol=1e-12)
-    rls, diag = RLSLowRank(rank=0), RLSBlock(block_size=1)
+    rls, diag = RLS(None, LowRank(rank=0)), RLS(None, Block(block_size=1))
     for step in range(3):  # the carry-over too
         m, c = mean + 0.2 * step, cov * (1 + 0.3 * step)
         a, b = rls.fit(pool, m, c), diag.fit(pool, m, c)
@@ -119,9 +119,7 @@ def test_rank_is_validated():
     assert rank_for(5, 3) == 3 and rank_for(0, 4) == 0
     for bad in (-1, 1.5, "2", True):
         with pytest.raises(ValueError, match="rank"):
-            LSLowRank(rank=bad)
-        with pytest.raises(ValueError, match="rank"):
-            RLSLowRank(rank=bad)
+            LowRank(rank=bad)
     with pytest.raises(ValueError, match="rank"):
         make_optimizer("more-rls-lowrank", dim=5, rank=-1)
     with pytest.raises(ValueError, match="rank"):
@@ -135,7 +133,7 @@ def _carried(seed, same_subspace):
     true, _ = planted(rng, d, k)
     mean, cov = rng.standard_normal(d), np.diag(rng.uniform(0.5, 2.0, d))
     X = rng.multivariate_normal(mean, cov, size=30)
-    sur = RLSLowRank(STANDARDIZE, drift=0.0, noise_var=0.5, rank=k)
+    sur = RLS(STANDARDIZE, LowRank(rank=k), drift=0.0, noise_var=0.5)
     sur.fit(pool_of(X, true(X)), mean, cov)
     st = sur.state
     old = st.map
@@ -193,7 +191,7 @@ def test_rls_full_rank_recovers_a_full_quadratic_across_carry_overs():
     mean, cov = rng.standard_normal(d), np.diag(rng.uniform(0.5, 2.0, d))
     X = rng.multivariate_normal(mean, cov, size=80)
     pool = pool_of(X, true(X))
-    sur = RLSLowRank(STANDARDIZE, drift=0.0, noise_var=1e-12, rank=d)
+    sur = RLS(STANDARDIZE, LowRank(rank=d), drift=0.0, noise_var=1e-12)
     Xt = rng.standard_normal((10, d))
     for m, c in ((mean, cov), (mean + 0.3, 0.5 * cov), (mean - 0.2, 2.0 * cov)):
         model = sur.fit(pool, m, c)

@@ -280,12 +280,15 @@ def test_registered_optimisers_repeat_the_runs_of_before_the_refactor(name):
 
 @pytest.mark.parametrize("name", [n for n in OPTIMIZERS if n.startswith("more-")])
 def test_more_variant_options_are_the_signatures_of_its_parts(name):
-    """Options come from MORE, PathSchedule, Preprocessing, the surrogate and Restarts."""
+    """Options come from MORE, PathSchedule, Preprocessing, the surrogate (its estimator and
+    its map rule) and Restarts."""
     opt = make_optimizer(name, dim=3, seed=0)
     assert isinstance(opt, Restarts) and isinstance(opt.search, MORE)
+    rule = getattr(opt.surrogate, "maps", None)
     parts = [keyword_options(MORE, ("surrogate", "update")), keyword_options(PathSchedule),
              keyword_options(Preprocessing),
-             keyword_options(type(opt.surrogate), ("preprocessing", "seed")),
+             keyword_options(type(opt.surrogate), ("preprocessing", "maps", "seed")),
+             {} if rule is None else keyword_options(type(rule)),
              keyword_options(Restarts, ("search",))]
     assert set(OPTIMIZERS[name].options) == set().union(*parts)
     # one default per option: what the signature says, unless the variant departs from it

@@ -7,19 +7,12 @@ import pytest
 
 from more import SamplePool, make_optimizer
 from more.estimators.auto import RLSAuto, squared_innovations
-from more.estimators.rls import RLS, RLSBlock
+from more.estimators.rls import RLS
 from more.features import Quadratic
-from more.maps.block import BlockMap
+from more.maps.block import Block, Linear
 from more.preprocessing import Preprocessing, RewardNormalizer
 
 STANDARDIZE = Preprocessing(reward_transform="standardize")
-
-
-class _RLSLinear(RLSBlock):
-    """The linear level as a single-level surrogate (block 0), for the comparison."""
-
-    def feature_map(self, dim: int) -> BlockMap:
-        return BlockMap(dim, 0)
 
 
 def test_first_batch_score_is_the_squared_innovations_under_the_prior():
@@ -108,8 +101,8 @@ def test_every_level_equals_its_single_level_surrogate():
     mean, a pool that drops old samples) give each level the model of its own surrogate."""
     d, rng = 4, np.random.default_rng(5)
     auto = RLSAuto(models="linear,diagonal,block,full", block_size=2)
-    singles = {"linear": _RLSLinear(), "diagonal": RLSBlock(block_size=1),
-               "block2": RLSBlock(block_size=2), "full": RLS()}  # fmt: skip
+    singles = {"linear": RLS(None, Linear()), "diagonal": RLS(None, Block(block_size=1)),
+               "block2": RLS(None, Block(block_size=2)), "full": RLS()}  # fmt: skip
     pool = SamplePool(d, 15)
     for k in range(6):
         mean = rng.standard_normal(d)
@@ -157,13 +150,13 @@ def test_the_full_level_is_left_out_above_max_full_features():
     """Default cap 400: the full quadratic (D = 1 + d + d(d+1)/2) up to d = 26 (378), not at
     d = 28 (435); the block level stays (d = 100: D = 401); it is dropped where it is the
     full one."""
-    assert [s.name for s in RLSAuto(block_size=2).maps(26)] == [
+    assert [s.name for s in RLSAuto(block_size=2).ladder(26)] == [
         "diagonal", "block2", "full"]  # fmt: skip
-    assert [s.name for s in RLSAuto(block_size=2).maps(28)] == ["diagonal", "block2"]
-    assert [s.name for s in RLSAuto().maps(25)] == ["diagonal", "block5", "full"]
-    assert [s.name for s in RLSAuto(models="full,linear").maps(5)] == ["linear", "full"]
-    assert [s.name for s in RLSAuto().maps(100)] == ["diagonal", "block5"]
-    assert [s.name for s in RLSAuto(models="full", max_full_features=10).maps(30)] == [
+    assert [s.name for s in RLSAuto(block_size=2).ladder(28)] == ["diagonal", "block2"]
+    assert [s.name for s in RLSAuto().ladder(25)] == ["diagonal", "block5", "full"]
+    assert [s.name for s in RLSAuto(models="full,linear").ladder(5)] == ["linear", "full"]
+    assert [s.name for s in RLSAuto().ladder(100)] == ["diagonal", "block5"]
+    assert [s.name for s in RLSAuto(models="full", max_full_features=10).ladder(30)] == [
         "full"]  # fmt: skip
 
 

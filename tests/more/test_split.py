@@ -1,4 +1,4 @@
-"""CAS-MORE's split update (more.updates.split) and its model (more.estimators.ls.LSGrowing)."""
+"""CAS-MORE's split update (more.updates.split) and its model (more.maps.block.Growing)."""
 
 import math
 
@@ -8,7 +8,7 @@ from test_variant_bounds import random_quadratic
 
 from more import make_optimizer
 from more.core import MORE
-from more.estimators.ls import LSGrowing
+from more.maps.block import Growing
 from more.updates.split import SplitUpdate, cov_step, default_epsilon_cov, default_path_c, mean_step
 
 
@@ -105,7 +105,7 @@ def test_defaults_and_bad_options():
 
 def test_growing_model_by_count():
     # d = 4: D = 5 (linear), 9 (diagonal), 15 (full); a model once n >= 1.1 D
-    g = LSGrowing()
+    g = Growing()
     assert g.min_samples(4) == 6
     blocks = {n: (st.block if st else None) for n in (5, 6, 9, 10, 16, 17)
               for st in [g.structure(4, n)]}  # fmt: skip

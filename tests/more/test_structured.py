@@ -6,11 +6,11 @@ import pytest
 
 from more import SamplePool, make_optimizer
 from more.estimators.auto import LSAuto
-from more.estimators.ls import LSBlock, LSDiagonal
+from more.estimators.ls import LS
 from more.estimators.ridge import RidgePath, ridge_fit
-from more.estimators.rls import RLSBlock
+from more.estimators.rls import RLS
 from more.features import Quadratic, affine_feature_map, quadratic_features
-from more.maps.block import BlockMap, block_size_for, block_whitening
+from more.maps.block import Block, BlockMap, Diagonal, block_size_for, block_whitening
 from more.preprocessing import Preprocessing, RewardNormalizer
 
 STANDARDIZE = Preprocessing(reward_transform="standardize")
@@ -78,14 +78,13 @@ def test_block_whitening_is_block_diagonal_and_whitens_each_block():
     np.testing.assert_allclose(Cz[mask], np.eye(d)[mask], atol=1e-12)
 
 
-@pytest.mark.parametrize("cls,block", [(LSDiagonal, 1), (LSBlock, 3)])
+@pytest.mark.parametrize("maps,block", [(Diagonal(), 1), (Block(block_size=3), 3)])
 @pytest.mark.parametrize("full_cov", [True, False])
-def test_ls_structured_recovers_a_structured_quadratic(cls, block, full_cov):
+def test_ls_structured_recovers_a_structured_quadratic(maps, block, full_cov):
     d = 6
     n = 3 * BlockMap(d, block).n_features
     true, pool, mean, cov, rng = block_problem(2, d, block, n, full_cov)
-    kw = {"block_size": block} if cls is LSBlock else {}
-    sur = cls(STANDARDIZE, ridge=0.0, **kw)
+    sur = LS(STANDARDIZE, maps, ridge=0.0)
     assert sur.min_samples(d) == BlockMap(d, block).n_features
     assert_same_model(sur.fit(pool, mean, cov), true, rng, d)
 
@@ -94,7 +93,7 @@ def test_ls_structured_recovers_a_structured_quadratic(cls, block, full_cov):
 def test_rls_structured_recovers_a_structured_quadratic(block):
     d = 6
     true, pool, mean, cov, rng = block_problem(3, d, block, 60)
-    sur = RLSBlock(STANDARDIZE, drift=0.0, noise_var=1e-12, block_size=block)
+    sur = RLS(STANDARDIZE, Block(block_size=block), drift=0.0, noise_var=1e-12)
     assert_same_model(sur.fit(pool, mean, cov), true, rng, d)
     # carried over to a new distribution and fitted again: still the same function
     assert_same_model(sur.fit(pool, mean + 0.3, 0.5 * cov), true, rng, d)
@@ -121,7 +120,7 @@ def test_structured_affine_map_is_exact_for_block_diagonal_maps(block):
 def test_rls_structured_carry_over_keeps_the_predictions():
     d = 6
     true, pool, mean, cov, rng = block_problem(5, d, 3, 12)
-    sur = RLSBlock(STANDARDIZE, drift=0.0, noise_var=0.5, block_size=3)
+    sur = RLS(STANDARDIZE, Block(block_size=3), drift=0.0, noise_var=0.5)
     sur.fit(pool, mean, cov)
     st, X = sur.state, rng.standard_normal((10, d))
     f = st.map.features
@@ -173,9 +172,9 @@ def test_auto_ladder_grows_with_the_evidence():
 
 def test_auto_leaves_out_models_the_pool_cannot_hold():
     auto = LSAuto(block_size=5)
-    names = [s.name for s in auto.maps(50, 1000)]
+    names = [s.name for s in auto.ladder(50, 1000)]
     assert names == ["linear", "diagonal", "block5"]  # the full quadratic has 1,326 features
-    assert [s.name for s in auto.maps(4, 1000)] == ["linear", "diagonal", "full"]
+    assert [s.name for s in auto.ladder(4, 1000)] == ["linear", "diagonal", "full"]
     with pytest.raises(ValueError, match="models"):
         LSAuto(models="linear,cubic")
 
