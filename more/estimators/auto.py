@@ -95,8 +95,10 @@ import numpy as np
 
 from more._validate import in_unit_interval, integer, positive
 from more.estimators.ridge import RidgePath
+from more.estimators.rls import RLS
 from more.features import Quadratic
-from more.kalman import KalmanState, filter_options
+from more.kalman import filter_options
+from more.maps import FeatureMap, Given
 from more.maps.block import DEFAULT_BLOCK, BlockMap, block_size_for
 from more.maps.full import FullMap
 from more.pool import SamplePool
@@ -225,40 +227,35 @@ def squared_innovations(H: np.ndarray, y: np.ndarray, m: np.ndarray) -> float:
     return float(v @ v)
 
 
-class Level:
-    """One level of the ladder: its feature map, its Kalman belief and its score."""
+class Level(RLS):
+    """One level of the ladder: RLS on one map (as its single-level surrogate) that scores
+    each new batch from the carried belief before it assimilates the pool (module doc)."""
 
-    def __init__(self, fmap: BlockMap) -> None:
-        self.map = fmap
-        self.state = KalmanState()
+    def __init__(
+        self, preprocessing: Preprocessing, fmap: FeatureMap, *, drift: float,
+        noise_var: float, prior_var: float, forgetting: float,
+    ) -> None:  # fmt: skip
+        super().__init__(preprocessing, Given(fmap), drift=drift, noise_var=noise_var,
+                         prior_var=prior_var)  # fmt: skip
+        self.map, self.name, self.forgetting = fmap, fmap.name, forgetting
         self.score = 0.0
         self.model: Quadratic | None = None
 
-    @property
-    def name(self) -> str:
-        return self.map.name
-
-    def clear(self) -> None:
-        self.state.clear()
+    def reset(self) -> None:
+        super().reset()
         self.score = 0.0
         self.model = None
 
-    def fit(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray, pre: Preprocessing,
-            *, drift: float, noise_var: float, prior_var: float,
-            forgetting: float) -> None:  # fmt: skip
-        """Score the new batch from the carried belief, then assimilate the pool."""
-        st, state = self.map, self.state
-        Z, y, wh, norm = pre.apply(pool, mean, cov, st.whitening)
-        if state.empty:
-            state.start(st, prior_var)
-        else:
-            state.carry_to(wh, norm)
-        H = st.features(Z)
+    def assimilate(self, pool: SamplePool, H: np.ndarray, y: np.ndarray) -> None:
         new = pool.counts == 0
-        assert state.m is not None and state.P is not None
-        self.score = forgetting * self.score + squared_innovations(H[new], y[new], state.m)
-        state.update(H, y, drift, noise_var)
-        self.model = state.settle(wh, norm, pre)
+        assert self.state.m is not None
+        self.score = self.forgetting * self.score + squared_innovations(H[new], y[new],
+                                                                        self.state.m)
+        super().assimilate(pool, H, y)
+
+    def fit(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray) -> Quadratic:
+        self.model = super().fit(pool, mean, cov)
+        return self.model
 
 
 class RLSAuto(Surrogate):
@@ -316,16 +313,17 @@ class RLSAuto(Surrogate):
     def reset(self) -> None:
         """Forget every level's belief and score; the next fit starts from the priors."""
         for level in self.levels:
-            level.clear()
+            level.reset()
 
     def fit(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray) -> Quadratic:
         if not self.levels:
-            self.levels = [Level(st) for st in self.ladder(pool.dim)]
+            self.levels = [Level(self.preprocessing, st, drift=self.drift,
+                                 noise_var=self.noise_var, prior_var=self.prior_var,
+                                 forgetting=self.forgetting)
+                           for st in self.ladder(pool.dim)]  # fmt: skip
         best: Level | None = None
         for level in self.levels:
-            level.fit(pool, mean, cov, self.preprocessing, drift=self.drift,
-                      noise_var=self.noise_var, prior_var=self.prior_var,
-                      forgetting=self.forgetting)  # fmt: skip
+            level.fit(pool, mean, cov)
             if best is None or level.score < best.score:  # strict: ties go to the simpler
                 best = level
         assert best is not None and best.model is not None

@@ -41,7 +41,7 @@ samples at every fit (4.2.1 calls this "theoretically unsound").  Here:
   not keep up); the forgetting ``rho`` lets the estimate track the ratio instead.
 
 The filter itself (eq. 2.8 and its typos corrected) is :class:`more.kalman.KalmanState`;
-:class:`KF` is :class:`more.estimators.rls.Recursive` (the template, its options) with the
+:class:`KF` is :class:`more.estimators.rls.RLS` (the template, its options) with the
 prediction step, the noise belief and each sample once.
 """
 
@@ -50,7 +50,7 @@ from __future__ import annotations
 import numpy as np
 
 from more._validate import non_negative
-from more.estimators.rls import Recursive
+from more.estimators.rls import RLS
 from more.kalman import NoiseBelief
 from more.maps import FeatureMap, MapRule
 from more.pool import SamplePool
@@ -70,7 +70,7 @@ def whitened_step_kl(old: Whitening, new: Whitening) -> float:
     return max(0.0, 0.5 * (float(np.sum(A * A)) + float(b @ b) - len(b) - 2.0 * logdet))
 
 
-class KF(Recursive):
+class KF(RLS):
     """Pool-free Kalman filter over the quadratic's coefficients, with a prediction step.
 
     ``noise_forgetting`` None: the measurement noise is ``noise_var`` (``more-kf``); a

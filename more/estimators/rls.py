@@ -3,11 +3,11 @@ on any feature map.
 
 The map's coefficients follow a Gaussian random walk and are tracked with the Kalman
 filter's update step (:class:`more.kalman.KalmanState`, eq. 2.8 with ``A = I``).
-:class:`Recursive` is the template, written once (start, carry, update): whiten as the map
+:meth:`RLS.fit` is the template, written once (start, carry, update): whiten as the map
 needs it, let the map adapt (the low-rank basis), start from the prior or carry the belief
 to the new coordinates (:meth:`more.kalman.KalmanState.carry_to`: exact for the full and
-the block maps, a projection for the low-rank one; :meth:`Recursive.predict`, where
-:class:`more.estimators.kf.KF` adds its process noise), update over :meth:`Recursive.rows`
+the block maps, a projection for the low-rank one; :meth:`RLS.predict`, where
+:class:`more.estimators.kf.KF` adds its process noise), update over :meth:`RLS.rows`
 and map the belief's mean back to the original coordinates.  The choices the thesis leaves
 open, made here:
 
@@ -42,8 +42,9 @@ from more.preprocessing import Preprocessing, RewardNormalizer, Whitening
 from more.surrogate import Surrogate
 
 
-class Recursive(Surrogate):
-    """A Kalman belief over the coefficients of ``maps``' feature map (default the full
+class RLS(Surrogate):
+    """Recursive least squares (Kalman update, identity transition) over the sample pool: a
+    Kalman belief over the coefficients of ``maps``' feature map (default the full
     quadratic), refined at every fit (module doc).
 
     ``drift``: ``Q_n = drift I`` per processed sample; ``noise_var``: the measurement noise
@@ -51,12 +52,12 @@ class Recursive(Surrogate):
     ``P0 = prior_var I``.
     """
 
-    kind = "recursive"
+    kind = "rls"
     noise: NoiseBelief | None = None
 
     def __init__(
         self, preprocessing: Preprocessing | None = None, maps: MapRule | None = None, *,
-        drift: float, noise_var: float, prior_var: float,
+        drift: float = 1e-4, noise_var: float = 1.0, prior_var: float = 1.0,
     ) -> None:  # fmt: skip
         super().__init__(preprocessing)
         self.maps = Full() if maps is None else maps
@@ -90,18 +91,11 @@ class Recursive(Surrogate):
         else:
             self.predict(wh, norm, fmap)
         rows = self.rows(pool)
-        state.update(fmap.features(Z[rows]), y[rows], self.drift, self.noise_var, self.noise)
+        self.assimilate(pool, fmap.features(Z[rows]), y[rows])
         return state.settle(wh, norm, self.preprocessing)
 
+    def assimilate(self, pool: SamplePool, H: np.ndarray, y: np.ndarray) -> None:
+        """The Kalman update over the rows of ``H`` (the features of :meth:`rows`)."""
+        self.state.update(H, y, self.drift, self.noise_var, self.noise)
 
-class RLS(Recursive):
-    """Recursive least squares (Kalman update, identity transition) over the sample pool."""
 
-    kind = "rls"
-
-    def __init__(
-        self, preprocessing: Preprocessing | None = None, maps: MapRule | None = None, *,
-        drift: float = 1e-4, noise_var: float = 1.0, prior_var: float = 1.0,
-    ) -> None:  # fmt: skip
-        super().__init__(preprocessing, maps, drift=drift, noise_var=noise_var,
-                         prior_var=prior_var)  # fmt: skip

@@ -97,3 +97,14 @@ class MapRule(ABC):
     def min_samples(self, dim: int) -> int:
         """The fewest pool samples a fit on the pool needs: the map's ``n_features``."""
         return self.at(dim).n_features
+
+
+class Given(MapRule):
+    """A map fixed in advance: a level of a ladder (:mod:`more.estimators.auto`)."""
+
+    def __init__(self, fmap: FeatureMap) -> None:
+        self.map = fmap
+        self.name = fmap.name
+
+    def at(self, dim: int, n: int = 0) -> FeatureMap:
+        return self.map
