@@ -1,12 +1,15 @@
-"""Optimisers for episodic policy search: MORE (BLR, LS, RLS, KF surrogates), CMA-ES,
-BOBYQA, NGOpt, random search, and plug-ins.
+"""Optimisers for episodic policy search: MORE and its variants, CMA-ES, lq-CMA-ES, BOBYQA,
+NGOpt, random search, and plug-ins.
 
-A plain numpy/scipy/nlopt library (no MuJoCo, no suite): the MORE core (:mod:`more.core`,
-:mod:`more.updates`: the joint update with its entropy schedules and dual, the split
-update), surrogates behind one
-interface (:mod:`more.surrogate`; preprocessing :mod:`more.preprocessing`; the recursive
-ones share :mod:`more.kalman`), one restart wrapper (:mod:`more.restarts`) and the
-registry (:mod:`more.registry`).  Every optimiser maximises::
+A plain numpy/scipy/nlopt library (no MuJoCo, no suite).  MORE = feature map x estimator x
+update: the feature maps (:mod:`more.maps`: full, block with diagonal and linear as its
+cases, low-rank), the estimators that learn a surrogate on any map (:mod:`more.estimators`:
+LS, RLS, KF, BLR and the automatic choice among maps; behind one interface,
+:mod:`more.surrogate`; preprocessing :mod:`more.preprocessing`; the recursive ones share
+:mod:`more.kalman`), the update rules (:mod:`more.updates`: the joint update with its
+entropy schedules and dual, the split update) and the core that runs them
+(:mod:`more.core`).  The baselines live apart (:mod:`more.baselines`); one restart wrapper
+(:mod:`more.restarts`) and the registry (:mod:`more.registry`).  Every optimiser maximises::
 
     opt = make_optimizer(name, dim=..., mean=..., sigma=..., seed=..., **options)
     X = opt.ask()            # (n, dim) candidates

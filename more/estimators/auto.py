@@ -105,6 +105,9 @@ from more.pool import SamplePool
 from more.preprocessing import Preprocessing
 from more.surrogate import Surrogate
 
+Rung = BlockMap | FullMap
+"""A map of the ladder: a block map (linear, diagonal, block) or the full one."""
+
 LADDER = ("linear", "diagonal", "block", "full")
 """The models of :class:`LSAuto`, simplest first."""
 
@@ -158,10 +161,10 @@ class LSAuto(Surrogate):
         self.choices: Counter[str] = Counter()
         self.last_choice: tuple[str, float, float] | None = None
 
-    def ladder(self, dim: int, capacity: int | None = None) -> list[BlockMap]:
+    def ladder(self, dim: int, capacity: int | None = None) -> list[Rung]:
         """The ladder's feature maps at ``dim`` (duplicates dropped: at d <= block the block
         model is the full one), those with more features than ``capacity`` left out."""
-        def keep(st: BlockMap, out: list[BlockMap]) -> bool:
+        def keep(st: Rung, out: list[Rung]) -> bool:
             return capacity is None or st.n_features <= capacity or not out
 
         return ladder_maps(self.models, dim, self.block_size, keep)
@@ -191,15 +194,15 @@ class LSAuto(Surrogate):
 
 def ladder_maps(
     models: tuple[str, ...], dim: int, block_size: int,
-    keep: Callable[[BlockMap, list[BlockMap]], bool],
-) -> list[BlockMap]:
+    keep: Callable[[Rung, list[Rung]], bool],
+) -> list[Rung]:
     """The feature maps of a ladder of ``models`` (names of ``"linear"``, ``"diagonal"``,
     ``"block"``, ``"full"``) at ``dim``, in that order (the full one with its dense carry-over,
     :class:`~more.maps.full.FullMap`); duplicates dropped (at d <= block
     the block model is the full one), and a structure left out where ``keep(structure,
     those so far)`` is false."""
     blocks = {"linear": 0, "diagonal": 1, "full": dim, "block": block_size_for(block_size, dim)}
-    out: list[BlockMap] = []
+    out: list[Rung] = []
     for m in models:
         b = blocks[m]
         if any(s.block == b for s in out):
@@ -297,11 +300,11 @@ class RLSAuto(Surrogate):
         self.last_choice: str | None = None
         self.last_scores: dict[str, float] = {}
 
-    def ladder(self, dim: int) -> list[BlockMap]:
+    def ladder(self, dim: int) -> list[Rung]:
         """The ladder's feature maps at ``dim``, simplest first (duplicates dropped: at d <=
         block the block level is the full one; the full one above ``max_full_features`` left
         out unless it is the only one)."""
-        def keep(st: BlockMap, out: list[BlockMap]) -> bool:
+        def keep(st: Rung, out: list[Rung]) -> bool:
             return not (st.block == dim and out and st.n_features > self.max_full_features)
 
         return ladder_maps(self.models, dim, self.block_size, keep)

@@ -32,12 +32,13 @@ changes between fits; its carry-over projects and returns the variance it adds).
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
-from more.features import Quadratic
-from more.preprocessing import Whitening
+if TYPE_CHECKING:  # annotations only
+    from more.features import Quadratic
+    from more.preprocessing import Whitening
 
 Added = tuple[np.ndarray, np.ndarray] | None
 """What a carry-over adds to the belief's variance: coefficient indices and fractions

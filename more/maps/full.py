@@ -1,8 +1,8 @@
 """The full quadratic feature map (thesis 4.1.2, eq. 4.2) with its dense carry-over.
 
-``phi(z) = [1, z, tril(z z^T)]``, ``D = 1 + d + d(d+1)/2``: the block map of
-:mod:`more.maps.block` with one block of ``d`` (same features, same order, the full
-Cholesky whitening).  Its carry-over is the dense exact map of
+``phi(z) = [1, z, tril(z z^T)]``, ``D = 1 + d + d(d+1)/2`` (:mod:`more.features`), in the
+full Cholesky whitening: the block map of :mod:`more.maps.block` with one block of ``d``
+has the same features in the same order.  Its carry-over is the dense exact map of
 :func:`more.features.affine_feature_map` under *any* affine change of coordinates (a
 quadratic stays a quadratic), which RLS, KF and the full level of the recursive ladder use;
 :class:`~more.maps.block.BlockMap` with ``b = d`` carries the same belief through the sparse
@@ -15,9 +15,17 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from more.features import affine_feature_map
+from more._validate import integer
+from more.features import (
+    Quadratic,
+    affine_feature_map,
+    beta_to_quadratic,
+    n_features,
+    quadratic_features,
+    quadratic_to_beta,
+)
 from more.maps import MapRule
-from more.maps.block import BlockMap
+from more.preprocessing import Whitening
 
 if TYPE_CHECKING:  # annotations only
     from more.maps import Added, FeatureMap
@@ -30,11 +38,34 @@ class Full(MapRule):
         return FullMap(dim)
 
 
-class FullMap(BlockMap):
-    """The full quadratic at ``dim`` (module doc)."""
+class FullMap:
+    """The full quadratic at ``dim`` (module doc; one block of ``dim``)."""
+
+    name = "full"
 
     def __init__(self, dim: int) -> None:
-        super().__init__(dim, dim)
+        self.dim = integer(dim, "dim")
+        self.block = self.dim
+        self.n_features = n_features(self.dim)
+
+    def whitening(self, mean: np.ndarray, cov: np.ndarray) -> Whitening:
+        """The full Cholesky whitening (thesis 4.2.2)."""
+        return Whitening.from_distribution(mean, cov)
+
+    def adapt(self, Z: np.ndarray, y: np.ndarray, wh: Whitening, cov: np.ndarray) -> FullMap:
+        """The map is fixed: itself."""
+        return self
+
+    def features(self, Z: np.ndarray) -> np.ndarray:
+        """Design matrix (eq. 4.2), rows ``[1, z, tril(z z^T)]``."""
+        return quadratic_features(Z)
+
+    def to_quadratic(self, beta: np.ndarray) -> Quadratic:
+        return beta_to_quadratic(beta, self.dim)
+
+    def prior_mean(self) -> np.ndarray:
+        """``R = -I`` (concave: we maximise), ``r = 0``, ``r0 = 0``."""
+        return quadratic_to_beta(Quadratic(-np.eye(self.dim), np.zeros(self.dim), 0.0))
 
     def carry(
         self, old: FeatureMap, m: np.ndarray, P: np.ndarray, A: np.ndarray, b: np.ndarray,
