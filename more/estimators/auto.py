@@ -16,9 +16,9 @@ level      features ``D`` (d = 25)       filter, whitening
 =========  ============================  ===========================================
 linear     ``1 + d`` (26)                :class:`~more.maps.block.BlockMap` (0),
                                          full Cholesky whitening
-diagonal   ``1 + 2 d`` (51)              as :class:`~more.estimators.rls.RLSBlock` (1)
+diagonal   ``1 + 2 d`` (51)              as RLS on :class:`~more.maps.block.Block` (1)
                                          (whitening by the covariance's diagonal)
-block      ``1 + d + (d/b) b(b+1)/2``    as :class:`~more.estimators.rls.RLSBlock`
+block      ``1 + d + (d/b) b(b+1)/2``    as RLS on :class:`~more.maps.block.Block`
            (101)                         (block-diagonal whitening)
 full       ``1 + d + d(d+1)/2`` (351)    as :class:`~more.estimators.rls.RLS` (dense
                                          :class:`~more.maps.full.FullMap`, full Cholesky
