@@ -6,6 +6,7 @@ import pytest
 
 from more import SamplePool, make_optimizer
 from more.estimators.auto import LSAuto
+from more.estimators.kf import KF
 from more.estimators.ls import LS
 from more.estimators.ridge import RidgePath, ridge_fit
 from more.estimators.rls import RLS
@@ -97,6 +98,22 @@ def test_rls_structured_recovers_a_structured_quadratic(block):
     assert_same_model(sur.fit(pool, mean, cov), true, rng, d)
     # carried over to a new distribution and fitted again: still the same function
     assert_same_model(sur.fit(pool, mean + 0.3, 0.5 * cov), true, rng, d)
+
+
+@pytest.mark.parametrize("maps,block", [(Diagonal(), 1), (Block(block_size=3), 3)])
+def test_kf_on_a_block_map_recovers_a_structured_quadratic(maps, block):
+    """KF is RLS with a prediction step on any map: on a block map it recovers the
+    structured quadratic from each sample once, and keeps it through the prediction step."""
+    d = 6
+    true, pool, mean, cov, rng = block_problem(4, d, block, 60)
+    kf = KF(STANDARDIZE, maps, drift=0.0, kl_noise=0.0, noise_var=1e-12)
+    assert kf.name == f"kf-{maps.name}" and kf.min_samples(d) == 1
+    assert_same_model(kf.fit(pool, mean, cov), true, rng, d)
+    assert kf.state.P.shape == (BlockMap(d, block).n_features,) * 2
+    pool.mark_used()  # the next fit takes only the new batch
+    X = rng.multivariate_normal(mean + 0.3, 0.5 * cov, size=5)
+    pool.add(X, true(X))
+    assert_same_model(kf.fit(pool, mean + 0.3, 0.5 * cov), true, rng, d)
 
 
 @pytest.mark.parametrize("block", [1, 2, 3])
