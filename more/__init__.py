@@ -1,13 +1,15 @@
-"""Optimisers for episodic policy search: MORE and its variants (the thesis's recursive
-least-squares surrogate and others, :data:`OPTIMIZERS`), CMA-ES, lq-CMA-ES, BOBYQA, NGOpt,
-random search, and plug-ins.
+"""Optimisers for episodic policy search: MORE and its variants, CMA-ES, lq-CMA-ES, BOBYQA,
+NGOpt, random search, and plug-ins.
 
-A plain numpy/scipy/nlopt library (no MuJoCo, no suite): the MORE core (:mod:`more.core`,
-:mod:`more.updates`: the joint update with its entropy schedules and dual, the split
-update), surrogates behind one
-interface (:mod:`more.surrogate`; preprocessing :mod:`more.preprocessing`; the recursive
-ones share :mod:`more.kalman`), one restart wrapper (:mod:`more.restarts`) and the
-registry (:mod:`more.registry`).  Every optimiser maximises::
+A plain numpy/scipy/nlopt library (no MuJoCo, no suite).  MORE = feature map x estimator x
+update: the feature maps (:mod:`more.maps`: full, block with diagonal and linear as its
+cases, low-rank), the estimators that learn a surrogate on any map (:mod:`more.estimators`:
+LS, RLS, KF, BLR and the automatic choice among maps; behind one interface,
+:mod:`more.surrogate`; preprocessing :mod:`more.preprocessing`; the recursive ones share
+:mod:`more.kalman`), the update rules (:mod:`more.updates`: the joint update with its
+entropy schedules and dual, the split update) and the core that runs them
+(:mod:`more.core`).  The baselines live apart (:mod:`more.baselines`); one restart wrapper
+(:mod:`more.restarts`) and the registry (:mod:`more.registry`).  Every optimiser maximises::
 
     opt = make_optimizer(name, dim=..., mean=..., sigma=..., seed=..., **options)
     X = opt.ask()            # (n, dim) candidates
@@ -20,12 +22,13 @@ from more.baselines.bobyqa import BOBYQA
 from more.baselines.cma import CMAES
 from more.baselines.ngopt import NGOpt
 from more.baselines.random_search import RandomSearch
-from more.blr import BLR
 from more.core import MORE
+from more.estimators.blr import BLR
+from more.estimators.kf import KF, AdaptiveNoiseKF
+from more.estimators.ls import LS
+from more.estimators.rls import RLS
 from more.features import Quadratic, n_features, quadratic_features
 from more.kalman import KalmanState, NoiseBelief
-from more.kf import KF, AdaptiveNoiseKF
-from more.ls import LS
 from more.pool import SamplePool
 from more.preprocessing import Preprocessing, RewardNormalizer, Whitening
 from more.registry import (
@@ -37,7 +40,6 @@ from more.registry import (
     optimizer_names,
 )
 from more.restarts import Restarts
-from more.rls import RLS
 from more.surrogate import Surrogate
 from more.updates.joint import JointUpdate
 from more.updates.schedules import PathSchedule, RelativeSchedule

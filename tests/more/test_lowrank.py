@@ -6,12 +6,13 @@ import numpy as np
 import pytest
 
 from more import SamplePool, make_optimizer
+from more.estimators.ls import LS
+from more.estimators.ridge import ridge_fit
+from more.estimators.rls import RLS
 from more.features import Quadratic
-from more.lowrank import LowRankStructure, carry_map, phd_directions, rank_for
-from more.ls_structured import LSDiagonal, LSLowRank
+from more.maps.block import Block, BlockMap, Diagonal, block_whitening
+from more.maps.lowrank import LowRank, LowRankMap, carry_map, phd_directions, rank_for
 from more.preprocessing import Preprocessing, RewardNormalizer
-from more.rls_structured import RLSBlock, RLSLowRank
-from more.structured import BlockStructure, block_whitening, ridge_fit
 
 STANDARDIZE = Preprocessing(reward_transform="standardize")
 
@@ -38,20 +39,20 @@ def pool_of(X, y):
 def test_features_match_the_model_and_rank_zero_is_the_diagonal_structure():
     rng = np.random.default_rng(0)
     d, k = 7, 3
-    st = LowRankStructure(orthonormal(rng, d, k))
+    st = LowRankMap(orthonormal(rng, d, k))
     assert st.n_features == 1 + 2 * d + k * (k + 1) // 2
     Z = rng.standard_normal((11, d))
     beta = rng.standard_normal(st.n_features)
     np.testing.assert_allclose(st.features(Z) @ beta, st.to_quadratic(beta)(Z), rtol=1e-12)
-    np.testing.assert_array_equal(LowRankStructure(np.zeros((d, 0))).features(Z),
-                                  BlockStructure(d, 1).features(Z))  # fmt: skip
+    np.testing.assert_array_equal(LowRankMap(np.zeros((d, 0))).features(Z),
+                                  BlockMap(d, 1).features(Z))  # fmt: skip
 
 
 def test_ridge_recovers_a_diagonal_plus_rank_k_quadratic_with_the_basis_given():
     rng = np.random.default_rng(1)
     d, k = 8, 2
     true, U = planted(rng, d, k)
-    st = LowRankStructure(U)
+    st = LowRankMap(U)
     Z = rng.standard_normal((3 * st.n_features, d))
     beta = ridge_fit(st.features(Z), true(Z), 0.0)
     model = st.to_quadratic(beta)
@@ -88,7 +89,7 @@ def test_ls_lowrank_fits_a_planted_coupling_better_than_the_diagonal_model():
     pool = pool_of(X, true(X))
     Xt = rng.multivariate_normal(mean, cov, size=200)
     err = {}
-    for sur in (LSLowRank(STANDARDIZE, rank=k), LSDiagonal(STANDARDIZE)):
+    for sur in (LS(STANDARDIZE, LowRank(rank=k)), LS(STANDARDIZE, Diagonal())):
         err[sur.name] = np.sqrt(np.mean((sur.fit(pool, mean, cov)(Xt) - true(Xt)) ** 2))
     # pHd's sampling error leaves a residual (its directions ~5-8 degrees off at n = 3000)
     assert err["ls-lowrank"] < 0.25 * err["ls-diag"], err
@@ -101,11 +102,11 @@ def test_rank_zero_is_the_diagonal_surrogate():
     mean, cov = np.zeros(d), np.diag(rng.uniform(0.5, 2.0, d))
     X = rng.multivariate_normal(mean, cov, size=40)
     pool = pool_of(X, true(X) + rng.standard_normal(40))
-    a = LSLowRank(rank=0).fit(pool, mean, cov)
-    b = LSDiagonal().fit(pool, mean, cov)
+    a = LS(None, LowRank(rank=0)).fit(pool, mean, cov)
+    b = LS(None, Diagonal()).fit(pool, mean, cov)
     np.testing.assert_allclose(a.R, b.R, rtol=1e-10, atol=1e-12)
     np.testing.assert_allclose(a.r, b.r, rtol=1e-10, atol=1e-12)
-    rls, diag = RLSLowRank(rank=0), RLSBlock(block_size=1)
+    rls, diag = RLS(None, LowRank(rank=0)), RLS(None, Block(block_size=1))
     for step in range(3):  # the carry-over too
         m, c = mean + 0.2 * step, cov * (1 + 0.3 * step)
         a, b = rls.fit(pool, m, c), diag.fit(pool, m, c)
@@ -118,9 +119,7 @@ def test_rank_is_validated():
     assert rank_for(5, 3) == 3 and rank_for(0, 4) == 0
     for bad in (-1, 1.5, "2", True):
         with pytest.raises(ValueError, match="rank"):
-            LSLowRank(rank=bad)
-        with pytest.raises(ValueError, match="rank"):
-            RLSLowRank(rank=bad)
+            LowRank(rank=bad)
     with pytest.raises(ValueError, match="rank"):
         make_optimizer("more-rls-lowrank", dim=5, rank=-1)
     with pytest.raises(ValueError, match="rank"):
@@ -134,19 +133,19 @@ def _carried(seed, same_subspace):
     true, _ = planted(rng, d, k)
     mean, cov = rng.standard_normal(d), np.diag(rng.uniform(0.5, 2.0, d))
     X = rng.multivariate_normal(mean, cov, size=30)
-    sur = RLSLowRank(STANDARDIZE, drift=0.0, noise_var=0.5, rank=k)
+    sur = RLS(STANDARDIZE, LowRank(rank=k), drift=0.0, noise_var=0.5)
     sur.fit(pool_of(X, true(X)), mean, cov)
     st = sur.state
-    old = st.structure
+    old = st.map
     X_test = rng.standard_normal((10, d))
     before_model = st.norm.model_to_original(old.to_quadratic(st.m))
     before_model = st.wh.model_to_original(before_model)
     wh = block_whitening(mean + 1.0, np.diag(rng.uniform(0.3, 3.0, d)), 1)
     alpha = np.diag(st.wh.W @ wh.W_inv)
     U = np.linalg.qr(alpha[:, None] * old.U)[0] if same_subspace else orthonormal(rng, d, k)
-    new = LowRankStructure(U)
+    new = LowRankMap(U)
     norm = RewardNormalizer(5.0, 7.0)
-    st.carry_to(wh, norm, new, prior_var=1.0)
+    st.carry_to(wh, norm, new)
     after_model = wh.model_to_original(norm.model_to_original(new.to_quadratic(st.m)))
     return before_model, after_model, X_test, st, wh
 
@@ -171,14 +170,14 @@ def test_rls_carry_over_keeps_constant_linear_and_diagonal_on_a_new_subspace():
 def test_carry_map_adds_prior_variance_only_for_new_directions():
     rng = np.random.default_rng(7)
     d, k = 6, 2
-    old = LowRankStructure(orthonormal(rng, d, k))
+    old = LowRankMap(orthonormal(rng, d, k))
     alpha, b = rng.uniform(0.5, 2.0, d), rng.standard_normal(d)
-    same = LowRankStructure(np.linalg.qr(alpha[:, None] * old.U)[0])
+    same = LowRankMap(np.linalg.qr(alpha[:, None] * old.U)[0])
     _, nu = carry_map(old, same, alpha, b)
     np.testing.assert_allclose(nu, 0.0, atol=1e-12)
     # a basis orthogonal to the old subspace: every coefficient new
     Q = np.linalg.qr(np.hstack([alpha[:, None] * old.U, rng.standard_normal((d, k))]))[0]
-    _, nu = carry_map(old, LowRankStructure(Q[:, k:]), alpha, b)
+    _, nu = carry_map(old, LowRankMap(Q[:, k:]), alpha, b)
     np.testing.assert_allclose(nu, 1.0, atol=1e-12)
 
 
@@ -192,7 +191,7 @@ def test_rls_full_rank_recovers_a_full_quadratic_across_carry_overs():
     mean, cov = rng.standard_normal(d), np.diag(rng.uniform(0.5, 2.0, d))
     X = rng.multivariate_normal(mean, cov, size=80)
     pool = pool_of(X, true(X))
-    sur = RLSLowRank(STANDARDIZE, drift=0.0, noise_var=1e-12, rank=d)
+    sur = RLS(STANDARDIZE, LowRank(rank=d), drift=0.0, noise_var=1e-12)
     Xt = rng.standard_normal((10, d))
     for m, c in ((mean, cov), (mean + 0.3, 0.5 * cov), (mean - 0.2, 2.0 * cov)):
         model = sur.fit(pool, m, c)

@@ -1,0 +1,64 @@
+"""Least squares on the sample pool: ridge regression on any feature map (thesis 4.1.2, eq. 4.2).
+
+:meth:`LS.fit` is the fit template, written once: whiten the pool as the map needs it
+(:meth:`more.maps.FeatureMap.whitening`) and normalise the rewards
+(:class:`~more.preprocessing.Preprocessing`), let the map adapt to the samples (the
+low-rank map's basis), solve ``beta = argmin |H beta - y|^2 + ridge |beta_{1:}|^2``
+(:func:`more.estimators.ridge.ridge_fit`; the intercept is not penalised; with ``ridge = 0``
+the ordinary least-squares solution ``(X^T X)^-1 X^T y``, which the thesis prints as ``X y``)
+and map the model back to the original coordinates.  It waits until the pool holds the
+map's ``D`` samples (:meth:`more.maps.MapRule.min_samples`).  The registered forms, by the
+map rule (:mod:`more.maps`):
+
+* ``more-ls``: :class:`~more.maps.full.Full`, ``D = 1 + d + d(d+1)/2``;
+* ``more-ls-diag``, ``more-ls-block``: :class:`~more.maps.block.Diagonal`,
+  :class:`~more.maps.block.Block` (block-diagonal whitening);
+* ``more-ls-lowrank``: :class:`~more.maps.lowrank.LowRank`, ``diag(a) + U S U^T``, ``U`` the
+  principal Hessian directions of the pool, recomputed at every fit;
+* ``cas-more``: :class:`~more.maps.block.Growing`, CAS-MORE's incrementally completed
+  quadratic (Hüttenrauch and Neumann 2024): linear, then diagonal, then full as the pool
+  grows.  Departures from the authors' code, decided here: the samples are whitened by the
+  search distribution, not by the pool's own mean and covariance (the pool's covariance is
+  singular until it holds ``d + 1`` samples and mixes the distributions of several
+  iterations), and the ridge shrinks towards 0 rather than towards a prior curvature.
+
+(Locally weighted fits, ``locality``, were measured and removed:
+``docs/lab/removed-options.md``.)
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from more._validate import non_negative
+from more.estimators.ridge import ridge_fit
+from more.features import Quadratic
+from more.maps import MapRule
+from more.maps.full import Full
+from more.pool import SamplePool
+from more.preprocessing import Preprocessing
+from more.surrogate import Surrogate
+
+
+class LS(Surrogate):
+    """Ridge regression on the pool on the features of ``maps`` (default the full quadratic;
+    module doc)."""
+
+    def __init__(
+        self, preprocessing: Preprocessing | None = None, maps: MapRule | None = None, *,
+        ridge: float = 1e-6,
+    ) -> None:  # fmt: skip
+        super().__init__(preprocessing)
+        self.maps = Full() if maps is None else maps
+        self.name = "-".join(filter(None, ("ls", self.maps.name)))
+        self.ridge = non_negative(ridge, "ridge")
+
+    def min_samples(self, dim: int) -> int:
+        return self.maps.min_samples(dim)
+
+    def fit(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray) -> Quadratic:
+        fmap = self.maps.at(pool.dim, len(pool))
+        Z, y, wh, norm = self.preprocessing.apply(pool, mean, cov, fmap.whitening)
+        fmap = fmap.adapt(Z, y, wh, cov)
+        beta = ridge_fit(fmap.features(Z), y, self.ridge)
+        return self.preprocessing.to_original(fmap.to_quadratic(beta), wh, norm)
