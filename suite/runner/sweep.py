@@ -277,6 +277,11 @@ def _execute(todo, store: ResultsStore, engine: Any, bars, report, on_run_stored
                 continue
             for token, records in batches:
                 run = flying.get(token)
+                if run is not None and records is None:  # rerun from scratch (a lost worker)
+                    store.start_run(run[0].key, stamp)  # its streamed iterations deleted
+                    run[1], run[2] = 0, time.monotonic()
+                    bars.advance(token, 0)
+                    continue
                 if run is None or not records:
                     continue  # a late batch of a run already stored whole
                 store.add_iterations(token, records)
