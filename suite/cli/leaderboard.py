@@ -27,5 +27,5 @@ def run(args: argparse.Namespace) -> int:
         except ValueError:
             instance = args.instance
         instance = check_instance(instance, "--instance")
-    print(leaderboard_of(args.dir, args.format, instance), end="")
+    print(leaderboard_of(args.dir, args.format, instance, where="--instance"), end="")
     return 0

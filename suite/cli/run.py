@@ -20,9 +20,12 @@ error is in the results file).
 from __future__ import annotations
 
 import argparse
+import errno
+import os
 import shlex
 import signal
 import sys
+import tempfile
 from pathlib import Path
 
 from suite.errors import ReachError
@@ -104,12 +107,18 @@ def _budget(text: str | None) -> int | None:
 
 
 def _check_out_dir(out: Path) -> None:
-    """Refuse an output folder that cannot be created or written, before any work."""
+    """Refuse an output folder that cannot be created or written, before any work, without
+    creating it (a refused sweep leaves no folder): a file is written and removed in the
+    folder, or in its nearest existing parent, where the folder would be made."""
+    existing = out.absolute()
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
     try:
-        out.mkdir(parents=True, exist_ok=True)
-        probe = out / ".reach-write-test"
-        probe.write_bytes(b"")
-        probe.unlink()
+        if not existing.is_dir():
+            raise NotADirectoryError(errno.ENOTDIR, os.strerror(errno.ENOTDIR))
+        fd, probe = tempfile.mkstemp(prefix=".reach-write-test-", dir=existing)
+        os.close(fd)
+        os.unlink(probe)
     except OSError as exc:
         raise ReachError(f"--out {out}: cannot write there ({exc.strerror or exc})") from exc
 
@@ -187,7 +196,8 @@ def run(args: argparse.Namespace) -> int:
             report = run_sweep(specs, out, engine=args.engine, workers=args.workers or None,
                                address=args.address, manifest=manifest,
                                on_run_stored=lambda store: write_leaderboard(store, out),
-                               origin=config.origin, warnings=args.warnings)
+                               origin=config.origin, task_origin=config.task_origin,
+                               warnings=args.warnings)
             print(f"{report.planned} runs: {report.skipped} already finished, "
                   f"{report.finished} finished now, {len(report.failed)} failed; results in "
                   f"{out / 'results.sqlite'}", file=sys.stderr)

@@ -52,15 +52,25 @@ def objective(name: str, seed: int | None = None, instance: int = 1, **options):
         options: task options (``nthread``, ``learn_goal``, ``start``); test functions take none.
     """
     seed = seed_value(seed)
+    check_name(name)
     if name in tasks.TASKS:
         return ReachingObjective(name, seed=seed, instance=instance, **options)
+    if options:
+        raise ReachError(
+            f"options: test function {name!r} takes no options, got {sorted(options)}"
+        )
+    return testfunctions.make_test_function(name, seed=seed, instance=instance)
+
+
+def check_name(name: str) -> None:
+    """Refuse a name that :func:`objective` does not know, as it would, without building
+    anything (the driver of a sweep checks its tasks this way, before any worker starts)."""
+    if isinstance(name, str) and name in tasks.TASKS:
+        return
     base = name.split("-")[0] if isinstance(name, str) else ""
     if base in testfunctions.FUNCTIONS:
-        if options:
-            raise ReachError(
-                f"options: test function {name!r} takes no options, got {sorted(options)}"
-            )
-        return testfunctions.make_test_function(name, seed=seed, instance=instance)
+        testfunctions.parse_name(name)
+        return
     candidates = list(tasks.TASKS) + [
         name.replace(base, fn, 1) if base else fn for fn in testfunctions.FUNCTIONS
     ]
@@ -70,4 +80,4 @@ def objective(name: str, seed: int | None = None, instance: int = 1, **options):
 
 
 __all__ = ["Episode", "Evaluation", "ReachingObjective", "TargetLadder", "UNSTABLE_RETURN",
-           "ladder", "objective", "objective_names"]
+           "check_name", "ladder", "objective", "objective_names"]

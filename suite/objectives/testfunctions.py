@@ -166,6 +166,14 @@ def describe() -> dict[str, str]:
 def make_test_function(name: str, seed: int | None = None, instance: int = 1) -> TestFunction:
     """``make_test_function("rosenbrock-15")``; ``seed`` drives the noise of ``-noisy`` ones,
     ``instance`` the optimum's shift (module doc)."""
+    m = parse_name(name)
+    return TestFunction(m["fn"], int(m["dim"]), noisy=bool(m["noisy"]), seed=seed,
+                        instance=instance)
+
+
+def parse_name(name: str) -> re.Match:
+    """The parts (``fn``, ``dim``, ``noisy``) of a test function's name; a ValueError naming
+    what is wrong with it otherwise (the dimension's range is checked when it is built)."""
     m = _NAME.match(name) if isinstance(name, str) else None
     if m is None or m["fn"] not in FUNCTIONS:
         fn = m["fn"] if m else str(name)
@@ -178,5 +186,4 @@ def make_test_function(name: str, seed: int | None = None, instance: int = 1) ->
             f"test function: expected a name like 'rosenbrock-15' or 'sphere-10-noisy', "
             f"got {name!r}{hint} (known: {', '.join(known)})"
         )
-    return TestFunction(m["fn"], int(m["dim"]), noisy=bool(m["noisy"]), seed=seed,
-                        instance=instance)
+    return m

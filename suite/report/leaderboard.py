@@ -41,7 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
-from suite.errors import unknown_name
+from suite.errors import ReachError, unknown_name
 from suite.objectives import ladder
 from suite.objectives.targets import TargetLadder
 from suite.report.performance import (
@@ -440,9 +440,17 @@ def write_leaderboard(store: ResultsStore, out_dir: str | Path) -> Path:
     return path
 
 
-def leaderboard_of(out_dir: str | Path, fmt: str = "md", instance: int | None = None) -> str:
-    """The leaderboard text of results folder ``out_dir`` (of one ``instance`` if given)."""
+def leaderboard_of(out_dir: str | Path, fmt: str = "md", instance: int | None = None,
+                   where: str = "instance") -> str:
+    """The leaderboard text of results folder ``out_dir`` (of one ``instance`` if given; an
+    instance the folder holds no run of is refused, naming ``where`` and those it holds)."""
     if fmt not in FORMATS:
         raise unknown_name("format", str(fmt), FORMATS)
     with open_results(out_dir) as store:
+        if instance is not None:
+            held = sorted({row.key.instance for row in store.runs()})
+            if int(instance) not in held:
+                holds = f"instances {compact_range(held)}" if held else "no runs yet"
+                raise ReachError(f"{where} {instance}: {out_dir} has no runs of instance "
+                                 f"{instance} (it holds {holds})")
         return format_leaderboard(compute_leaderboard(store, instance), fmt)

@@ -67,6 +67,7 @@ class Group:
     budget: int | None
     objective_options: dict[str, Any] = field(default_factory=dict)
     instances: list[int] = field(default_factory=lambda: [1])
+    where: str = ""  # where the tasks were given: "FILE: key 'sweep[0].tasks'", "--tasks"
 
 
 @dataclass
@@ -89,6 +90,14 @@ class SweepConfig:
             for choice in group.optimizers:
                 if choice.name == spec.optimizer and canonical_options(choice.options) == options:
                     return f"{choice.where}: " if choice.where else ""
+        return ""
+
+    def task_origin(self, task: str) -> str:
+        """``"--tasks: "`` or ``"FILE: key 'sweep[1].tasks': "``: where ``task`` was given, as
+        the prefix of an error about it (an unknown name)."""
+        for group in self.groups:
+            if task in group.tasks and group.where:
+                return f"{group.where}: "
         return ""
 
     def runs(self) -> list[RunSpec]:
@@ -286,6 +295,7 @@ def parse_config(data: dict[str, Any], name: str, source: str) -> SweepConfig:
                                if "objective" in table else dict(objective)),
             instances=(parse_instances(table["instances"], f"{source}: key '{prefix}instances'")
                        if "instances" in table else instances),
+            where=f"{source}: key '{prefix}tasks'",
         ))
     return config
 
@@ -333,7 +343,7 @@ def apply_overrides(
                              groups[0].seeds if groups else [0], config.default_budget,
                              instances=list(groups[0].instances) if groups else [1])
             new.append(Group([task], home.optimizers, home.seeds, home.budget,
-                             dict(home.objective_options), list(home.instances)))
+                             dict(home.objective_options), list(home.instances), "--tasks"))
         groups = new
     out = []
     for g in groups:
@@ -345,6 +355,7 @@ def apply_overrides(
             budget=budget if budget is not None else g.budget,
             objective_options=dict(g.objective_options),
             instances=instances if instances is not None else g.instances,
+            where=g.where,
         ))
     return SweepConfig(config.name, config.source, config.description, out,
                        budget if budget is not None else config.default_budget)

@@ -31,6 +31,7 @@ from typing import Any, TextIO
 
 from more.registry import optimizer_cost
 from suite.errors import ReachError
+from suite.objectives import check_name
 from suite.objectives.targets import is_reaching_task
 from suite.runner.config import MAX_SEED, parse_budget
 from suite.runner.engines import Engine, LocalEngine, WorkerLost, WorkerTimeout, make_engine
@@ -40,7 +41,7 @@ from suite.runner.manifest import Manifest, check_compatible, versions
 from suite.runner.progress import Progress
 from suite.runner.records import RunKey
 from suite.runner.spec import RunSpec
-from suite.runner.store import ResultsStore, open_results
+from suite.runner.store import ResultsStore, open_results, results_path
 
 POLL_SECONDS = 0.2
 PROBE_SECONDS = 300.0  # deadline of one budget check (build the optimisers of a task, ask)
@@ -99,7 +100,8 @@ def _probe(engine: Engine, group: list[RunSpec], timeout: float,
 
 def check_runs(specs: list[RunSpec], engine: Engine | None = None, *,
                probe_timeout: float = PROBE_SECONDS,
-               origin: Callable[[RunSpec], str] | None = None) -> None:
+               origin: Callable[[RunSpec], str] | None = None,
+               task_origin: Callable[[str], str] | None = None) -> None:
     """Refuse a sweep with bad names, options, seeds, or a budget below one iteration.
 
     Args:
@@ -108,12 +110,19 @@ def check_runs(specs: list[RunSpec], engine: Engine | None = None, *,
         probe_timeout: seconds one task's optimisers may take to give their first batch.
         origin: where a spec came from, as a prefix of its errors (``FILE: key 'optimizers[1]':
             ``); default none.
+        task_origin: where a task was given, as the prefix of an error about its name
+            (``--tasks: ``); default none.
     """
     if not specs:
         raise ReachError("the sweep has no runs (check --tasks, --optimizers and --seeds)")
     origin = origin or (lambda spec: "")
     for spec in specs:
         _check_spec_values(spec)
+    for task in dict.fromkeys(spec.task for spec in specs):  # names first, in the driver
+        try:
+            check_name(task)
+        except ValueError as exc:
+            raise ReachError(f"{(task_origin or (lambda t: ''))(task)}{exc}") from None
     groups: dict[tuple, dict[tuple, RunSpec]] = {}  # objective -> optimiser -> a spec
     for spec in specs:
         okey = (spec.task, spec.key.objective_options)
@@ -178,6 +187,7 @@ def run_sweep(
     on_run_stored: Callable[[ResultsStore], None] | None = None,
     origin: Callable[[RunSpec], str] | None = None,
     warnings: str = "log",
+    task_origin: Callable[[str], str] | None = None,
 ) -> SweepReport:
     """Execute ``specs`` into ``out_dir/results.sqlite``, skipping finished runs.
 
@@ -192,6 +202,7 @@ def run_sweep(
             folder's stored manifest must match it.
         on_run_stored: called with the store after each run is stored.
         origin: where each spec came from, for error messages (see :func:`check_runs`).
+        task_origin: where each task was given, for error messages (see :func:`check_runs`).
         warnings: ``log`` (counted on the progress line, text in ``DIR/warnings.log``) or
             ``show`` (also printed).
     """
@@ -207,15 +218,16 @@ def run_sweep(
         _check_spec_values(spec)
     out_dir = Path(out_dir)
     manifest = manifest or Manifest.of("unnamed", "", specs)
-    lock = lock_folder(out_dir)  # one writer per folder, held for the whole sweep
+    runner = make_engine(engine, workers, address)
+    store = lock = None
     try:
-        runner = make_engine(engine, workers, address)
-    except BaseException:
-        lock.release()
-        raise
-    store = None
-    try:
-        check_runs(specs, runner, origin=origin)  # in the engine's workers
+        # a refused sweep leaves nothing behind: the runs are checked (in the engine's
+        # workers) and a results file already there is read before the folder is made
+        # and locked
+        check_runs(specs, runner, origin=origin, task_origin=task_origin)
+        if results_path(out_dir).exists():
+            open_results(out_dir).close()
+        lock = lock_folder(out_dir)  # one writer per folder, held for the whole sweep
         store = open_results(out_dir, create=True)
         check_compatible(store.manifest(), manifest, str(out_dir))
         if not store.manifest():
@@ -236,7 +248,8 @@ def run_sweep(
         finally:
             if store is not None:
                 store.close()
-            lock.release()
+            if lock is not None:
+                lock.release()
     return report
 
 
