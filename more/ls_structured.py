@@ -34,7 +34,6 @@ from more.lowrank import DEFAULT_RANK, LowRankStructure, phd_directions, rank_fo
 from more.pool import SamplePool
 from more.preprocessing import Preprocessing
 from more.structured import (
-    DEFAULT_BLOCK,
     BlockStructure,
     RidgePath,
     block_size_for,
@@ -82,14 +81,15 @@ class LSDiagonal(_LSStructured):
 
 class LSBlock(_LSStructured):
     """Ridge regression on the block quadratic by joint: blocks of ``block_size``
-    consecutive weights (a divisor of ``d``; ``min(block_size, d)``), whitened by the
-    covariance's block-diagonal part (:mod:`more.structured`)."""
+    consecutive weights (a divisor of ``d``; ``min(block_size, d)``; default
+    :func:`~more.structured.default_block`), whitened by the covariance's block-diagonal
+    part (:mod:`more.structured`)."""
 
     name = "ls-block"
 
     def __init__(
         self, preprocessing: Preprocessing | None = None, *, ridge: float = 1e-6,
-        block_size: int = DEFAULT_BLOCK,
+        block_size: int | None = None,
     ) -> None:  # fmt: skip
         super().__init__(preprocessing, ridge=ridge)
         self.block_size = block_size
@@ -167,7 +167,7 @@ class LSAuto(Surrogate):
         *,
         models: str = ",".join(LADDER),
         ridges: float | list[float] = DEFAULT_RIDGES,
-        block_size: int = DEFAULT_BLOCK,
+        block_size: int | None = None,
     ) -> None:
         super().__init__(preprocessing)
         self.models = ladder_models(models)

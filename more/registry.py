@@ -71,7 +71,7 @@ from more.rls_structured import RLSBlock, RLSDiagonal, RLSLowRank
 from more.sampling import default_samples
 from more.schedules import PathSchedule
 from more.split import SplitUpdate
-from more.structured import DEFAULT_BLOCK, BlockStructure
+from more.structured import BlockStructure, default_block
 
 
 class Optimizer(Protocol):
@@ -373,8 +373,7 @@ def _lowrank_pool(d: int) -> dict[str, Any]:
 
 
 def _default_block(d: int) -> int:
-    b = min(DEFAULT_BLOCK, d)
-    return b if d % b == 0 else d
+    return default_block(d)
 
 
 def _cas_more(d: int) -> dict[str, Any]:

@@ -90,7 +90,7 @@ from more.ls_structured import ladder_models
 from more.pool import SamplePool
 from more.preprocessing import Preprocessing
 from more.rls_structured import StructuredKalmanState
-from more.structured import DEFAULT_BLOCK, BlockStructure, ladder_structures, structured_apply
+from more.structured import BlockStructure, ladder_structures, structured_apply
 from more.surrogate import Surrogate
 
 DEFAULT_MODELS = "diagonal,block,full"
@@ -159,7 +159,8 @@ class RLSAuto(Surrogate):
     ``drift``, ``noise_var``, ``prior_var``: as :class:`more.rls.RLS`, for every level;
     ``models``: the ladder, comma-separated names of :data:`more.ls_structured.LADDER`
     (default :data:`DEFAULT_MODELS`);
-    ``block_size``: the block level's block (a divisor of ``d``; ``min(block_size, d)``);
+    ``block_size``: the block level's block (a divisor of ``d``; ``min(block_size, d)``;
+    default :func:`~more.structured.default_block`);
     ``forgetting``: the scores' factor per batch, in (0, 1]; ``max_full_features``: the full
     level is left out where it has more coefficients (unless it is the only level).
     """
@@ -174,7 +175,7 @@ class RLSAuto(Surrogate):
         noise_var: float = 1.0,
         prior_var: float = 1.0,
         models: str = DEFAULT_MODELS,
-        block_size: int = DEFAULT_BLOCK,
+        block_size: int | None = None,
         forgetting: float = DEFAULT_FORGETTING,
         max_full_features: int = DEFAULT_MAX_FULL_FEATURES,
     ) -> None:

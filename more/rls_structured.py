@@ -34,7 +34,7 @@ from more.lowrank import RECURSIVE_RANK, LowRankStructure, carry_map, phd_direct
 from more.pool import SamplePool
 from more.preprocessing import Preprocessing, RewardNormalizer, Whitening
 from more.rls import RLS
-from more.structured import DEFAULT_BLOCK, BlockStructure, block_size_for, structured_apply
+from more.structured import BlockStructure, block_size_for, structured_apply
 
 
 class StructuredKalmanState(KalmanState):
@@ -113,7 +113,8 @@ class RLSDiagonal(_RLSStructured):
 
 class RLSBlock(_RLSStructured):
     """RLS on the block quadratic by joint: blocks of ``block_size`` consecutive weights
-    (a divisor of ``d``; ``min(block_size, d)``)."""
+    (a divisor of ``d``; ``min(block_size, d)``; default
+    :func:`~more.structured.default_block`)."""
 
     name = "rls-block"
 
@@ -124,7 +125,7 @@ class RLSBlock(_RLSStructured):
         drift: float = 1e-4,
         noise_var: float = 1.0,
         prior_var: float = 1.0,
-        block_size: int = DEFAULT_BLOCK,
+        block_size: int | None = None,
     ) -> None:
         super().__init__(preprocessing, drift=drift, noise_var=noise_var, prior_var=prior_var)
         self.block_size = block_size

@@ -53,11 +53,24 @@ from more.pool import SamplePool
 from more.preprocessing import Preprocessing, RewardNormalizer, Whitening
 
 DEFAULT_BLOCK = 5
-"""The default block size: the basis functions per joint of the 5 x 5 DMP (d = 25)."""
+"""The preferred block size: the basis functions per joint of the 5 x 5 DMP (d = 25)."""
 
 
-def block_size_for(block_size: int, dim: int) -> int:
-    """``min(block_size, d)``, refused unless it divides ``d`` (a ValueError naming both)."""
+def default_block(dim: int) -> int:
+    """The block size when none is given: the largest divisor of ``d`` not above
+    :data:`DEFAULT_BLOCK`. That is 5 wherever 5 divides ``d`` (a DMP of 5 basis functions
+    per joint, ``d = joints x 5``), ``d`` itself below 5 (the full quadratic, as
+    ``min(5, d)``), and otherwise a block that fits the objective: 4 at ``d = 8``, 1 (the
+    diagonal model) at a prime ``d`` such as 7; a test function has no joints."""
+    d = integer(dim, "dim")
+    return max(b for b in range(1, min(DEFAULT_BLOCK, d) + 1) if d % b == 0)
+
+
+def block_size_for(block_size: int | None, dim: int) -> int:
+    """``min(block_size, d)``, refused unless it divides ``d`` (a ValueError naming both);
+    None: :func:`default_block`."""
+    if block_size is None:
+        return default_block(dim)
     b = integer(block_size, "block_size")
     b = min(b, dim)
     if dim % b:
@@ -147,7 +160,7 @@ class BlockStructure:
 
 
 def ladder_structures(
-    models: tuple[str, ...], dim: int, block_size: int,
+    models: tuple[str, ...], dim: int, block_size: int | None,
     keep: Callable[[BlockStructure, list[BlockStructure]], bool],
 ) -> list[BlockStructure]:
     """The feature maps of a ladder of ``models`` (names of ``"linear"``, ``"diagonal"``,

@@ -110,3 +110,79 @@ def test_a_worker_death_fails_only_its_run_and_the_runs_beside_it_finish(tmp_pat
     assert again.returncode == 1, again.stderr
     assert re.search(r"runs: 2 already finished", again.stderr), again.stderr
     assert _numbers_of(out, "cmaes") == _numbers_of(clean, "cmaes")
+
+
+# -- every registered optimiser runs with its defaults on every objective of the suite ---
+def _objective_dims() -> list[int]:
+    """The dimensions of the suite's objectives: every task size (``links x basis`` DMP
+    weights, one goal offset more per joint with ``learn_goal``) and the test functions at
+    d = 2, 7, 8, 15 (a d that 5 does not divide, a prime)."""
+    from suite.tasks import TASKS
+
+    tasks = {s.links * s.basis for s in TASKS.values()}
+    tasks |= {s.links * (s.basis + 1) for s in TASKS.values()}
+    return sorted(tasks | {2, 7, 8, 15})
+
+
+def test_objective_dims_are_those_the_objectives_report():
+    import suite
+
+    assert suite.objective("viapoint").dim == 25
+    assert suite.objective("hole-10x5", learn_goal=True).dim == 60
+    assert {2, 7, 8, 15, 25, 30, 50, 200, 220} <= set(_objective_dims())
+
+
+@pytest.mark.parametrize("name", sorted(__import__("more").OPTIMIZERS))
+def test_every_optimizer_runs_with_its_defaults_on_every_objective_dim(name):
+    """Before issue 30 more-ls-block, -ls-auto, -rls-block and -rls-auto refused d = 7, 8
+    (their block of 5). The task sizes above 30 (50 ... 220) are all multiples of 5, as 25
+    is, so their defaults follow the same rule (asserted); a full quadratic there takes
+    seconds per tell, so they are not run here."""
+    import numpy as np
+
+    from more import make_optimizer
+    from more.registry import is_available
+
+    if not is_available(name):
+        pytest.skip(f"{name}: optional dependency missing")
+    assert all(d % 5 == 0 for d in _objective_dims() if d > 30)
+    dims = [d for d in _objective_dims() if d <= 30]
+    assert dims == [2, 7, 8, 15, 25, 30]
+    for d in dims:
+        opt = make_optimizer(name, dim=d, seed=0, budget=10_000)
+        try:
+            X = opt.ask()
+            assert X.shape[1] == d and np.all(np.isfinite(X)), (name, d)
+            opt.tell(X, -np.sum((X - 1.0) ** 2, axis=1))
+            assert opt.ask().shape[1] == d
+        finally:
+            if hasattr(opt, "close"):
+                opt.close()
+
+
+def test_the_default_block_is_5_wherever_5_divides_d_and_a_divisor_elsewhere():
+    from more.structured import default_block
+
+    assert [default_block(d) for d in (1, 2, 3, 4, 6, 7, 8, 9, 12, 14)] == \
+        [1, 2, 3, 4, 3, 1, 4, 3, 4, 2]  # the largest divisor of d not above 5
+    assert all(default_block(d) == 5 for d in range(5, 500, 5))
+
+
+@pytest.mark.parametrize("name", ["more-ls-block", "more-ls-auto", "more-rls-block",
+                                  "more-rls-auto"])
+def test_the_default_block_gives_the_numbers_of_block_size_5_at_d_25(name):
+    """Bit for bit: the boards of d = 25 (and every d that 5 divides) keep their numbers."""
+    import numpy as np
+
+    from more import make_optimizer
+
+    def trajectory(**options):
+        opt = make_optimizer(name, dim=25, seed=3, **options)
+        out = []
+        for _ in range(3):
+            X = opt.ask()
+            out.append(X)
+            opt.tell(X, -np.sum((X - 0.5) ** 2, axis=1))
+        return np.concatenate(out)
+
+    assert np.array_equal(trajectory(), trajectory(block_size=5))
