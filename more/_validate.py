@@ -66,14 +66,22 @@ def is_number(value: Any) -> bool:
     )
 
 
+MAX_SEED = 2**32 - 1
+"""The largest seed: one 32-bit word, as the suite's seeds (``suite.errors.MAX_SEED``, the
+range of numpy's legacy ``RandomState`` behind the tasks' noise) and the CLI's ``--seeds``,
+so that the API and the command line accept the same seeds."""
+
+
 def seed_generator(seed: Any, name: str = "seed") -> np.random.Generator:
-    """The optimiser's one generator from ``seed``: None (fresh entropy), an integer >= 0,
-    or a ``numpy.random.Generator`` (returned as it is: a restarted search draws on)."""
+    """The optimiser's one generator from ``seed``: None (fresh entropy), an integer in
+    ``[0, MAX_SEED]``, or a ``numpy.random.Generator`` (returned as it is: a restarted
+    search draws on)."""
     if isinstance(seed, np.random.Generator):
         return seed
     integral = isinstance(seed, (int, np.integer)) and not isinstance(seed, (bool, np.bool_))
-    if seed is not None and (not integral or seed < 0):
-        raise ValueError(f"{name}: expected None or an integer >= 0, got {seed!r}")
+    if seed is not None and (not integral or not 0 <= seed <= MAX_SEED):
+        raise ValueError(f"{name}: expected None or an integer in [0, {MAX_SEED}], got "
+                         f"{seed!r}")
     return np.random.default_rng(None if seed is None else int(seed))
 
 

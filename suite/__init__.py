@@ -16,8 +16,9 @@ __version__ = "0.1.0"
 def load(name: str, seed: int | None = None, instance: int = 1):
     """The dm_control environment of reaching task ``name`` (see :mod:`suite.tasks`)."""
     from suite import tasks
+    from suite.errors import seed_value
 
-    return tasks.load(name, seed=seed, instance=instance)
+    return tasks.load(name, seed=seed_value(seed), instance=instance)
 
 
 def objective(name: str, seed: int | None = None, instance: int = 1, **options):

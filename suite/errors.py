@@ -149,7 +149,10 @@ class OneLineArgumentParser(argparse.ArgumentParser):
         raise ReachError(f"{self.prog}: {message}")
 
 
-MAX_SEED = 2**32 - 1  # numpy's SeedSequence entropy word (as the runner's seeds)
+MAX_SEED = 2**32 - 1
+"""The one range of seeds, ``[0, MAX_SEED]``: the API's (objectives, ``suite.load``,
+``make_optimizer``: ``more._validate.MAX_SEED``) and the CLI's ``--seeds``; a 32-bit word,
+numpy's legacy ``RandomState`` range (the tasks' noise)."""
 
 
 def seed_value(seed, name: str = "seed") -> int | None:

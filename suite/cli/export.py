@@ -60,10 +60,15 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _remove(path: Path) -> None:
+    """Remove the temporary ``path`` if it is there (best effort: where it could not be
+    made, as under a file, unlinking fails too, and the error of making it is the one)."""
     if path.is_dir() and not path.is_symlink():
         shutil.rmtree(path, ignore_errors=True)
-    else:
+        return
+    try:
         path.unlink(missing_ok=True)
+    except OSError:
+        pass
 
 
 def _into_place(temp: Path, target: Path) -> None:

@@ -33,7 +33,7 @@ from typing import Any
 
 from more import OPTIMIZERS
 from more.registry import is_available
-from suite.errors import ReachError
+from suite.errors import MAX_SEED, ReachError
 from suite.runner.records import canonical_options
 from suite.runner.spec import RunSpec
 from suite.tasks.instances import MAX_INSTANCE
@@ -42,7 +42,6 @@ TOP_KEYS = ("description", "seeds", "instances", "optimizers", "budget", "object
             "sweep")
 GROUP_KEYS = ("tasks", "budget", "seeds", "instances", "optimizers", "objective")
 OBJECTIVE_KEYS = ("learn_goal", "start")
-MAX_SEED = 2**32 - 1  # numpy's SeedSequence entropy word; larger seeds are not more random
 MAX_SEEDS = 100_000  # seeds in one sweep
 MAX_BUDGET = 10**9  # episodes per run (about four days of one core on a reaching task)
 OPTIMIZER_KEYS = ("name", "options")

@@ -15,6 +15,7 @@ import sqlite3
 import subprocess
 import sys
 import textwrap
+import time
 from pathlib import Path
 
 import pytest
@@ -186,3 +187,29 @@ def test_the_default_block_gives_the_numbers_of_block_size_5_at_d_25(name):
         return np.concatenate(out)
 
     assert np.array_equal(trajectory(), trajectory(block_size=5))
+
+
+# -- killed renders leave no partial file for good ---------------------------------------
+def test_a_render_removes_the_partial_files_of_killed_renders_only(tmp_path):
+    from renders.output import STALE_SECONDS, prepare_out_dir, writing
+
+    gone = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                          capture_output=True, text=True, check=True)
+    dead = int(gone.stdout)  # a pid that has exited (reused only after a full wrap-around)
+    with writing(tmp_path / "viapoint_cmaes.mp4") as mine:  # the name a render makes
+        mine.write_bytes(b"video")
+    (tmp_path / "viapoint_cmaes.mp4").unlink()
+    stale = tmp_path / f".viapoint_cmaes.{dead}-0123abcd.partial.mp4"
+    fresh = tmp_path / f".viapoint_more-rls.{dead}-4567abcd.partial.mp4"  # just written
+    alive = tmp_path / f".hole_cmaes.{os.getppid()}-89abcdef.partial.png"  # writer running
+    legacy = tmp_path / ".hole_bobyqa.0123abcd.partial.mp4"  # before issue 30: no pid
+    other = tmp_path / ".notes.partial.txt"  # not a render's temporary name
+    for path in (stale, fresh, alive, legacy, other):
+        path.write_bytes(b"x")
+    old = time.time() - max(STALE_SECONDS, 3600) - 10
+    for path in (stale, alive, legacy, other):
+        os.utime(path, (old, old))
+    assert mine.name.startswith(f".viapoint_cmaes.{os.getpid()}-")  # the pid is in the name
+    prepare_out_dir(tmp_path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
+        p.name for p in (fresh, alive, other))

@@ -50,6 +50,17 @@ _H2_PREFACE = b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n" + b"\x00\x00\x00\x04\x00\x00\x
 _H2_SETTINGS = 0x4  # frame type; a server's first frame must be SETTINGS (RFC 9113, 3.4)
 
 
+SHOWN_REPLY_CHARS = 60  # of another server's reply, quoted in the refusal
+
+
+def _first_line(reply: bytes) -> str:
+    """The start of a reply's first line, printable (an HTML page's first line, not the
+    page with its newlines escaped)."""
+    line = reply.replace(b"\r", b"\n").split(b"\n", 1)[0].strip()
+    text = "".join(c if c.isprintable() else "?" for c in line.decode("ascii", "replace"))
+    return text if len(text) <= SHOWN_REPLY_CHARS else text[:SHOWN_REPLY_CHARS] + "..."
+
+
 def _speaks_grpc(sock: socket.socket, deadline: float) -> str | None:
     """None if the server behind ``sock`` answers the HTTP/2 preface as gRPC servers do,
     else what it did instead."""
@@ -73,8 +84,7 @@ def _speaks_grpc(sock: socket.socket, deadline: float) -> str | None:
             head += sock.recv(200)
         except OSError:
             pass
-        shown = head.split(b"\r\n")[0][:80].decode("ascii", "replace")
-        return f"it answered {shown!r}, not HTTP/2 (gRPC)"
+        return f"it answered {_first_line(head)!r}, not HTTP/2 (gRPC)"
     return None
 
 
