@@ -29,7 +29,7 @@ import tempfile
 from pathlib import Path
 
 from suite.errors import ReachError
-from suite.report.leaderboard import write_leaderboard
+from suite.report.leaderboard import compact_range, write_leaderboard
 from suite.report.page import write_report_page
 from suite.report.plots import write_plots
 from suite.runner.config import (
@@ -123,6 +123,19 @@ def _check_out_dir(out: Path) -> None:
         raise ReachError(f"--out {out}: cannot write there ({exc.strerror or exc})") from exc
 
 
+def describe_runs(specs: list) -> str:
+    """What a sweep runs, in one line: its tasks, optimisers, seeds, instances, budgets."""
+    def listed(values) -> str:
+        return ", ".join(dict.fromkeys(values))
+
+    budgets = sorted({s.budget for s in specs})
+    return (f"tasks {listed(s.task for s in specs)}; optimisers "
+            f"{listed(s.optimizer for s in specs)}; seeds "
+            f"{compact_range(sorted({s.seed for s in specs}))}; instances "
+            f"{compact_range(sorted({s.instance for s in specs}))}; budget "
+            f"{', '.join(f'{b:,}' for b in budgets)} episodes")
+
+
 def render(out_dir: Path, videos: str) -> None:
     """Render the best runs of ``out_dir``; a failure (e.g. no GL) is one line, not fatal."""
     try:
@@ -189,7 +202,9 @@ def run(args: argparse.Namespace) -> int:
                                              args.instances,
                                              args.budget))
     name = f"{config.name}, overridden on the command line" if overridden else config.name
-    manifest = Manifest.of(name, config.description, specs, command=command)
+    # the preset's description says what the preset runs; an overridden sweep, what it ran
+    description = describe_runs(specs) if overridden else config.description
+    manifest = Manifest.of(name, description, specs, command=command)
     try:
         # SIGTERM is handled like Ctrl-C, during the sweep and while the outputs are written
         with interrupt_on_sigterm():

@@ -213,3 +213,136 @@ def test_a_render_removes_the_partial_files_of_killed_renders_only(tmp_path):
     prepare_out_dir(tmp_path)
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(
         p.name for p in (fresh, alive, other))
+
+
+# -- a refused sweep leaves nothing behind; messages name the flag at fault --------------
+def _main(capsys, *args: str) -> tuple[int, list[str]]:
+    import suite.cli
+
+    code = suite.cli.main(list(args))
+    return code, error_lines(capsys.readouterr().err)
+
+
+@pytest.mark.parametrize("args, flag", [
+    (["--tasks", "viapont", "--optimizers", "cmaes"], "--tasks"),
+    (["--tasks", "viapont"], "--tasks"),  # the preset's optimisers: was 'optimizers[0]'
+    (["--tasks", "viapoint-7x5"], "--tasks"),
+    (["--tasks", "viapoint-20x11", "--optimizers", "cmaes"], "--tasks"),
+    (["--tasks", "hole-0x5"], "--tasks"),
+    (["--tasks", "sphere-2", "--optimizers", "cmaez"], "--optimizers"),
+])
+def test_a_refused_sweep_leaves_no_folder_and_names_its_flag(tmp_path, capsys, args, flag):
+    out = tmp_path / "typo" / "inner"
+    code, err = _main(capsys, "run", *args, "--budget", "50", "--no-render", "--out", str(out))
+    assert code == 2 and len(err) == 1, err
+    assert err[0].startswith(f"reach: error: {flag}: unknown "), err
+    assert not (tmp_path / "typo").exists()  # no folder, no parents, no .lock
+
+
+def test_a_task_unknown_in_a_config_file_names_the_file_and_key(tmp_path, capsys):
+    config = tmp_path / "typo.toml"
+    config.write_text('budget = 50\n[[sweep]]\ntasks = ["viapont"]\n')
+    code, err = _main(capsys, "run", "--config", str(config), "--no-render", "--out",
+                      str(tmp_path / "out"))
+    assert code == 2 and len(err) == 1
+    assert err[0].startswith(f"reach: error: {config}: key 'sweep[0].tasks': unknown "), err
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_refused_zero_byte_results_folder_gains_no_lock(tmp_path, capsys):
+    (tmp_path / "zero").mkdir()
+    (tmp_path / "zero" / "results.sqlite").write_bytes(b"")
+    code, err = _main(capsys, "run", "--tasks", "sphere-2", "--budget", "50", "--no-render",
+                      "--out", str(tmp_path / "zero"))
+    assert code == 2 and "results.sqlite" in err[0]
+    assert sorted(p.name for p in (tmp_path / "zero").iterdir()) == ["results.sqlite"]
+
+
+@pytest.fixture(scope="module")
+def two_instances(tmp_path_factory):
+    """A finished custom sweep: sphere-2 and rosenbrock-3, cmaes, instances 1-2."""
+    import suite.cli
+
+    out = tmp_path_factory.mktemp("two") / "out"
+    assert suite.cli.main(["run", "--tasks", "sphere-2", "rosenbrock-3", "--optimizers",
+                           "cmaes", "--seeds", "0", "--instances", "1-2", "--budget", "60",
+                           "--workers", "1", "--no-render", "--out", str(out)]) == 0
+    return out
+
+
+@pytest.mark.parametrize("fmt", ["md", "csv"])
+def test_leaderboard_of_an_instance_the_folder_lacks_names_those_it_holds(two_instances,
+                                                                          capsys, fmt):
+    code, err = _main(capsys, "leaderboard", str(two_instances), "--instance", "99",
+                      "--format", fmt)
+    assert code == 2 and len(err) == 1, err
+    assert err[0] == (f"reach: error: --instance 99: {two_instances} has no runs of instance "
+                      "99 (it holds instances 1-2)")
+    code, _ = _main(capsys, "leaderboard", str(two_instances), "--instance", "2")
+    assert code == 0
+
+
+def test_the_board_of_an_overridden_sweep_says_what_ran(two_instances):
+    heading = (two_instances / "leaderboard.md").read_text().split("\n")
+    line = next(x for x in heading if "configuration:" in x)
+    assert ("tasks sphere-2, rosenbrock-3; optimisers cmaes; seeds 0; instances 1-2; budget "
+            "60 episodes") in line, line
+    assert "MORE variants" not in line  # the quick preset's description
+
+
+@pytest.mark.parametrize("fmt, name", [("csv", "it.csv"), ("ioh", "ioh")])
+def test_export_under_a_file_names_out_not_its_temporary_file(two_instances, tmp_path,
+                                                              capsys, fmt, name):
+    (tmp_path / "file").write_text("x")
+    target = tmp_path / "file" / "sub" / name
+    code, err = _main(capsys, "export", str(two_instances), "--format", fmt, "--out",
+                      str(target))
+    assert code == 2 and len(err) == 1, err
+    assert err[0] == f"reach: error: --out {target}: cannot write there (Not a directory)"
+
+
+def test_one_seed_range_for_the_api_and_the_cli():
+    import more
+    import suite
+    from suite.errors import MAX_SEED, ReachError
+    from suite.runner.config import parse_seeds
+
+    with pytest.raises(ReachError, match=r"^seed: expected an integer in \[0, 4294967295\]"):
+        suite.load("viapoint", seed=-1)  # was numpy's message, naming no argument
+    for bad in (-1, 2**32, 2**40):
+        with pytest.raises(ValueError, match=r"^seed: expected None or an integer in "
+                                             r"\[0, 4294967295\]"):
+            more.make_optimizer("cmaes", dim=2, seed=bad)
+        with pytest.raises(ReachError, match="seeds"):
+            parse_seeds(str(bad), "--seeds")
+    assert MAX_SEED == 2**32 - 1 == more._validate.MAX_SEED
+    assert parse_seeds(str(MAX_SEED), "--seeds") == [MAX_SEED]
+    more.make_optimizer("cmaes", dim=2, seed=MAX_SEED).ask()
+    suite.objective("sphere-2-noisy", seed=MAX_SEED)
+
+
+def test_the_ray_address_check_quotes_a_short_first_line_of_another_server(tmp_path):
+    import socket
+    import threading
+
+    from suite.errors import ReachError
+    from suite.runner.engines import check_address
+
+    page = b"<!DOCTYPE html>\n<html><head>\n<title>" + b"x" * 300 + b"</title></head>\n"
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen(1)
+
+    def answer():
+        conn, _ = server.accept()
+        conn.recv(100)
+        conn.sendall(page)
+        conn.close()
+
+    threading.Thread(target=answer, daemon=True).start()
+    with pytest.raises(ReachError) as refused:
+        check_address(f"127.0.0.1:{server.getsockname()[1]}", timeout=10)
+    server.close()
+    text = str(refused.value)
+    assert "it answered '<!DOCTYPE html>', not HTTP/2 (gRPC)" in text, text
+    assert "\\n" not in text and "<html>" not in text
