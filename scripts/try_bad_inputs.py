@@ -1,7 +1,9 @@
 """Feed ``reach``, the library API and the gymnasium envs bad inputs and faults; print each outcome.
 
-Usage: ``python scripts/try_bad_inputs.py [WORKDIR]`` from the repository root (the
-packages are imported from the working directory). Three kinds of case:
+Usage: ``python scripts/try_bad_inputs.py [--write-doc docs/bad-inputs.md] [WORKDIR]`` from
+the repository root (the packages are imported from the working directory); ``--write-doc``
+also writes the markdown page of the outcomes (``docs/bad-inputs.md`` is made so). Three
+kinds of case:
 
 * ``cli``: ``python -m suite.cli ARGS`` in a subprocess (some through a shell pipe, as a
   reader of a folder on a read-only mount, or under a memory limit);
@@ -128,7 +130,7 @@ def make_fixtures(work: Path) -> dict[str, Path]:
     (work / "latin1.toml").write_bytes(b'description = "caf\xe9 \xff"\nbudget = 50\n'
                                        b'tasks = ["sphere-2"]\n')
     f["latin1"] = work / "latin1.toml"
-    for name in ("zero", "zero_read"):  # one for the writer, one for the readers
+    for name in ("zero", "zero_read", "zero30"):  # the writer, the readers, issue 30
         zero = work / name
         zero.mkdir()
         (zero / "results.sqlite").write_bytes(b"")
@@ -161,6 +163,29 @@ def make_fixtures(work: Path) -> dict[str, Path]:
         def exit7(dim, mean, sigma, seed): return _Opt(dim, mean, sigma, seed, "exit")
         def hang(dim, mean, sigma, seed): return _Opt(dim, mean, sigma, seed, "hang")
         def broken(dim, mean, sigma, seed): return _Opt(dim, mean, sigma, seed, "raise")
+    """))
+    (work / "crash4.py").write_text(textwrap.dedent("""
+        import ctypes, os
+        import numpy as np
+
+        class _Opt:  # dies on the 4th ask() of a run (the budget check asks once)
+            def __init__(self, dim, how):
+                self.dim, self.how, self.asks = dim, how, 0
+                self.mean, self.cov = np.zeros(dim), np.eye(dim)
+            def ask(self):
+                self.asks += 1
+                if self.asks == 4:
+                    if self.how == "segv":
+                        ctypes.string_at(0)
+                    os._exit(7)
+                return np.full((4, self.dim), 3.0)
+            def tell(self, X, r):
+                pass
+            def stop(self):
+                return None
+
+        def exit4(dim, mean, sigma, seed): return _Opt(dim, "exit")
+        def segv4(dim, mean, sigma, seed): return _Opt(dim, "segv")
     """))
     (work / "segvimport.py").write_text(
         "import ctypes\nctypes.string_at(0)\n"
@@ -308,6 +333,7 @@ class Case:
     memory: int | None = None  # RLIMIT_AS in bytes
     timeout: float = 300.0
     check: str | None = None  # api: a line stdout must contain when want == 0
+    absent: str | None = None  # a path that must not exist afterwards (a refused sweep's)
 
 
 def result_folder(work: Path) -> Path:
@@ -530,6 +556,70 @@ except refusals as exc:
 """
 
 
+def issue30_cases(f: dict[str, Path], work: Path) -> list[Case]:
+    """Issue 30: worker deaths beside healthy runs, refused sweeps that left folders, and
+    messages that named the wrong thing."""
+    good = str(result_folder(work))
+    five = work / "five"
+    if not (five / "results.sqlite").is_file():
+        subprocess.run([*REACH, "run", "--tasks", "sphere-2", "--optimizers", "cmaes",
+                        "--seeds", "0", "--instances", "1-5", "--budget", "50", "--no-render",
+                        "--out", str(five)], capture_output=True, text=True, timeout=300,
+                       check=True)
+    nofolder = "{OUT}/typo/inner"
+    c = [Case(f"run: --tasks {t}{' --optimizers cmaes' * with_opt} names --tasks", "cli",
+              ["run", "--tasks", t, *(["--optimizers", "cmaes"] * with_opt), "--budget",
+               "50", "--no-render", "--out", nofolder], expect="--tasks:", absent="{OUT}")
+         for t in ("viapont", "viapoint-7x5", "viapoint-20x11", "hole-0x5")
+         for with_opt in (True, False)]
+    c += [
+        Case("run: --optimizers unknown leaves no --out folder", "cli",
+             ["run", "--tasks", "sphere-2", "--optimizers", "cmaez", "--budget", "50",
+              "--no-render", "--out", nofolder], expect="--optimizers:", absent="{OUT}"),
+        Case("run: zero-byte results.sqlite gains no .lock", "cli",
+             ["run", "--tasks", "sphere-2", "--budget", "50", "--no-render", "--out",
+              str(f["zero30"])], expect="results.sqlite", absent=str(f["zero30"] / ".lock")),
+        Case("leaderboard: --instance 99 of instances 1-5", "cli",
+             ["leaderboard", str(five), "--instance", "99"], expect="instances 1-5"),
+        Case("leaderboard: --instance 99 --format csv", "cli",
+             ["leaderboard", str(five), "--instance", "99", "--format", "csv"],
+             expect="--instance 99"),
+        Case("export csv: --out under a file", "cli",
+             ["export", good, "--format", "csv", "--out", str(f["file"] / "sub" / "it.csv")],
+             expect="--out WORK/a_file/sub/it.csv: cannot write there (Not a directory)"),
+        Case("export ioh: --out under a file", "cli",
+             ["export", good, "--out", str(f["file"] / "sub" / "ioh")],
+             expect="cannot write there (Not a directory)"),
+        Case("run: a worker dies (os._exit, SIGSEGV) beside cmaes runs, --workers 2", "api",
+             code=textwrap.dedent("""\
+                 import sqlite3, sys
+                 report = run_sweep([RunSpec(t, o, 0, 400) for t in ("viapoint", "sphere-2")
+                                     for o in ("cmaes", "crash4:exit4", "crash4:segv4")],
+                                    "{OUT}", workers=2, progress=False)
+                 db = sqlite3.connect("{OUT}/results.sqlite")
+                 rows = db.execute("SELECT optimizer, status, error FROM runs").fetchall()
+                 assert sorted(s for o, s, e in rows if o == "cmaes") == ["finished"] * 2, rows
+                 assert all(s == "failed" and ("code 7" in e or "SIGSEGV" in e)
+                            for o, s, e in rows if o != "cmaes"), rows
+                 print("innocent runs finished")"""), want=0, check="innocent runs finished",
+             timeout=600),
+    ]
+    api = [
+        ("suite.load seed=2**40", "suite.load('viapoint', seed=2**40)", "seed"),
+        ("make_optimizer seed=2**40 (the CLI's range)",
+         "more.make_optimizer('cmaes', dim=2, seed=2**40)", "seed"),
+        *[(f"{name} at dim={d} with its defaults (was: block_size refused)",
+           f"o = more.make_optimizer({name!r}, dim={d}, seed=0)\nX = o.ask()\n"
+           "o.tell(X, -np.sum(X**2, axis=1))\nprint('ran')", None)
+          for name in ("more-ls-block", "more-ls-auto", "more-rls-block", "more-rls-auto")
+          for d in (7, 8)],
+    ]
+    for label, code, expect in api:
+        c.append(Case(label, "api", code=code, expect=expect, want=2 if expect else 0,
+                      check=None if expect else "ran"))
+    return c
+
+
 def _preexec(case: Case):
     def setup() -> None:
         if case.memory is not None:
@@ -548,6 +638,7 @@ def outcome(case: Case, work: Path, env: dict[str, str]) -> tuple[str, int | Non
                 SNIPPET.format(body=textwrap.indent(case.code, "    "))]
     fresh = work / f"out-{len(list(work.glob('out-*')))}"
     argv = [a.replace("{OUT}", str(fresh)) for a in argv]
+    absent = None if case.absent is None else Path(case.absent.replace("{OUT}", str(fresh)))
     if case.readonly is not None:
         ro = work / f"ro-{len(list(work.glob('ro-*')))}"  # a fresh copy: no -shm left there
         ro.mkdir()
@@ -586,14 +677,53 @@ def outcome(case: Case, work: Path, env: dict[str, str]) -> tuple[str, int | Non
     if code != want:
         return "unclear", code, first
     if want == 2 and case.want != -2:
-        if len(err) != 1 or (case.expect is not None and case.expect not in err[0]):
+        line = err[0].replace(str(work), "WORK") if err else ""
+        if len(err) != 1 or (case.expect is not None and case.expect not in line):
             return "unclear", code, first
     if want == 141 and err:  # a closed pipe (128 + SIGPIPE) must be quiet
         return "unclear", code, first
+    if absent is not None and absent.exists():
+        return "silent", code, f"(left {absent.name}) {first}"
     return "ok", code, first
 
 
+DOC_HEAD = """\
+# Bad inputs and faults: their outcomes
+
+*Generated by `scripts/try_bad_inputs.py --write-doc docs/bad-inputs.md` (do not edit by
+hand; rerun it).* The script feeds the suite bad inputs and faults, as a new user or an
+adversarial tester would, and classifies each outcome. Three kinds of entry point:
+
+- `cli`: `python -m suite.cli ARGS` in a subprocess (some through a shell pipe whose
+  reader is gone, under a 4 GB memory limit, or reading a results folder it cannot write:
+  a read-only bind mount, or mode 555 with root's `CAP_DAC_OVERRIDE` dropped);
+- `api`: a snippet of library code in a subprocess (`suite.objective`, `suite.load`,
+  `make_optimizer`, `iterate`, `check_runs`, `run_sweep`, `open_results`); a `ValueError`
+  is one line, exit 2;
+- `gym`: the same for the gymnasium environments of `suite.envs`.
+
+Each case has the exit code it should give (2: refused, 0: accepted) and, for refusals, a
+word its one-line message must contain (the argument it names); some also a path that
+must not exist afterwards (a refused sweep leaves no folder). Outcomes: `hang` (still
+running at its deadline, killed), `crash` (a signal, or an exit code other than 0, 1, 2,
+130, 143), `traceback`, `silent` (exit 0 where a refusal was due, a wrong answer, or a
+path left behind), `unclear` (refused, but not in one line, with another exit code, or
+without the word), `ok`. Cases 1-98 are issue 11's, 99-173 issue 23's, 174 on issue 30's.
+CI runs the script (`.ci/run`): a case that is not `ok` fails the build.
+
+"""
+
+
 def main(argv: list[str]) -> int:
+    argv = list(argv)
+    doc = None
+    if "--write-doc" in argv:  # --write-doc PATH: also write the markdown page there
+        i = argv.index("--write-doc")
+        if i + 1 >= len(argv):
+            print("try_bad_inputs.py: --write-doc: expected a path", file=sys.stderr)
+            return 2
+        doc = Path(argv[i + 1])
+        del argv[i:i + 2]
     work = Path(argv[1]) if len(argv) > 1 else Path(tempfile.mkdtemp(prefix="reach-bad-"))
     work.mkdir(parents=True, exist_ok=True)
     fixtures = make_fixtures(work)
@@ -605,6 +735,7 @@ def main(argv: list[str]) -> int:
     http, silent = Listener("http"), Listener("silent")
     all_cases = [Case(label, "cli", args, want=want) for label, args, want in cases(fixtures, work)]
     all_cases += issue23_cases(fixtures, work, http, silent)
+    all_cases += issue30_cases(fixtures, work)
     rows, counts = [], Counter()
     for i, case in enumerate(all_cases, start=1):
         if only and not any(w in case.label for w in only):
@@ -617,11 +748,17 @@ def main(argv: list[str]) -> int:
         rows.append(f"| {i} | {case.kind} | {label} | {'' if code is None else code} | "
                     f"{verdict} | {first} |")
         print(f"{i} {verdict} {time.monotonic() - t0:.1f}s {case.label}", file=sys.stderr)
-    print("| # | kind | input | exit | outcome | stderr (first line) |")
-    print("|---:|---|---|---:|---|---|")
-    print("\n".join(rows))
     order = ("ok", "traceback", "crash", "hang", "silent", "unclear")
-    print(f"\n{len(rows)} cases: " + ", ".join(f"{counts[k]} {k}" for k in order))
+    total = f"{len(rows)} cases: " + ", ".join(f"{counts[k]} {k}" for k in order)
+    table = ["| # | kind | input | exit | outcome | stderr (first line) |",
+             "|---:|---|---|---:|---|---|", *rows]
+    print("\n".join(table))
+    print(f"\n{total}")
+    if doc is not None:
+        text = DOC_HEAD + f"## Counts\n\n{total}.\n\n## Cases\n\n" + "\n".join(table) + "\n"
+        tmp = doc.with_name(f".{doc.name}.tmp")
+        tmp.write_text(text, encoding="utf-8")
+        tmp.replace(doc)
     return 0 if counts["ok"] == len(rows) else 1
 
 
