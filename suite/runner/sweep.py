@@ -10,7 +10,8 @@ scratch, its partial iterations deleted in the same transaction that marks it ru
 Runs execute on an engine (:mod:`suite.runner.engines`), at most ``engine.slots`` at a
 time, the longest (by a rough estimate) first; streamed iteration records are stored as
 they come (one transaction per batch), the rest and the run's summary in one transaction
-when it ends. Since a run's numbers
+when it ends; a run the engine restarts (a worker died beside it) has them deleted first.
+Nothing is created before the checks pass: a refused sweep leaves no folder and no lock. Since a run's numbers
 depend only on its spec, a killed and restarted sweep ends with exactly the numbers of an
 uninterrupted one. The folder's manifest (:mod:`suite.runner.manifest`) must match the
 sweep: a folder holding another configuration is refused, never merged. After every

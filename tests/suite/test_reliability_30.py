@@ -92,7 +92,7 @@ def test_a_worker_death_fails_only_its_run_and_the_runs_beside_it_finish(tmp_pat
     assert "Traceback" not in done.stderr
     runs = _runs(out)
     assert len(runs) == 6
-    for label, (status, error) in runs.items():
+    for label, (status, error) in sorted(runs.items(), key=lambda kv: "cmaes" not in kv[0]):
         if label.endswith("/cmaes"):
             assert status == "finished", (label, error)
         else:

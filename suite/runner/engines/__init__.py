@@ -8,7 +8,10 @@ a queue (batches of :data:`~suite.runner.execute.FLUSH_SECONDS`) and return the 
 
 ``engine.submit(spec, token)`` starts a run; ``engine.poll(timeout)`` returns
 ``(batches, results)``: streamed ``(token, records)`` batches and ``(token, RunResult)``
-of the runs that ended.
+of the runs that ended. A ``(token, None)`` batch says that the run starts again from
+scratch (the local engine reruns the runs in flight beside a worker that died, each in a
+process of its own, and fails only the one whose worker dies again, naming its exit code
+or signal: :mod:`~suite.runner.engines.local`); the driver forgets what it streamed.
 
 Processes end with their driver. Local workers ask the kernel for SIGKILL when their
 parent dies (``prctl(PR_SET_PDEATHSIG)``; a watchdog thread on ``os.getppid()`` where
