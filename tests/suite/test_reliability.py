@@ -149,8 +149,32 @@ def test_sigkill_of_the_driver_alone_leaves_no_process_and_resumes(tmp_path):
     assert stored_numbers(out) == stored_numbers(clean)
 
 
+def _stored(out, query: str) -> int:
+    db = sqlite3.connect(f"file:{out / 'results.sqlite'}?mode=ro", uri=True)
+    try:
+        return int(db.execute(query).fetchone()[0])
+    except sqlite3.Error:
+        return 0
+    finally:
+        db.close()
+
+
+def _wait_for_iterations(proc, out, timeout: float = 600) -> None:
+    """Until the sweep has stored an iteration (runs under way), however loaded the machine."""
+    _wait_for_runs(proc, out, timeout)
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        assert proc.poll() is None, proc.communicate()[1]
+        if _stored(out, "SELECT count(*) FROM iterations"):
+            return
+        time.sleep(0.05)
+    raise AssertionError("the sweep never stored an iteration")
+
+
 @pytest.mark.slow
 def test_sigterm_is_one_line_exit_143_and_keeps_finished_runs(tmp_path):
+    """The signal is sent once runs are under way (an iteration stored: a condition, not a
+    sleep that a loaded machine outruns), and the runs it keeps are counted in the file."""
     config = tmp_path / "sweep.toml"
     # runs of a few seconds each, so that the signal comes while the sweep is running even
     # on an idle machine (CONFIG's runs take a fraction of a second there)
@@ -158,20 +182,18 @@ def test_sigterm_is_one_line_exit_143_and_keeps_finished_runs(tmp_path):
                       '[[sweep]]\ntasks = ["viapoint"]\nbudget = 2500\n')
     out = tmp_path / "terminated"
     proc = reach_run(config, out)
-    _wait_for_runs(proc, out)
-    _wait_for_workers(proc, 2)
-    time.sleep(1.5)
+    _wait_for_iterations(proc, out)
     os.kill(proc.pid, signal.SIGTERM)
-    _, err = proc.communicate(timeout=120)
+    _, err = proc.communicate(timeout=900)
     assert proc.returncode == 143, err
     assert "Traceback" not in err
     assert "reach: interrupted (SIGTERM)" in err.splitlines()[-1]
+    finished = _stored(out, "SELECT count(*) FROM runs WHERE status = 'finished'")
+    assert 1 <= finished < 6  # the runs in flight at SIGTERM were kept; the rest not run
     again = reach_run(config, out)
-    _, err2 = again.communicate(timeout=180)
+    _, err2 = again.communicate(timeout=900)
     assert again.returncode == 0, err2
-    finished_before = int(re.search(r"runs: (\d+) already finished", err2).group(1))
-    assert finished_before >= 1  # the runs in flight at SIGTERM were kept
-    assert finished_before < 6  # the signal came during the sweep, not after it
+    assert int(re.search(r"runs: (\d+) already finished", err2).group(1)) == finished
 
 
 def test_sigterm_while_the_outputs_are_written_is_one_line_exit_143(tmp_path, monkeypatch,

@@ -346,3 +346,43 @@ def test_the_ray_address_check_quotes_a_short_first_line_of_another_server(tmp_p
     text = str(refused.value)
     assert "it answered '<!DOCTYPE html>', not HTTP/2 (gRPC)" in text, text
     assert "\\n" not in text and "<html>" not in text
+
+
+GRPC_LOOKALIKE = textwrap.dedent("""
+    import socket, sys, threading, time
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen(16)
+    held = []
+
+    def serve():  # answers the HTTP/2 preface with an empty SETTINGS frame, then nothing
+        while True:
+            conn, _ = server.accept()
+            try:
+                conn.recv(4096)
+                conn.sendall(bytes([0, 0, 0, 4, 0, 0, 0, 0, 0]))
+            except OSError:
+                pass
+            held.append(conn)
+
+    threading.Thread(target=serve, daemon=True).start()
+    from suite.errors import ReachError
+    from suite.runner.engines import RayEngine
+    try:
+        RayEngine(1, f"127.0.0.1:{server.getsockname()[1]}", init_timeout=5)
+    except ReachError as exc:
+        print(exc, flush=True)
+""")
+
+
+@pytest.mark.slow
+def test_ray_init_has_a_deadline_once_the_address_passed_the_handshake():
+    """A server that speaks gRPC's handshake but is no Ray cluster kept ``ray.init``
+    waiting (minutes; token authentication off, as clusters before Ray 2.5x ran)."""
+    pytest.importorskip("ray")
+    done = subprocess.run([sys.executable, "-c", GRPC_LOOKALIKE], capture_output=True,
+                          text=True, timeout=300, cwd=REPO,
+                          env={**os.environ, "RAY_AUTH_MODE": "disabled"})
+    assert done.returncode == 0, done.stderr
+    assert "the server there answers gRPC but Ray did not connect within 5 s (ray.init)" \
+        in done.stdout, (done.stdout, done.stderr[-2000:])

@@ -28,7 +28,9 @@ Workers are capped by the CPUs this process may use and by the available memory
 is checked before Ray is asked, within :data:`CONNECT_TIMEOUT_SECONDS`: a TCP connection,
 then the HTTP/2 handshake that every gRPC server (Ray's GCS and its client server) answers
 with a SETTINGS frame, so that another kind of server there (a web server, one that never
-answers) is refused in one line instead of leaving ``ray.init`` waiting without end.
+answers) is refused in one line instead of leaving ``ray.init`` waiting without end; a
+gRPC server that is no Ray cluster (``ray.init`` keeps waiting) is refused after
+:data:`~suite.runner.engines.ray_engine.INIT_TIMEOUT_SECONDS`.
 
 ``engine.call(fn, *args, timeout=...)`` runs one function in a worker and returns its
 result: the driver's way to run optimiser code (the budget check) outside its own

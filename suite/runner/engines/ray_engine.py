@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 import socket
 import subprocess
+import threading
 import time
 from typing import Any
 from urllib.parse import urlsplit
@@ -24,6 +25,7 @@ from suite.runner.execute import RunResult, execute_run
 from suite.runner.spec import RunSpec
 
 CONNECT_TIMEOUT_SECONDS = 10.0  # --address: how long to wait for the cluster to answer
+INIT_TIMEOUT_SECONDS = 120.0  # --address: how long ray.init may take once it answered
 
 
 def _address_endpoint(address: str) -> tuple[str, int] | None:
@@ -110,6 +112,32 @@ def check_address(address: str, timeout: float = CONNECT_TIMEOUT_SECONDS) -> Non
         raise ReachError(f"{where} ({problem}; waited at most {timeout:g} s)")
 
 
+def _init_within(ray: Any, kwargs: dict[str, Any], address: str, timeout: float) -> None:
+    """``ray.init(**kwargs)`` with a deadline: a server that passed :func:`check_address`
+    (it speaks gRPC) but is no Ray cluster that answers keeps ``ray.init`` waiting for
+    minutes; past ``timeout`` seconds the sweep is refused (the waiting thread is left to
+    the process's end)."""
+    outcome: dict[str, BaseException] = {}
+
+    def init() -> None:
+        try:
+            ray.init(**kwargs)
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller's thread
+            outcome["error"] = exc
+
+    thread = threading.Thread(target=init, name="ray.init", daemon=True)
+    thread.start()
+    thread.join(timeout)
+    if thread.is_alive():
+        raise ReachError(
+            f"address {address}: the server there answers gRPC but Ray did not connect "
+            f"within {timeout:g} s (ray.init); check that it is a Ray cluster's address "
+            "(HOST:6379 or ray://HOST:10001) and that the cluster is up"
+        )
+    if "error" in outcome:
+        raise outcome["error"]
+
+
 def _ray_execute(spec: RunSpec, token: int, sink: Any) -> RunResult:
     os.environ.update(SINGLE_THREAD_ENV)
     return execute_run(spec, sink, token)
@@ -123,7 +151,8 @@ class RayEngine:
     Records stream back through a ``ray.util.queue.Queue``.
     """
 
-    def __init__(self, workers: int | None = None, address: str | None = None) -> None:
+    def __init__(self, workers: int | None = None, address: str | None = None,
+                 init_timeout: float = INIT_TIMEOUT_SECONDS) -> None:
         try:
             import ray
             from ray.util.queue import Empty, Queue
@@ -146,7 +175,12 @@ class RayEngine:
                 kwargs["num_cpus"] = workers
             before = _children(os.getpid())
             try:
-                ray.init(**kwargs)
+                if address:
+                    _init_within(ray, kwargs, address, init_timeout)
+                else:
+                    ray.init(**kwargs)
+            except ReachError:
+                raise
             except (ConnectionError, RuntimeError, ValueError) as exc:
                 raise ReachError(f"address {address}: cannot connect to Ray ({exc})") from exc
             finally:
