@@ -11,14 +11,15 @@ Runs execute on an engine (:mod:`suite.runner.engines`), at most ``engine.slots`
 time, the longest (by a rough estimate) first; streamed iteration records are stored as
 they come (one transaction per batch), the rest and the run's summary in one transaction
 when it ends; a run the engine restarts (a worker died beside it) has them deleted first.
-Nothing is created before the checks pass: a refused sweep leaves no folder and no lock. Since a run's numbers
-depend only on its spec, a killed and restarted sweep ends with exactly the numbers of an
-uninterrupted one. The folder's manifest (:mod:`suite.runner.manifest`) must match the
-sweep: a folder holding another configuration is refused, never merged. After every
-stored run ``on_run_stored(store)`` is called (the CLI rewrites the leaderboard there:
-the runner knows nothing of reports). Warnings raised in a run go to ``DIR/warnings.log``
-(:data:`WARNINGS_LOG`), one block per run appended when it ends, and its progress line
-counts them; ``warnings="show"`` prints their text too.
+Nothing is created before the checks pass: a refused sweep leaves no folder and no lock.
+Since a run's numbers depend only on its spec, a killed and restarted sweep ends with
+exactly the numbers of an uninterrupted one. The folder's manifest
+(:mod:`suite.runner.manifest`) must match the sweep: a folder holding another
+configuration is refused, never merged. After every stored run ``on_run_stored(store)`` is
+called (the CLI rewrites the leaderboard there: the runner knows nothing of reports).
+Warnings raised in a run go to ``DIR/warnings.log`` (:data:`WARNINGS_LOG`), one block per
+run appended when it ends, and its progress line counts them; ``warnings="show"`` prints
+their text too.
 """
 
 from __future__ import annotations

@@ -326,11 +326,12 @@ def test_sigma_that_is_not_a_number_is_refused(sigma):
 
 
 @pytest.mark.parametrize("name", ["more-rls", "cmaes", "random", "bobyqa", "hillclimb"])
-@pytest.mark.parametrize("seed", [-1, "a", 1.5, True])
+@pytest.mark.parametrize("seed", [-1, "a", 1.5, True, 2**32])
 def test_bad_seed_names_the_seed(name, seed):
     if name == "hillclimb":
         name = "more.baselines.random_search:RandomSearch"  # a plug-in: checked too
-    with pytest.raises(ValueError, match=r"seed: expected None or an integer >= 0, got"):
+    with pytest.raises(ValueError, match=r"seed: expected None or an integer in "
+                                         r"\[0, 4294967295\], got"):
         make_optimizer(name, dim=3, seed=seed)
 
 
