@@ -99,7 +99,7 @@ from more.estimators.rls import RLS
 from more.features import Quadratic
 from more.kalman import filter_options
 from more.maps import FeatureMap, Given
-from more.maps.block import DEFAULT_BLOCK, BlockMap, block_size_for
+from more.maps.block import BlockMap, block_size_for
 from more.maps.full import FullMap
 from more.pool import SamplePool
 from more.preprocessing import Preprocessing
@@ -149,7 +149,7 @@ class LSAuto(Surrogate):
         *,
         models: str = ",".join(LADDER),
         ridges: float | list[float] = DEFAULT_RIDGES,
-        block_size: int = DEFAULT_BLOCK,
+        block_size: int | None = None,
     ) -> None:
         super().__init__(preprocessing)
         self.models = ladder_models(models)
@@ -193,7 +193,7 @@ class LSAuto(Surrogate):
 
 
 def ladder_maps(
-    models: tuple[str, ...], dim: int, block_size: int,
+    models: tuple[str, ...], dim: int, block_size: int | None,
     keep: Callable[[Rung, list[Rung]], bool],
 ) -> list[Rung]:
     """The feature maps of a ladder of ``models`` (names of ``"linear"``, ``"diagonal"``,
@@ -268,7 +268,8 @@ class RLSAuto(Surrogate):
     ``drift``, ``noise_var``, ``prior_var``: as :class:`~more.estimators.rls.RLS`, for every level;
     ``models``: the ladder, comma-separated names of :data:`LADDER`
     (default :data:`DEFAULT_MODELS`);
-    ``block_size``: the block level's block (a divisor of ``d``; ``min(block_size, d)``);
+    ``block_size``: the block level's block (a divisor of ``d``; ``min(block_size, d)``;
+    default :func:`~more.maps.block.default_block`);
     ``forgetting``: the scores' factor per batch, in (0, 1]; ``max_full_features``: the full
     level is left out where it has more coefficients (unless it is the only level).
     """
@@ -283,7 +284,7 @@ class RLSAuto(Surrogate):
         noise_var: float = 1.0,
         prior_var: float = 1.0,
         models: str = DEFAULT_MODELS,
-        block_size: int = DEFAULT_BLOCK,
+        block_size: int | None = None,
         forgetting: float = DEFAULT_FORGETTING,
         max_full_features: int = DEFAULT_MAX_FULL_FEATURES,
     ) -> None:

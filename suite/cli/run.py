@@ -20,13 +20,16 @@ error is in the results file).
 from __future__ import annotations
 
 import argparse
+import errno
+import os
 import shlex
 import signal
 import sys
+import tempfile
 from pathlib import Path
 
 from suite.errors import ReachError
-from suite.report.leaderboard import write_leaderboard
+from suite.report.leaderboard import compact_range, write_leaderboard
 from suite.report.page import write_report_page
 from suite.report.plots import write_plots
 from suite.runner.config import (
@@ -104,14 +107,33 @@ def _budget(text: str | None) -> int | None:
 
 
 def _check_out_dir(out: Path) -> None:
-    """Refuse an output folder that cannot be created or written, before any work."""
+    """Refuse an output folder that cannot be created or written, before any work, without
+    creating it (a refused sweep leaves no folder): a file is written and removed in the
+    folder, or in its nearest existing parent, where the folder would be made."""
+    existing = out.absolute()
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
     try:
-        out.mkdir(parents=True, exist_ok=True)
-        probe = out / ".reach-write-test"
-        probe.write_bytes(b"")
-        probe.unlink()
+        if not existing.is_dir():
+            raise NotADirectoryError(errno.ENOTDIR, os.strerror(errno.ENOTDIR))
+        fd, probe = tempfile.mkstemp(prefix=".reach-write-test-", dir=existing)
+        os.close(fd)
+        os.unlink(probe)
     except OSError as exc:
         raise ReachError(f"--out {out}: cannot write there ({exc.strerror or exc})") from exc
+
+
+def describe_runs(specs: list) -> str:
+    """What a sweep runs, in one line: its tasks, optimisers, seeds, instances, budgets."""
+    def listed(values) -> str:
+        return ", ".join(dict.fromkeys(values))
+
+    budgets = sorted({s.budget for s in specs})
+    return (f"tasks {listed(s.task for s in specs)}; optimisers "
+            f"{listed(s.optimizer for s in specs)}; seeds "
+            f"{compact_range(sorted({s.seed for s in specs}))}; instances "
+            f"{compact_range(sorted({s.instance for s in specs}))}; budget "
+            f"{', '.join(f'{b:,}' for b in budgets)} episodes")
 
 
 def render(out_dir: Path, videos: str) -> None:
@@ -180,14 +202,17 @@ def run(args: argparse.Namespace) -> int:
                                              args.instances,
                                              args.budget))
     name = f"{config.name}, overridden on the command line" if overridden else config.name
-    manifest = Manifest.of(name, config.description, specs, command=command)
+    # the preset's description says what the preset runs; an overridden sweep, what it ran
+    description = describe_runs(specs) if overridden else config.description
+    manifest = Manifest.of(name, description, specs, command=command)
     try:
         # SIGTERM is handled like Ctrl-C, during the sweep and while the outputs are written
         with interrupt_on_sigterm():
             report = run_sweep(specs, out, engine=args.engine, workers=args.workers or None,
                                address=args.address, manifest=manifest,
                                on_run_stored=lambda store: write_leaderboard(store, out),
-                               origin=config.origin, warnings=args.warnings)
+                               origin=config.origin, task_origin=config.task_origin,
+                               warnings=args.warnings)
             print(f"{report.planned} runs: {report.skipped} already finished, "
                   f"{report.finished} finished now, {len(report.failed)} failed; results in "
                   f"{out / 'results.sqlite'}", file=sys.stderr)

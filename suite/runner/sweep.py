@@ -10,14 +10,16 @@ scratch, its partial iterations deleted in the same transaction that marks it ru
 Runs execute on an engine (:mod:`suite.runner.engines`), at most ``engine.slots`` at a
 time, the longest (by a rough estimate) first; streamed iteration records are stored as
 they come (one transaction per batch), the rest and the run's summary in one transaction
-when it ends. Since a run's numbers
-depend only on its spec, a killed and restarted sweep ends with exactly the numbers of an
-uninterrupted one. The folder's manifest (:mod:`suite.runner.manifest`) must match the
-sweep: a folder holding another configuration is refused, never merged. After every
-stored run ``on_run_stored(store)`` is called (the CLI rewrites the leaderboard there:
-the runner knows nothing of reports). Warnings raised in a run go to ``DIR/warnings.log``
-(:data:`WARNINGS_LOG`), one block per run appended when it ends, and its progress line
-counts them; ``warnings="show"`` prints their text too.
+when it ends; a run the engine restarts (a worker died beside it) has them deleted first.
+Nothing is created before the checks pass: a refused sweep leaves no folder and no lock.
+Since a run's numbers depend only on its spec, a killed and restarted sweep ends with
+exactly the numbers of an uninterrupted one. The folder's manifest
+(:mod:`suite.runner.manifest`) must match the sweep: a folder holding another
+configuration is refused, never merged. After every stored run ``on_run_stored(store)`` is
+called (the CLI rewrites the leaderboard there: the runner knows nothing of reports).
+Warnings raised in a run go to ``DIR/warnings.log`` (:data:`WARNINGS_LOG`), one block per
+run appended when it ends, and its progress line counts them; ``warnings="show"`` prints
+their text too.
 """
 
 from __future__ import annotations
@@ -31,6 +33,7 @@ from typing import Any, TextIO
 
 from more.registry import optimizer_cost
 from suite.errors import ReachError
+from suite.objectives import check_name
 from suite.objectives.targets import is_reaching_task
 from suite.runner.config import MAX_SEED, parse_budget
 from suite.runner.engines import Engine, LocalEngine, WorkerLost, WorkerTimeout, make_engine
@@ -40,7 +43,7 @@ from suite.runner.manifest import Manifest, check_compatible, versions
 from suite.runner.progress import Progress
 from suite.runner.records import RunKey
 from suite.runner.spec import RunSpec
-from suite.runner.store import ResultsStore, open_results
+from suite.runner.store import ResultsStore, open_results, results_path
 
 POLL_SECONDS = 0.2
 PROBE_SECONDS = 300.0  # deadline of one budget check (build the optimisers of a task, ask)
@@ -99,7 +102,8 @@ def _probe(engine: Engine, group: list[RunSpec], timeout: float,
 
 def check_runs(specs: list[RunSpec], engine: Engine | None = None, *,
                probe_timeout: float = PROBE_SECONDS,
-               origin: Callable[[RunSpec], str] | None = None) -> None:
+               origin: Callable[[RunSpec], str] | None = None,
+               task_origin: Callable[[str], str] | None = None) -> None:
     """Refuse a sweep with bad names, options, seeds, or a budget below one iteration.
 
     Args:
@@ -108,12 +112,19 @@ def check_runs(specs: list[RunSpec], engine: Engine | None = None, *,
         probe_timeout: seconds one task's optimisers may take to give their first batch.
         origin: where a spec came from, as a prefix of its errors (``FILE: key 'optimizers[1]':
             ``); default none.
+        task_origin: where a task was given, as the prefix of an error about its name
+            (``--tasks: ``); default none.
     """
     if not specs:
         raise ReachError("the sweep has no runs (check --tasks, --optimizers and --seeds)")
     origin = origin or (lambda spec: "")
     for spec in specs:
         _check_spec_values(spec)
+    for task in dict.fromkeys(spec.task for spec in specs):  # names first, in the driver
+        try:
+            check_name(task)
+        except ValueError as exc:
+            raise ReachError(f"{(task_origin or (lambda t: ''))(task)}{exc}") from None
     groups: dict[tuple, dict[tuple, RunSpec]] = {}  # objective -> optimiser -> a spec
     for spec in specs:
         okey = (spec.task, spec.key.objective_options)
@@ -178,6 +189,7 @@ def run_sweep(
     on_run_stored: Callable[[ResultsStore], None] | None = None,
     origin: Callable[[RunSpec], str] | None = None,
     warnings: str = "log",
+    task_origin: Callable[[str], str] | None = None,
 ) -> SweepReport:
     """Execute ``specs`` into ``out_dir/results.sqlite``, skipping finished runs.
 
@@ -192,6 +204,7 @@ def run_sweep(
             folder's stored manifest must match it.
         on_run_stored: called with the store after each run is stored.
         origin: where each spec came from, for error messages (see :func:`check_runs`).
+        task_origin: where each task was given, for error messages (see :func:`check_runs`).
         warnings: ``log`` (counted on the progress line, text in ``DIR/warnings.log``) or
             ``show`` (also printed).
     """
@@ -207,15 +220,16 @@ def run_sweep(
         _check_spec_values(spec)
     out_dir = Path(out_dir)
     manifest = manifest or Manifest.of("unnamed", "", specs)
-    lock = lock_folder(out_dir)  # one writer per folder, held for the whole sweep
+    runner = make_engine(engine, workers, address)
+    store = lock = None
     try:
-        runner = make_engine(engine, workers, address)
-    except BaseException:
-        lock.release()
-        raise
-    store = None
-    try:
-        check_runs(specs, runner, origin=origin)  # in the engine's workers
+        # a refused sweep leaves nothing behind: the runs are checked (in the engine's
+        # workers) and a results file already there is read before the folder is made
+        # and locked
+        check_runs(specs, runner, origin=origin, task_origin=task_origin)
+        if results_path(out_dir).exists():
+            open_results(out_dir).close()
+        lock = lock_folder(out_dir)  # one writer per folder, held for the whole sweep
         store = open_results(out_dir, create=True)
         check_compatible(store.manifest(), manifest, str(out_dir))
         if not store.manifest():
@@ -236,7 +250,8 @@ def run_sweep(
         finally:
             if store is not None:
                 store.close()
-            lock.release()
+            if lock is not None:
+                lock.release()
     return report
 
 
@@ -277,6 +292,11 @@ def _execute(todo, store: ResultsStore, engine: Any, bars, report, on_run_stored
                 continue
             for token, records in batches:
                 run = flying.get(token)
+                if run is not None and records is None:  # rerun from scratch (a lost worker)
+                    store.start_run(run[0].key, stamp)  # its streamed iterations deleted
+                    run[1], run[2] = 0, time.monotonic()
+                    bars.advance(token, 0)
+                    continue
                 if run is None or not records:
                     continue  # a late batch of a run already stored whole
                 store.add_iterations(token, records)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import os
 import socket
 import subprocess
+import threading
 import time
 from typing import Any
 from urllib.parse import urlsplit
@@ -24,6 +25,7 @@ from suite.runner.execute import RunResult, execute_run
 from suite.runner.spec import RunSpec
 
 CONNECT_TIMEOUT_SECONDS = 10.0  # --address: how long to wait for the cluster to answer
+INIT_TIMEOUT_SECONDS = 120.0  # --address: how long ray.init may take once it answered
 
 
 def _address_endpoint(address: str) -> tuple[str, int] | None:
@@ -50,6 +52,17 @@ _H2_PREFACE = b"PRI * HTTP/2.0\r\n\r\nSM\r\n\r\n" + b"\x00\x00\x00\x04\x00\x00\x
 _H2_SETTINGS = 0x4  # frame type; a server's first frame must be SETTINGS (RFC 9113, 3.4)
 
 
+SHOWN_REPLY_CHARS = 60  # of another server's reply, quoted in the refusal
+
+
+def _first_line(reply: bytes) -> str:
+    """The start of a reply's first line, printable (an HTML page's first line, not the
+    page with its newlines escaped)."""
+    line = reply.replace(b"\r", b"\n").split(b"\n", 1)[0].strip()
+    text = "".join(c if c.isprintable() else "?" for c in line.decode("ascii", "replace"))
+    return text if len(text) <= SHOWN_REPLY_CHARS else text[:SHOWN_REPLY_CHARS] + "..."
+
+
 def _speaks_grpc(sock: socket.socket, deadline: float) -> str | None:
     """None if the server behind ``sock`` answers the HTTP/2 preface as gRPC servers do,
     else what it did instead."""
@@ -73,8 +86,7 @@ def _speaks_grpc(sock: socket.socket, deadline: float) -> str | None:
             head += sock.recv(200)
         except OSError:
             pass
-        shown = head.split(b"\r\n")[0][:80].decode("ascii", "replace")
-        return f"it answered {shown!r}, not HTTP/2 (gRPC)"
+        return f"it answered {_first_line(head)!r}, not HTTP/2 (gRPC)"
     return None
 
 
@@ -100,6 +112,32 @@ def check_address(address: str, timeout: float = CONNECT_TIMEOUT_SECONDS) -> Non
         raise ReachError(f"{where} ({problem}; waited at most {timeout:g} s)")
 
 
+def _init_within(ray: Any, kwargs: dict[str, Any], address: str, timeout: float) -> None:
+    """``ray.init(**kwargs)`` with a deadline: a server that passed :func:`check_address`
+    (it speaks gRPC) but is no Ray cluster that answers keeps ``ray.init`` waiting for
+    minutes; past ``timeout`` seconds the sweep is refused (the waiting thread is left to
+    the process's end)."""
+    outcome: dict[str, BaseException] = {}
+
+    def init() -> None:
+        try:
+            ray.init(**kwargs)
+        except BaseException as exc:  # noqa: BLE001 - handed to the caller's thread
+            outcome["error"] = exc
+
+    thread = threading.Thread(target=init, name="ray.init", daemon=True)
+    thread.start()
+    thread.join(timeout)
+    if thread.is_alive():
+        raise ReachError(
+            f"address {address}: the server there answers gRPC but Ray did not connect "
+            f"within {timeout:g} s (ray.init); check that it is a Ray cluster's address "
+            "(HOST:6379 or ray://HOST:10001) and that the cluster is up"
+        )
+    if "error" in outcome:
+        raise outcome["error"]
+
+
 def _ray_execute(spec: RunSpec, token: int, sink: Any) -> RunResult:
     os.environ.update(SINGLE_THREAD_ENV)
     return execute_run(spec, sink, token)
@@ -113,7 +151,8 @@ class RayEngine:
     Records stream back through a ``ray.util.queue.Queue``.
     """
 
-    def __init__(self, workers: int | None = None, address: str | None = None) -> None:
+    def __init__(self, workers: int | None = None, address: str | None = None,
+                 init_timeout: float = INIT_TIMEOUT_SECONDS) -> None:
         try:
             import ray
             from ray.util.queue import Empty, Queue
@@ -136,7 +175,12 @@ class RayEngine:
                 kwargs["num_cpus"] = workers
             before = _children(os.getpid())
             try:
-                ray.init(**kwargs)
+                if address:
+                    _init_within(ray, kwargs, address, init_timeout)
+                else:
+                    ray.init(**kwargs)
+            except ReachError:
+                raise
             except (ConnectionError, RuntimeError, ValueError) as exc:
                 raise ReachError(f"address {address}: cannot connect to Ray ({exc})") from exc
             finally:
