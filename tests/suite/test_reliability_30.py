@@ -162,7 +162,7 @@ def test_every_optimizer_runs_with_its_defaults_on_every_objective_dim(name):
 
 
 def test_the_default_block_is_5_wherever_5_divides_d_and_a_divisor_elsewhere():
-    from more.structured import default_block
+    from more.maps.block import default_block
 
     assert [default_block(d) for d in (1, 2, 3, 4, 6, 7, 8, 9, 12, 14)] == \
         [1, 2, 3, 4, 3, 1, 4, 3, 4, 2]  # the largest divisor of d not above 5
