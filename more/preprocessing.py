@@ -39,6 +39,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.stats import spearmanr
 
 from more._validate import positive
 from more.features import Quadratic
@@ -116,6 +117,13 @@ REWARD_TRANSFORMS = ("standardize", "robust", "log")
 
 DEFAULT_CLIP = 5.0
 """Where the ``"robust"`` transform starts compressing, in robust standard deviations."""
+
+AUTO_SWITCH = 0.7
+"""The ``"auto"`` rule leaves the log warp once the models rank the new batches this well
+(running Spearman correlation, :meth:`Preprocessing.auto_transform`)."""
+
+AUTO_MEMORY = 0.3
+"""Weight of the newest batch in the ``"auto"`` rule's running correlation."""
 
 
 def soft_clip(u: np.ndarray, c: float) -> np.ndarray:
@@ -246,29 +254,64 @@ class Preprocessing:
 
     ``whiten``: samples in the whitened coordinates ``z = W (x - mu)`` of the current search
     distribution (thesis 2.6.1, 4.2.2; otherwise the original coordinates); ``normalize``:
-    rewards through :class:`RewardNormalizer` with ``reward_transform`` (``"log"``, the
-    default: compressed logarithmically from the best reward down, then standardised;
-    ``"robust"``: the bad tail compressed beyond ``reward_clip`` robust standard
-    deviations, then standardised; ``"standardize"``: standardised only) fitted to the
-    pool.  ``reward_clip`` is the ``"robust"`` transform's only.
+    rewards through :class:`RewardNormalizer` with ``reward_transform`` fitted to the pool:
+    ``"auto"`` (the default: ``"log"`` while the surrogate predicts poorly, else
+    ``"robust"``, :meth:`auto_transform`); ``"log"``: compressed logarithmically from the
+    best reward down, then standardised; ``"robust"``: the bad tail compressed beyond
+    ``reward_clip`` robust standard deviations, then standardised; ``"standardize"``:
+    standardised only.
+    ``reward_clip`` is the ``"robust"`` transform's only.  With ``"auto"`` the object
+    holds the rule's state for one run (a restart keeps it: the landscape is the same).
     """
 
     def __init__(
         self,
         whiten: bool = True,
         normalize: bool = True,
-        reward_transform: str = "log",
+        reward_transform: str = "auto",
         reward_clip: float = DEFAULT_CLIP,
     ) -> None:
         self.whiten = bool(whiten)
         self.normalize = bool(normalize)
-        if reward_transform not in REWARD_TRANSFORMS:
+        if reward_transform not in (*REWARD_TRANSFORMS, "auto"):
             raise ValueError(
-                f"reward_transform: expected one of {', '.join(REWARD_TRANSFORMS)}, "
+                f"reward_transform: expected one of {', '.join(REWARD_TRANSFORMS)}, auto, "
                 f"got {reward_transform!r}"
             )
         self.reward_transform = reward_transform
         self.reward_clip = positive(reward_clip, "reward_clip")
+        self.current_transform = "log" if reward_transform == "auto" else reward_transform
+        self.agreement: float | None = None  # "auto": running rank correlation
+        self._last_model: Quadratic | None = None
+        self._judged: int | None = None  # the batch the rule judged last
+        self._settled = False  # "auto": robust for good
+
+    def auto_transform(self, pool: SamplePool) -> str:
+        """The ``"auto"`` rule: the log warp while the surrogate's models predict poorly.
+
+        The log warp (issue 22) steers like selection where the returns span decades and
+        a quadratic model of them is poor, as in the reaching tasks; where the model
+        predicts, the returns are what a quadratic fits and the logarithm only bends them
+        (2-16 times the evaluations on the sphere, ``docs/lab/warp-rule.md``).  The first
+        fit takes the log warp; before each later fit the last model predicts the pool's
+        unused (newest) samples, and once the Spearman correlation of prediction and
+        return, in a running mean of weight :data:`AUTO_MEMORY` per batch, reaches
+        :data:`AUTO_SWITCH`, ``"robust"`` for the rest of the run: the warp changes once
+        at most, because a recursive surrogate's carried belief is in the warp's scale
+        (starting robust and switching to log cost hole 2.7 times the episodes to 10 cm).
+        """
+        new = pool.counts == 0
+        batch = hash(pool.y[new].tobytes())  # judged once (RLSAuto applies once per level)
+        if (not self._settled and self._last_model is not None and new.sum() >= 3
+                and batch != self._judged):
+            self._judged = batch
+            rho = float(spearmanr(self._last_model(pool.X[new]), pool.y[new]).statistic)
+            rho = rho if np.isfinite(rho) else 0.0  # constant predictions or returns
+            self.agreement = rho if self.agreement is None else (
+                (1.0 - AUTO_MEMORY) * self.agreement + AUTO_MEMORY * rho)
+            self._settled = self.agreement >= AUTO_SWITCH
+            self.current_transform = "robust" if self._settled else "log"
+        return self.current_transform
 
     def apply(
         self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray,
@@ -282,14 +325,19 @@ class Preprocessing:
             wh = whitening(mean, cov)
         else:
             wh = Whitening(np.zeros(d), np.eye(d), np.eye(d), "none")
+        method = self.auto_transform(pool) if self.reward_transform == "auto" else (
+            self.reward_transform)
         norm = (
-            RewardNormalizer.fit(pool.y, self.reward_transform, self.reward_clip)
+            RewardNormalizer.fit(pool.y, method, self.reward_clip)
             if self.normalize
             else RewardNormalizer.identity()
         )
         return wh.transform(pool.X), norm.transform(pool.y), wh, norm
 
-    @staticmethod
-    def to_original(model_z: Quadratic, wh: Whitening, norm: RewardNormalizer) -> Quadratic:
-        """A model of normalised rewards in whitened coordinates -> original ones."""
-        return norm.model_to_original(wh.model_to_original(model_z))
+    def to_original(self, model_z: Quadratic, wh: Whitening, norm: RewardNormalizer) -> Quadratic:
+        """A model of normalised rewards in whitened coordinates -> original ones (with
+        ``"auto"`` also kept, to predict the next batch: :meth:`auto_transform`)."""
+        model = norm.model_to_original(wh.model_to_original(model_z))
+        if self.reward_transform == "auto":
+            self._last_model = model
+        return model

@@ -11,7 +11,10 @@ from more.features import (
     quadratic_features,
     quadratic_to_beta,
 )
+from more.pool import SamplePool
 from more.preprocessing import (
+    AUTO_MEMORY,
+    AUTO_SWITCH,
     Preprocessing,
     RewardNormalizer,
     Whitening,
@@ -159,3 +162,43 @@ def test_unknown_reward_transform_is_refused():
         Preprocessing(reward_transform="rank")
     with pytest.raises(ValueError, match="reward_transform"):
         RewardNormalizer.fit(np.arange(5.0), "rank")  # measured and removed (issue 21)
+
+
+def test_auto_transform_leaves_the_log_warp_once_the_models_rank_the_new_batches():
+    """The "auto" rule by hand: log until the running Spearman correlation of the last
+    model's predictions of the new batch reaches AUTO_SWITCH, then robust for good."""
+    rng = np.random.default_rng(5)
+    d = 3
+    truth = Quadratic(-np.eye(d), np.zeros(d), 0.0)  # the model the surrogate hands back
+    pre, pool = Preprocessing(), SamplePool(d, 40)
+    assert pre.reward_transform == "auto"
+    X = rng.standard_normal((8, d))
+    pool.add(X, truth(X))
+    assert pre.auto_transform(pool) == "log"  # no model yet: the log warp
+    identity = Whitening.from_distribution(np.zeros(d), np.eye(d))  # z = x
+    pre.to_original(truth, identity, RewardNormalizer.identity())  # the model it keeps
+    pool.mark_used()
+    # a batch the model ranks backwards: correlation -1, still log
+    X = rng.standard_normal((8, d))
+    pool.add(X, -truth(X))
+    assert pre.auto_transform(pool) == "log" and pre.agreement == pytest.approx(-1.0)
+    assert pre.auto_transform(pool) == "log"  # the same batch is judged once
+    assert pre.agreement == pytest.approx(-1.0)
+    # batches ranked exactly: the running mean climbs by AUTO_MEMORY * (1 - mean)
+    agreement, steps = -1.0, 0
+    while agreement < AUTO_SWITCH:
+        pool.mark_used()
+        X = rng.standard_normal((8, d))
+        pool.add(X, truth(X))
+        assert pre.current_transform == "log"
+        pre.auto_transform(pool)
+        agreement = (1 - AUTO_MEMORY) * agreement + AUTO_MEMORY
+        steps += 1
+        assert pre.agreement == pytest.approx(agreement)
+    assert pre.current_transform == "robust" and steps == 6  # 1 - 2 (0.7)^6 = 0.76 >= 0.7
+    pool.mark_used()
+    X = rng.standard_normal((8, d))
+    pool.add(X, -truth(X))  # settled: a bad batch no longer turns it back
+    assert pre.auto_transform(pool) == "robust"
+    _, y, _, norm = pre.apply(pool, np.zeros(d), np.eye(d))
+    assert norm.center == pytest.approx(np.median(pool.y)) and norm.clip == 5.0  # robust

@@ -188,10 +188,10 @@ def test_bad_option_values():
         make_optimizer("cmaes", dim=0)
 
 
-def test_more_defaults_use_the_log_reward_transform():
+def test_more_defaults_use_the_auto_reward_transform():
     for name in ("more-rls", "more-ls", "more-blr"):
         opt = make_optimizer(name, dim=3, seed=0)
-        assert opt.surrogate.preprocessing.reward_transform == "log"
+        assert opt.surrogate.preprocessing.reward_transform == "auto"
         assert opt.surrogate.preprocessing.reward_clip == DEFAULT_CLIP == 5.0
     opt = make_optimizer("more-rls", dim=3, seed=0, reward_transform="standardize")
     assert opt.surrogate.preprocessing.reward_transform == "standardize"
@@ -290,7 +290,7 @@ def test_more_variant_options_are_the_signatures_of_its_parts(name):
     assert set(OPTIMIZERS[name].options) == set().union(*parts)
     # one default per option: what the signature says, unless the variant departs from it
     defaults = describe(name, 3)
-    assert defaults["path_damp"] == 4.0 and defaults["reward_transform"] == "log"
+    assert defaults["path_damp"] == 4.0 and defaults["reward_transform"] == "auto"
     assert defaults["evaluate_mean"] is (name != "more-kf-noise")
 
 
