@@ -6,7 +6,7 @@ fitted to normalised rewards maps back to the (warped) reward scale through the 
 part of the normalisation (:meth:`RewardNormalizer.model_to_original`; exact for plain
 standardisation).
 
-Reward transform (``reward_transform``, default ``"log"``, :class:`Preprocessing`).
+Reward transform (``reward_transform``, default ``"auto"``, :class:`Preprocessing`).
 Thesis 2.6 names the "high range of objective values, and sharp bumps in reward from
 penalties (e.g. collisions)" as the key difficulty.  On the via-point task returns span
 -7e5 (arm at rest) to about -1, and a collision costs 1e4: after plain standardisation a
@@ -16,17 +16,19 @@ of ~0.01 in normalised units.  The ``"robust"`` transform compresses the bad tai
 logarithmically (:func:`soft_clip` below the pool's median minus ``clip`` robust
 standard deviations) and then standardises.  5 robust deviations
 (:data:`DEFAULT_CLIP`) is the smallest clip that left Rosenbrock unchanged
-(``docs/lab/more-tuning.md``, "Registry defaults").  The ``"log"`` transform (the default
-since issue 22) compresses from the pool's best reward down: a reward ``Delta`` below the
-best counts as ``spread log(1 + Delta / spread)``, so that the quadratic is fitted to the
-*logarithm* of the distance to the best, the scale on which the reaching returns (sums of
-squared distances over five decades, plus penalties) vary smoothly.  A linear fit to the
+(``docs/lab/more-tuning.md``, "Registry defaults").  The ``"log"`` transform (issue 22)
+compresses from the pool's best reward down: a reward ``Delta`` below the best counts as
+``spread log(1 + Delta / spread)``, so that the quadratic is fitted to the *logarithm* of
+the distance to the best, the scale on which the reaching returns (sums of squared
+distances over five decades, plus penalties) vary smoothly.  A linear fit to the
 returns steers worse than CMA-ES's selection of the best samples, a fit to their
 logarithm as well; with it every MORE variant measured reached 1 cm sooner on the
-held-out instances of viapoint, viapoint-noisy and hole.  The price is on Rosenbrock,
-whose returns near the optimum are a quadratic that the logarithm bends: over seeds
-0-59 every variant solves as before but needs 13-58 % more evaluations; ``"robust"``
-is the transform for such test functions (``docs/lab/early-phase.md``).
+held-out instances of viapoint, viapoint-noisy and hole.  Where the returns are what a
+quadratic fits (the smooth test functions) the logarithm only bends them: 2.6 times
+more-rls's evaluations to 1e-8 on the sphere, 16 times more-ls's.  ``"auto"`` (the
+default since issue 31, :meth:`Preprocessing.auto_transform`) takes the log warp until
+the surrogate's last model ranks the new batches well, then ``"robust"`` for the rest of
+the run; the rule and the measurements behind it are in ``docs/lab/warp-rule.md``.
 
 :class:`Preprocessing` is what a surrogate takes: the two transformations with their
 options, applied to a pool (:meth:`Preprocessing.apply`) and undone on a fitted model
