@@ -286,6 +286,8 @@ class Preprocessing:
         self.agreement: float | None = None  # "auto": running rank correlation
         self._last_model: Quadratic | None = None
         self._judged: int | None = None  # the batch the rule judged last
+        self._fitting: int | None = None  # the newest batch of the pool being fitted
+        self._model_batch: int | None = None  # ... and of the pool the last model came from
         self._settled = False  # "auto": robust for good
 
     def auto_transform(self, pool: SamplePool) -> str:
@@ -303,9 +305,11 @@ class Preprocessing:
         (starting robust and switching to log cost hole 2.7 times the episodes to 10 cm).
         """
         new = pool.counts == 0
-        batch = hash(pool.y[new].tobytes())  # judged once (RLSAuto applies once per level)
+        batch = hash(pool.y[new].tobytes())
+        self._fitting = batch
+        # each batch judged once (RLSAuto applies once per level), never by a model fitted on it
         if (not self._settled and self._last_model is not None and new.sum() >= 3
-                and batch != self._judged):
+                and batch not in (self._judged, self._model_batch)):
             self._judged = batch
             rho = float(spearmanr(self._last_model(pool.X[new]), pool.y[new]).statistic)
             rho = rho if np.isfinite(rho) else 0.0  # constant predictions or returns
@@ -341,5 +345,5 @@ class Preprocessing:
         ``"auto"`` also kept, to predict the next batch: :meth:`auto_transform`)."""
         model = norm.model_to_original(wh.model_to_original(model_z))
         if self.reward_transform == "auto":
-            self._last_model = model
+            self._last_model, self._model_batch = model, self._fitting
         return model

@@ -107,9 +107,13 @@ def test_every_level_equals_its_single_level_surrogate():
     """Fast path = slow path: the same pools and distributions (full covariances, a moving
     mean, a pool that drops old samples) give each level the model of its own surrogate."""
     d, rng = 4, np.random.default_rng(5)
-    auto = RLSAuto(models="linear,diagonal,block,full", block_size=2)
-    singles = {"linear": _RLSLinear(), "diagonal": RLSDiagonal(), "block2": RLSBlock(block_size=2),
-               "full": RLS()}  # fmt: skip
+    # the log warp fixed: "auto" decides from the models of its own surrogate (one per single)
+    auto = RLSAuto(Preprocessing(reward_transform="log"), models="linear,diagonal,block,full",
+                   block_size=2)
+    singles = {"linear": _RLSLinear(Preprocessing(reward_transform="log")),
+               "diagonal": RLSDiagonal(Preprocessing(reward_transform="log")),
+               "block2": RLSBlock(Preprocessing(reward_transform="log"), block_size=2),
+               "full": RLS(Preprocessing(reward_transform="log"))}  # fmt: skip
     pool = SamplePool(d, 15)
     for k in range(6):
         mean = rng.standard_normal(d)
