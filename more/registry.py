@@ -45,7 +45,7 @@ import inspect
 import math
 import typing
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
 import numpy as np
@@ -54,8 +54,13 @@ from more._validate import check_options, integer, is_number, positive, seed_gen
 from more.baselines.bobyqa import BOBYQA
 from more.baselines.cma import CMAES
 from more.baselines.lq_cmaes import lq_cmaes
+from more.baselines.nes import SNES, XNES
 from more.baselines.ngopt import NGOpt
+from more.baselines.pibb import PIBB
+from more.baselines.power import PoWER
 from more.baselines.random_search import RandomSearch
+from more.baselines.reps import REPS
+from more.baselines.turbo import TuRBO
 from more.blr import BLR, default_projection_dim
 from more.core import MORE
 from more.features import n_features
@@ -442,6 +447,21 @@ OPTIMIZERS: dict[str, OptimizerSpec] = {
                     "point per ask, restarted from its best point", BOBYQA, growth=False),
         plain("ngopt", "nevergrad's NGOpt portfolio (optional extra reach-bench[nevergrad])",
               NGOpt, requires="nevergrad", cost=20.0),
+        restartable("reps", "episodic REPS (Deisenroth et al. 2013, sec. 2.4.2): KL-bounded "
+                    "weighted ML of the Gaussian, temperature by its dual, with IPOP restarts",
+                    REPS),
+        restartable("power", "PoWER (Kober and Peters 2011), episodic: return-weighted "
+                    "exploration over the best rollouts so far, with IPOP restarts", PoWER),
+        restartable("pibb", "PI^BB (Stulp and Sigaud 2012): path-integral weights, h = 10, "
+                    "covariance adaptation, with IPOP restarts", PIBB),
+        restartable("xnes", "xNES (Glasmachers et al. 2010): exponential natural evolution "
+                    "strategy, with IPOP restarts", XNES),
+        restartable("snes", "SNES (Schaul et al. 2011): separable NES for large d, with "
+                    "IPOP restarts", SNES),
+        replace(restartable("turbo", "TuRBO-1 (Eriksson et al. 2019): Bayesian optimisation "
+                            "in a trust region on scikit-learn's GP (optional extra "
+                            "reach-bench[bo]), restarted from a new design", TuRBO,
+                            growth=False, cost=200.0), requires="sklearn"),
     )
 }  # fmt: skip
 
