@@ -44,6 +44,7 @@ def test_registry_names():
         "cmaes", "lq-cmaes", "random", "bobyqa", "ngopt",
         "more-ls-diag", "more-ls-block", "more-ls-auto", "more-rls-diag", "more-rls-block",
         "more-rls-auto", "cas-more", "more-ls-lowrank", "more-rls-lowrank",
+        "reps", "power", "pibb", "xnes", "snes", "turbo",
     }  # fmt: skip
 
 
