@@ -49,6 +49,7 @@ gives its CPU time per episode and runs it at a smaller budget.
 
 from __future__ import annotations
 
+import importlib.util
 import math
 import warnings
 
@@ -92,6 +93,9 @@ class TuRBO:
         n_candidates: int | None = None,
         box_width: float = 3.0,
     ) -> None:
+        if importlib.util.find_spec("sklearn") is None:
+            raise ValueError("optimiser 'turbo': needs the scikit-learn package, which is not "
+                             "installed (pip install 'reach-bench[bo]')")
         self.dim, self._start_mean, self.sigma0 = start_distribution(dim, mean, sigma)
         d = self.dim
         self.n_init = 2 * d if n_init is None else integer(n_init, "n_init", 2)

@@ -8,7 +8,8 @@ import pytest
 
 BASELINES = Path(__file__).resolve().parents[2] / "more" / "baselines"
 ALLOWED_MORE = {"more._validate", "more.sampling", "more.baselines._stopping"}
-ALLOWED_ROOTS = {"__future__", "math", "warnings", "collections", "numpy", "scipy", "sklearn"}
+ALLOWED_ROOTS = {"__future__", "importlib", "math", "warnings", "collections", "numpy", "scipy",
+                 "sklearn"}
 
 
 @pytest.mark.parametrize("module", ["reps", "power", "pibb", "nes", "turbo", "_stopping"])
