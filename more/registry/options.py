@@ -186,9 +186,11 @@ def _composed(
 def restartable(
     name: str, description: str, cls: Any, *, growth: bool = True,
     defaults: Callable[[int], dict[str, Any]] | None = None, cost: float = 1.0,
+    requires: str | None = None,
 ) -> OptimizerSpec:
     """``cls`` (with ``converged``/``restarted``) in the restart wrapper: the options of
-    both (``restart_growth`` left out where the search does not grow, ``growth=False``)."""
+    both (``restart_growth`` left out where the search does not grow, ``growth=False``);
+    ``requires``: the module of an optional extra it needs."""
     inner = _Part(cls)
     outer = _Part(Restarts, ("search",) + (() if growth else ("restart_growth",)))
 
@@ -196,7 +198,8 @@ def restartable(
         search = cls(dim, mean, sigma, seed, **inner.take(opts))
         return Restarts(search, **outer.take(opts))
 
-    return _composed(name, description, (inner, outer), build, defaults, cost=cost)
+    return _composed(name, description, (inner, outer), build, defaults, cost=cost,
+                     requires=requires)
 
 
 def plain(name: str, description: str, cls: Any, **kw: Any) -> OptimizerSpec:
