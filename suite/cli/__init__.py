@@ -23,6 +23,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "leaderboard": ("suite.cli.leaderboard", "print the leaderboard of a results folder"),
     "render": ("suite.cli.render", "render best episodes or a weight vector off-screen"),
     "export": ("suite.cli.export", "export a results folder (IOHprofiler, CSV)"),
+    "archive": ("suite.cli.archive", "add a protocol folder's runs to a reference archive"),
     "bench": ("suite.cli.bench", "speed and sample-efficiency benchmarks"),
 }
 

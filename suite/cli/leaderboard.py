@@ -1,11 +1,33 @@
-"""``reach leaderboard DIR [--format md|html|csv] [--instance K]``: the leaderboard of a
-results folder, over every (instance, seed) pair or of one instance."""
+"""``reach leaderboard DIR [--format md|html|csv] [--instance K] [--reference v1 [--page OUT]]``:
+the leaderboard of a results folder, over every (instance, seed) pair or of one instance.
+
+With ``--reference v1`` the folder (runs of ``reach run v1``) is put on the same boards as
+the reference archive of protocol v1 (:mod:`suite.runner.archive`), the archive's
+optimisers marked ``[ref v1]``; a warning line on stderr says where the folder's versions,
+CPU or BLAS differ from the archive's. ``--page OUT`` also writes the merged board's
+report page (``OUT/index.html``, ``OUT/leaderboard.md``, ``OUT/plots/``: ECDFs, learning
+curves of the folder's runs, the scaling figure) into ``OUT``.
+"""
 
 from __future__ import annotations
 
 import argparse
+import sys
+from pathlib import Path
 
-from suite.report.leaderboard import FORMATS, leaderboard_of
+from suite.errors import ReachError
+from suite.report.leaderboard import (
+    FORMATS,
+    LEADERBOARD_FILE,
+    compute_leaderboard,
+    format_leaderboard,
+    format_markdown,
+    leaderboard_of,
+)
+from suite.report.page import write_report_page
+from suite.report.plots import write_plots
+from suite.runner.archive import open_reference
+from suite.runner.protocol import PROTOCOLS
 from suite.tasks.instances import check_instance
 
 
@@ -16,6 +38,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="markdown (default), html or csv (full precision)")
     parser.add_argument("--instance", metavar="K",
                         help="only the runs of problem instance K (default: all, pooled)")
+    parser.add_argument("--reference", choices=tuple(PROTOCOLS), metavar="PROTOCOL",
+                        help="rank the folder's runs of this protocol beside its reference "
+                        f"archive ({', '.join(PROTOCOLS)})")
+    parser.add_argument("--page", metavar="OUT",
+                        help="with --reference: write the merged report page and plots to OUT")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -27,5 +54,21 @@ def run(args: argparse.Namespace) -> int:
         except ValueError:
             instance = args.instance
         instance = check_instance(instance, "--instance")
-    print(leaderboard_of(args.dir, args.format, instance), end="")
+    if args.page is not None and args.reference is None:
+        raise ReachError("--page: only with --reference (a folder's own page is DIR/index.html)")
+    if args.reference is None:
+        print(leaderboard_of(args.dir, args.format, instance), end="")
+        return 0
+    merged, warnings = open_reference(args.dir, args.reference)
+    with merged:
+        for line in warnings:
+            print(f"reach: warning: {line}", file=sys.stderr)
+        print(format_leaderboard(compute_leaderboard(merged, instance), args.format), end="")
+        if args.page:
+            out = Path(args.page)
+            out.mkdir(parents=True, exist_ok=True)
+            (out / LEADERBOARD_FILE).write_text(format_markdown(compute_leaderboard(merged)),
+                                                encoding="utf-8")
+            write_plots(merged, out / "plots")
+            print(f"report page: {write_report_page(merged, out)}", file=sys.stderr)
     return 0

@@ -2,15 +2,21 @@
 
 ::
 
-    reach run [PRESET | --config FILE.toml] [--tasks ...] [--optimizers ...] [--seeds 0-9]
-              [--instances 1-15]
+    reach run [PRESET | PROTOCOL | --config FILE.toml] [--tasks ...] [--optimizers ...]
+              [--seeds 0-9] [--instances 1-15]
               [--budget EPISODES] [--engine local|ray] [--workers N] [--address ADDR]
               [--out DIR] [--no-render]
 
-Without PRESET and ``--config`` the ``quick`` preset is the base. ``--tasks``,
-``--optimizers``, ``--seeds``, ``--instances`` and ``--budget`` override the preset or file (see
+Without PRESET and ``--config`` the ``quick`` preset is the base. A PROTOCOL (``v1``:
+:mod:`suite.runner.protocol`) runs the frozen benchmark: its boards, instances, seeds and
+budgets cannot be overridden, only ``--optimizers`` (default: the reference roster of every
+built-in optimiser, :func:`suite.runner.archive.reference_roster`); the manifest names the
+protocol, and ``reach leaderboard DIR --reference v1`` ranks the runs beside the archive.
+Otherwise ``--tasks``, ``--optimizers``, ``--seeds``, ``--instances`` and ``--budget``
+override the preset or file (see
 :func:`suite.runner.config.apply_overrides`). A sweep started again in the same ``--out``
-skips its finished runs; a folder that holds another sweep is refused. ``DIR/leaderboard.md``
+skips its finished runs and adds runs of new optimisers, instances or seeds to a folder
+whose runs they are compatible with; anything else is refused in one line. ``DIR/leaderboard.md``
 is rewritten after every run; at the end ``DIR/plots/*.png`` and, unless ``--no-render``,
 the renders of the best runs (overlays and sheets, one MP4 per task: ``--videos best``;
 ``--videos all`` as ``reach render DIR``). Exit code 0, or 1 when some runs failed (their
@@ -29,7 +35,9 @@ from suite.errors import ReachError
 from suite.report.leaderboard import write_leaderboard
 from suite.report.page import write_report_page
 from suite.report.plots import write_plots
+from suite.runner.archive import reference_roster
 from suite.runner.config import (
+    OptimizerChoice,
     apply_overrides,
     load_config,
     parse_budget,
@@ -39,6 +47,7 @@ from suite.runner.config import (
 from suite.runner.engines import interrupt_on_sigterm
 from suite.runner.manifest import Manifest
 from suite.runner.presets import PRESETS, preset
+from suite.runner.protocol import PROTOCOLS, get_protocol
 from suite.runner.store import open_results
 from suite.runner.sweep import WARNING_MODES, WARNINGS_LOG, run_sweep
 
@@ -64,7 +73,8 @@ def _given(value: str | None, flag: str, what: str) -> str | None:
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``reach run``."""
     parser.add_argument("preset", nargs="?", metavar="PRESET",
-                        help=f"a preset sweep: {', '.join(PRESETS)} (default {DEFAULT_PRESET})")
+                        help=f"a preset sweep: {', '.join(PRESETS)} (default {DEFAULT_PRESET}), "
+                        f"or a benchmark protocol: {', '.join(PROTOCOLS)} (docs/protocol.md)")
     parser.add_argument("--config", metavar="FILE.toml", help="a sweep configuration file")
     parser.add_argument("--tasks", nargs="+", metavar="TASK",
                         help="tasks / test functions (space or comma separated)")
@@ -157,21 +167,31 @@ def run(args: argparse.Namespace) -> int:
     if args.preset and args.config:
         raise ReachError(f"give a PRESET or --config, not both (got {args.preset!r} and "
                          f"--config {args.config})")
-    if args.config:
-        config = load_config(args.config)
-    else:
-        config = preset(args.preset or DEFAULT_PRESET)
     if args.workers is not None and args.workers < 1:
         raise ReachError(f"--workers: expected a positive integer, got {args.workers}")
     if args.address and args.engine != "ray":
         raise ReachError("--address: only with --engine ray")
-    config = apply_overrides(
-        config, tasks=_names(args.tasks), optimizers=_names(args.optimizers, "--optimizers"),
-        seeds=parse_seeds(args.seeds, "--seeds") if args.seeds is not None else None,
-        instances=(parse_instances(args.instances, "--instances")
-                   if args.instances is not None else None),
-        budget=_budget(args.budget),
-    )
+    protocol = None
+    if args.preset in PROTOCOLS:
+        protocol = get_protocol(args.preset)
+        for flag in ("tasks", "seeds", "instances", "budget"):
+            if getattr(args, flag) is not None:
+                raise ReachError(f"--{flag}: protocol {protocol.name} fixes its boards, "
+                                 "instances, seeds and budgets (docs/protocol.md); only "
+                                 "--optimizers chooses what runs")
+        chosen = _names(args.optimizers, "--optimizers")
+        config = protocol.config([OptimizerChoice(n, where="--optimizers") for n in chosen]
+                                 if chosen else reference_roster(protocol))
+    else:
+        config = load_config(args.config) if args.config else preset(
+            args.preset or DEFAULT_PRESET)
+        config = apply_overrides(
+            config, tasks=_names(args.tasks), optimizers=_names(args.optimizers, "--optimizers"),
+            seeds=parse_seeds(args.seeds, "--seeds") if args.seeds is not None else None,
+            instances=(parse_instances(args.instances, "--instances")
+                       if args.instances is not None else None),
+            budget=_budget(args.budget),
+        )
     specs = config.runs()
     out = Path(args.out) if args.out else Path("results") / config.name
     _check_out_dir(out)
@@ -179,8 +199,13 @@ def run(args: argparse.Namespace) -> int:
     overridden = any(v is not None for v in (args.tasks, args.optimizers, args.seeds,
                                              args.instances,
                                              args.budget))
-    name = f"{config.name}, overridden on the command line" if overridden else config.name
-    manifest = Manifest.of(name, config.description, specs, command=command)
+    if protocol is not None:
+        name = f"{config.name}, optimizers {' '.join(args.optimizers)}" if args.optimizers \
+            else f"{config.name}, the reference roster"
+    else:
+        name = f"{config.name}, overridden on the command line" if overridden else config.name
+    manifest = Manifest.of(name, config.description, specs, command=command,
+                           protocol=protocol.name if protocol else None)
     try:
         # SIGTERM is handled like Ctrl-C, during the sweep and while the outputs are written
         with interrupt_on_sigterm():

@@ -323,8 +323,13 @@ def manifest_lines(manifest: dict) -> list[str]:
     created = datetime.fromtimestamp(manifest.get("created", 0), UTC).strftime("%Y-%m-%d %H:%M")
     lines = [f"configuration: {manifest.get('config')} ({len(manifest.get('runs', []))} runs)"
              + (f" - {manifest['description']}" if manifest.get("description") else "")]
+    if manifest.get("protocol"):
+        lines.append(f"protocol: {manifest['protocol']} (docs/protocol.md)")
     if manifest.get("command"):
         lines.append(f"command: `{manifest['command']}`")
+    sweeps = manifest.get("sweeps", [])
+    if len(sweeps) > 1:
+        lines.append(f"filled by {len(sweeps)} sweeps; the latest: `{sweeps[-1].get('command')}`")
     lines.append("versions: " + ", ".join(f"{k} {v}" for k, v in sorted(versions.items())))
     host = manifest.get("machine")
     if host:
@@ -332,6 +337,14 @@ def manifest_lines(manifest: dict) -> list[str]:
                      f"{host.get('cores')} cores), BLAS {host.get('blas')}; numbers repeat bit "
                      "for bit on one machine, not across CPUs")
     lines.append(f"created: {created} UTC")
+    ref = manifest.get("reference")
+    if ref:
+        host = ref.get("machine", {})
+        lines.append(f"reference: rows marked {ref['mark']} are {ref['runs']} runs of the "
+                     f"protocol {ref['protocol']} archive ({ref['path']}; commit "
+                     f"{ref.get('commit')}, {host.get('cpu')}, BLAS {host.get('blas')}; "
+                     f"{ref['missing']} cells missing, listed in its manifest.json); they "
+                     "have no learning curves (the archive keeps no iterations)")
     return lines
 
 

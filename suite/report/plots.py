@@ -73,9 +73,13 @@ def learning_curve(store: ResultsStore, key: tuple, groups: dict[str, list[RunRo
         curves = []
         for r in rows:
             its = store.iterations(r.id)
+            if not its:  # a reference archive's run: summaries and hits only
+                continue
             ep = np.array([i.episodes for i in its], dtype=np.float64)
             err = np.array([i.error_so_far for i in its], dtype=np.float64)
             curves.append(step_on_grid(ep, np.where(np.isfinite(err), err, np.nan), grid))
+        if not curves:
+            continue
         curves = np.asarray(curves)
         with np.errstate(all="ignore"):
             ok = np.any(np.isfinite(curves), axis=0)

@@ -1,11 +1,19 @@
 """The manifest of an output folder: what produced its results, so nothing mixes silently.
 
 A sweep writes into its folder's results file the configuration it ran (name,
-description, the exact list of runs), the versions of the suite and of the libraries
-that decide the numbers, and the command line. A later sweep into the same folder must
-have the same runs and versions: then it resumes (finished runs are skipped); otherwise
-it is refused with one line, never merged. The leaderboard prints the manifest in its
-header.
+description, the exact list of runs), the protocol it ran (:mod:`suite.runner.protocol`,
+if any), the versions of the suite and of the libraries that decide the numbers, the
+command line, the target ladder of each task and a fingerprint of each (task, instance)
+it ran (:func:`instance_fingerprint`). A later sweep into the same folder resumes it
+(finished runs are skipped) or adds to it: runs of new optimisers, instances or seeds are
+added when they are compatible with the folder's runs (:func:`first_difference`: same
+versions and protocol, tasks the folder has with their budgets and objective options,
+the same ladders and instance definitions); otherwise the sweep is refused in one line
+naming the first difference. The rows already there are never touched. The manifest
+keeps the history: ``sweeps`` lists every sweep that wrote to the folder (configuration,
+command, time, versions, machine, runs planned); its other fields are the first
+sweep's, with ``runs``, ``ladders`` and ``instances`` the union of all. The leaderboard
+prints the manifest in its header.
 
 It also records the machine (:func:`machine`): the CPU model and the BLAS library with the
 kernels it chose at run time. Numbers repeat bit for bit on one machine; on another CPU
@@ -16,6 +24,9 @@ not compared: a resume on another machine is allowed, and the manifest says so.
 
 from __future__ import annotations
 
+import dataclasses
+import hashlib
+import json
 import os
 import platform
 import time
@@ -23,12 +34,15 @@ from dataclasses import asdict, dataclass, field
 from importlib import metadata
 from typing import Any
 
-import numpy  # noqa: F401 - loads the BLAS that threadpool_info reports
+import numpy as np  # also loads the BLAS that threadpool_info reports
 from threadpoolctl import threadpool_info
 
 import suite
 from suite.errors import ReachError
+from suite.objectives import ladder, objective
+from suite.objectives.targets import is_reaching_task
 from suite.runner.spec import RunSpec
+from suite.tasks.instances import instance_spec
 
 VERSIONED = ("mujoco", "dm-control", "cmaes", "numpy", "scipy", "nlopt", "nevergrad")
 
@@ -65,9 +79,24 @@ def machine() -> dict[str, Any]:
             "cores": os.cpu_count() or 0, "blas": "; ".join(blas) or "unknown"}
 
 
+def instance_fingerprint(task: str, instance: int) -> str:
+    """16 hex digits of SHA-256 over what defines ``instance`` of ``task``: the reaching
+    task's spec (waypoints, hole, arm, noise: :func:`suite.tasks.instances.instance_spec`)
+    or the test function's dimension and shift. Equal fingerprints: the same problem."""
+    if is_reaching_task(task):
+        text = json.dumps(dataclasses.asdict(instance_spec(task, instance)), sort_keys=True,
+                          default=str)
+        data = text.encode()
+    else:
+        obj = objective(task, instance=instance)
+        data = f"{task}/{obj.dim}/".encode() + np.ascontiguousarray(obj.shift, "<f8").tobytes()
+    return hashlib.sha256(data).hexdigest()[:16]
+
+
 @dataclass(frozen=True)
 class Manifest:
-    """What a sweep is: its configuration, its runs, versions and command line."""
+    """What a sweep is: its configuration, its runs, versions and command line, the protocol
+    it ran, the ladders of its tasks and the fingerprints of its instances."""
 
     config: str
     description: str
@@ -76,39 +105,115 @@ class Manifest:
     command: str = ""
     created: float = field(default_factory=time.time)
     machine: dict[str, Any] = field(default_factory=machine)
+    protocol: str | None = None
+    ladders: dict[str, list[float]] = field(default_factory=dict)
+    instances: dict[str, str] = field(default_factory=dict)  # "task/instance" -> fingerprint
 
     @classmethod
     def of(cls, config: str, description: str, specs: list[RunSpec],
-           command: str = "") -> Manifest:
-        runs = sorted((s.key.as_dict() for s in specs),
-                      key=lambda d: tuple(str(d[k]) for k in sorted(d)))
-        return cls(config, description, runs, command=command)
+           command: str = "", protocol: str | None = None) -> Manifest:
+        runs = sorted((s.key.as_dict() for s in specs), key=_run_order)
+        tasks = sorted({s.task for s in specs})
+        pairs = sorted({(s.task, int(s.instance)) for s in specs})
+        return cls(config, description, runs, command=command, protocol=protocol,
+                   ladders={t: list(ladder(t).targets) for t in tasks},
+                   instances={f"{t}/{k}": instance_fingerprint(t, k) for t, k in pairs})
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
 
+    def sweep_entry(self) -> dict[str, Any]:
+        """This sweep as an entry of a folder's history (``sweeps``)."""
+        return {"config": self.config, "description": self.description,
+                "command": self.command, "created": self.created, "versions": self.versions,
+                "machine": self.machine, "protocol": self.protocol, "runs": len(self.runs)}
 
-def check_compatible(stored: dict[str, Any], new: Manifest, where: str) -> None:
-    """Refuse ``new`` when the folder's ``stored`` manifest describes another sweep."""
-    if not stored:
-        return
-    old_runs = {tuple(sorted(r.items())) for r in stored.get("runs", [])}
-    new_runs = {tuple(sorted(r.items())) for r in new.runs}
-    if old_runs != new_runs:
-        added, dropped = len(new_runs - old_runs), len(old_runs - new_runs)
-        raise ReachError(
-            f"{where}: holds another sweep ({stored.get('config')!r}, {len(old_runs)} runs; "
-            f"this one has {added} runs it lacks and lacks {dropped} of its); use another "
-            "output folder, or delete this one to start over"
-        )
+
+def _run_order(run: dict[str, Any]) -> tuple:
+    return tuple(str(run[k]) for k in sorted(run))
+
+
+def _boards(runs: list[dict[str, Any]]) -> dict[str, set[tuple[str, int]]]:
+    """task -> its (objective options, budget) pairs."""
+    out: dict[str, set[tuple[str, int]]] = {}
+    for r in runs:
+        out.setdefault(r["task"], set()).add((r["objective_options"], int(r["budget"])))
+    return out
+
+
+def first_difference(stored: dict[str, Any], new: Manifest) -> str | None:
+    """The first way the sweep ``new`` differs from the folder whose manifest is ``stored``,
+    in words, or None when its runs can be added: versions, protocol, a task the folder
+    lacks, a budget or objective options its task has not, a ladder, an instance's
+    definition (fields a manifest of an older reach lacks are not compared)."""
     old_versions = stored.get("versions", {})
     changed = [f"{k} {old_versions.get(k)} -> {v}" for k, v in new.versions.items()
                if k != "python" and old_versions.get(k) != v]
     if changed:
-        raise ReachError(
-            f"{where}: its results were made with other versions ({', '.join(changed)}); "
-            "use another output folder"
-        )
+        return f"its results were made with other versions ({', '.join(changed)})"
+    old_protocol = stored.get("protocol")
+    if old_protocol != new.protocol:
+        def name(p: str | None) -> str:
+            return f"protocol {p!r}" if p else "no protocol"
+        return f"it holds runs of {name(old_protocol)}, this sweep is of {name(new.protocol)}"
+    boards = _boards(stored.get("runs", []))
+    for run in new.runs:
+        task, options, budget = run["task"], run["objective_options"], int(run["budget"])
+        if task not in boards:
+            return (f"task {task!r}: the folder has no runs of it (its tasks: "
+                    f"{', '.join(sorted(boards))}); a folder takes new optimisers, instances "
+                    "and seeds of its tasks")
+        if (options, budget) not in boards[task]:
+            budgets = sorted({b for _, b in boards[task]})
+            if budget not in budgets:
+                return (f"task {task!r}: budget {budget}, the folder's runs of it have "
+                        f"{', '.join(map(str, budgets))}")
+            kinds = sorted({o for o, b in boards[task] if b == budget})
+            return (f"task {task!r}: objective options {options}, the folder's runs of it "
+                    f"have {' or '.join(kinds)}")
+    old_ladders = stored.get("ladders", {})
+    for task, targets in new.ladders.items():
+        if task in old_ladders and [float(t) for t in old_ladders[task]] != targets:
+            return (f"task {task!r}: target ladder {targets}, the folder's runs were scored on "
+                    f"{old_ladders[task]}")
+    old_instances = stored.get("instances", {})
+    for key, fingerprint in new.instances.items():
+        if key in old_instances and old_instances[key] != fingerprint:
+            task, instance = key.rsplit("/", 1)
+            return (f"task {task!r} instance {instance}: defined otherwise than when the "
+                    f"folder's runs were made (fingerprint {old_instances[key]} -> "
+                    f"{fingerprint}: the instance code changed)")
+    return None
 
 
-__all__ = ["Manifest", "check_compatible", "versions"]
+def check_compatible(stored: dict[str, Any], new: Manifest, where: str) -> None:
+    """Refuse ``new`` in one line naming the first difference when its runs cannot join the
+    folder whose manifest is ``stored`` (:func:`first_difference`)."""
+    if not stored:
+        return
+    difference = first_difference(stored, new)
+    if difference is not None:
+        raise ReachError(f"{where}: cannot add this sweep to the folder: {difference}; use "
+                         "another output folder")
+
+
+def merge_manifests(stored: dict[str, Any], new: Manifest, where: str) -> dict[str, Any]:
+    """The folder's manifest once ``new`` has joined it (refused as :func:`check_compatible`
+    says): the first sweep's fields, the union of runs, ladders and instances, and the
+    history ``sweeps`` with ``new`` appended."""
+    if not stored:
+        return {**new.as_dict(), "sweeps": [new.sweep_entry()]}
+    check_compatible(stored, new, where)
+    history = list(stored.get("sweeps") or [{  # a folder of an older reach: its one sweep
+        k: stored.get(k) for k in ("config", "description", "command", "created",
+                                   "versions", "machine", "protocol")}
+        | {"runs": len(stored.get("runs", []))}])
+    runs = {tuple(sorted(r.items())): r for r in [*stored.get("runs", []), *new.runs]}
+    return {**stored, "runs": sorted(runs.values(), key=_run_order),
+            "ladders": {**stored.get("ladders", {}), **new.ladders},
+            "instances": {**stored.get("instances", {}), **new.instances},
+            "protocol": stored.get("protocol"), "sweeps": [*history, new.sweep_entry()]}
+
+
+__all__ = ["Manifest", "check_compatible", "first_difference", "instance_fingerprint",
+           "merge_manifests", "versions"]

@@ -4,22 +4,31 @@
 preset     what it runs
 =========  ==========================================================================
 quick      the README's main job (minutes on 2 cores): viapoint and viapoint-noisy
-           (6,000 episodes), hole (4,000) and rosenbrock-8 (5,000); the three MORE
-           variants, CMA-ES and random search; seeds 0-2
+           (6,000 episodes), hole (4,000) and rosenbrock-8 (5,000) on instances 1-5,
+           seed 0; the three MORE variants more-rls, more-ls and more-blr, CMA-ES,
+           random search and BOBYQA. Instances 1-5 are tuning instances: a first look,
+           not a reported result (that is protocol ``v1``: ``reach run v1``)
 thesis     the thesis's comparison at its scale: rosenbrock-15 (20,000 evaluations),
-           rosenbrock-8 (10,000) and viapoint (10,000 episodes); seeds 0-9; the MORE
-           variants (with the pool-free Kalman more-kf), CMA-ES, random search and the
-           model-based baselines users would pick (BOBYQA, NGOpt,
-           lq-CMA-ES)
+           rosenbrock-8 (10,000) and viapoint (10,000 episodes) on the reporting
+           instances 11-20, seed 0 (one run per instance); the MORE variants (with the
+           pool-free Kalman more-kf), CMA-ES, random search and the model-based
+           baselines users would pick (BOBYQA, NGOpt, lq-CMA-ES)
 full       every reaching task (10,000 episodes), rosenbrock-8, its noisy variant
-           (10,000) and rosenbrock-15 (20,000), sphere-10 (2,000); seeds 0-9; as thesis,
-           plus more-kf-noise (learned measurement noise) and more-blr-published
+           (10,000) and rosenbrock-15 (20,000), sphere-10 (2,000) on the reporting
+           instances 11-20, seed 0; every built-in optimiser whose dependencies are
+           installed, read from the registry (:data:`more.OPTIMIZERS`) when the preset is
+           read (days on 2 cores: the full-quadratic MORE variants cost seconds per
+           iteration on the larger arms)
 scaling   how cost grows with the policy (issue 20): viapoint and hole of the arm family
            at d = 25, 50, 100, 200 (5x5, 10x5, 20x5, 20x10 links x basis functions) on
            held-out instances 11-15, seed 100; CMA-ES, BOBYQA and the structured
            MORE variants more-ls-lowrank and more-ls-block at every d, the full-quadratic
            MORE variants and lq-CMA-ES at d <= 50 only (module doc, "scaling")
 =========  ==========================================================================
+
+Instances follow the protocol's rule (:mod:`suite.runner.protocol`): defaults are tuned on
+instances 1-10 (:data:`~suite.runner.protocol.TUNING_INSTANCES`), results are reported on
+11 and above. The versioned protocol itself is not a preset: ``reach run v1`` runs it.
 
 Budgets come from measurement: each gives every reaching task a budget at which CMA-ES
 reaches the headline target (1 cm) in most seeds, so that the leaderboard ranks. Measured
@@ -107,8 +116,9 @@ tasks = ["rosenbrock-8"]
 budget = 5000
 """,
     "thesis": f"""
-description = "the thesis's comparison: Rosenbrock-15, Rosenbrock-8, via-point; 10 seeds"
-seeds = "0-9"
+description = "the thesis's comparison: Rosenbrock-15, Rosenbrock-8, via-point; instances 11-20"
+seeds = "0"
+instances = "11-20"
 optimizers = {BASELINES + THESIS_FUTURE_WORK + MODEL_BASED!r}
 
 [[sweep]]
@@ -123,11 +133,10 @@ budget = 10000
 tasks = ["viapoint"]
 budget = 10000
 """,
-    "full": f"""
-description = "every reaching task and the Rosenbrock family, 10 seeds (hours)"
-seeds = "0-9"
-optimizers = {BASELINES + ["more-blr-published"] + THESIS_FUTURE_WORK + ["more-kf-noise"]
-               + MODEL_BASED!r}
+    "full": """
+description = "every reaching task and the Rosenbrock family, every built-in optimiser (days)"
+seeds = "0"
+instances = "11-20"
 
 [[sweep]]
 tasks = ["viapoint", "hole", "viapoint-noisy"]

@@ -13,7 +13,9 @@ they come (one transaction per batch), the rest and the run's summary in one tra
 when it ends. Since a run's numbers
 depend only on its spec, a killed and restarted sweep ends with exactly the numbers of an
 uninterrupted one. The folder's manifest (:mod:`suite.runner.manifest`) must match the
-sweep: a folder holding another configuration is refused, never merged. After every
+sweep's: runs of new optimisers, instances or seeds join a folder whose runs they are
+compatible with, and anything else is refused in one line naming the first difference
+(:func:`suite.runner.manifest.first_difference`); the rows there never change. After every
 stored run ``on_run_stored(store)`` is called (the CLI rewrites the leaderboard there:
 the runner knows nothing of reports). Warnings raised in a run go to ``DIR/warnings.log``
 (:data:`WARNINGS_LOG`), one block per run appended when it ends, and its progress line
@@ -36,7 +38,7 @@ from suite.runner.config import MAX_SEED, parse_budget
 from suite.runner.engines import Engine, LocalEngine, WorkerLost, WorkerTimeout, make_engine
 from suite.runner.execute import RunResult, probe_first_batches
 from suite.runner.lock import lock_folder
-from suite.runner.manifest import Manifest, check_compatible, versions
+from suite.runner.manifest import Manifest, merge_manifests, versions
 from suite.runner.progress import Progress
 from suite.runner.records import RunKey
 from suite.runner.spec import RunSpec
@@ -188,8 +190,8 @@ def run_sweep(
         workers: runs at a time (default: CPU count, or the Ray cluster's CPUs).
         address: Ray cluster address (``--engine ray``).
         progress: report progress on ``stream`` (default stderr).
-        manifest: what the sweep is (default: an unnamed configuration of ``specs``); the
-            folder's stored manifest must match it.
+        manifest: what the sweep is (default: an unnamed configuration of ``specs``); it
+            must be compatible with the folder's stored manifest, and joins its history.
         on_run_stored: called with the store after each run is stored.
         origin: where each spec came from, for error messages (see :func:`check_runs`).
         warnings: ``log`` (counted on the progress line, text in ``DIR/warnings.log``) or
@@ -217,11 +219,12 @@ def run_sweep(
     try:
         check_runs(specs, runner, origin=origin)  # in the engine's workers
         store = open_results(out_dir, create=True)
-        check_compatible(store.manifest(), manifest, str(out_dir))
-        if not store.manifest():
-            store.write_manifest(manifest.as_dict())
+        stored = store.manifest()
+        merged = merge_manifests(stored, manifest, str(out_dir))  # refused: one line
         finished = store.finished_keys()
         todo = [s for s in specs if s.key not in finished]
+        if todo or not stored:  # a sweep that adds or reruns runs joins the history
+            store.write_manifest(merged)
         report = SweepReport(out_dir, len(specs), skipped=len(specs) - len(todo))
         bars = Progress(len(specs), report.skipped, stream=stream, enabled=progress)
         try:

@@ -1,0 +1,49 @@
+"""``reach archive DIR --out ARCHIVE [--protocol v1]``: add the finished protocol runs of a
+results folder to a reference archive (:mod:`suite.runner.archive`).
+
+::
+
+    reach run v1 --out results/v1-reference            # resumable; --engine ray works
+    reach archive results/v1-reference --out suite/reference/v1
+
+Rows already archived are kept; the archive's manifest lists the cells still missing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+
+from suite.errors import ReachError
+from suite.runner.archive import build_archive
+from suite.runner.protocol import PROTOCOLS
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Arguments of ``reach archive``."""
+    parser.add_argument("dir", metavar="DIR", help="a results folder of `reach run v1 --out`")
+    parser.add_argument("--out", metavar="ARCHIVE", required=True,
+                        help="the archive folder (created; e.g. suite/reference/v1)")
+    parser.add_argument("--protocol", choices=tuple(PROTOCOLS), default="v1",
+                        help="the protocol the folder ran (default v1)")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Build or grow the archive and print its rows and missing cells."""
+    if not args.out.strip():
+        raise ReachError("--out: expected a folder, got an empty string")
+    command = shlex.join(["reach", *(args.argv or [])])
+    report = build_archive(args.dir, args.out, args.protocol, command=command)
+    print(f"{report.path}: {report.added} runs added, {report.kept} already archived, "
+          f"{report.ignored} not protocol cells or unfinished, left out", file=sys.stderr)
+    for task, n in (report.rows or {}).items():
+        print(f"  {task}: {n} runs", file=sys.stderr)
+    missing = report.missing or []
+    reasons: dict[str, int] = {}
+    for cell in missing:
+        reasons[cell["reason"]] = reasons.get(cell["reason"], 0) + 1
+    print(f"missing cells (board x optimiser): {len(missing)}", file=sys.stderr)
+    for reason, n in sorted(reasons.items(), key=lambda kv: -kv[1]):
+        print(f"  {n}: {reason}", file=sys.stderr)
+    return 0
