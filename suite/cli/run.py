@@ -9,8 +9,9 @@
 
 Without PRESET and ``--config`` the ``quick`` preset is the base. A PROTOCOL (``v1``:
 :mod:`suite.runner.protocol`) runs the frozen benchmark: its boards, instances, seeds and
-budgets cannot be overridden, only ``--optimizers`` (default: the reference roster of every
-built-in optimiser, :func:`suite.runner.archive.reference_roster`); the manifest names the
+budgets cannot be overridden; ``--optimizers`` chooses what runs (default: the reference
+roster of every built-in optimiser, :func:`suite.runner.archive.reference_roster`) and
+``--tasks`` a subset of its boards (a build that grows board by board); the manifest names the
 protocol, and ``reach leaderboard DIR --reference v1`` ranks the runs beside the archive.
 Otherwise ``--tasks``, ``--optimizers``, ``--seeds``, ``--instances`` and ``--budget``
 override the preset or file (see
@@ -174,14 +175,16 @@ def run(args: argparse.Namespace) -> int:
     protocol = None
     if args.preset in PROTOCOLS:
         protocol = get_protocol(args.preset)
-        for flag in ("tasks", "seeds", "instances", "budget"):
+        for flag in ("seeds", "instances", "budget"):
             if getattr(args, flag) is not None:
-                raise ReachError(f"--{flag}: protocol {protocol.name} fixes its boards, "
-                                 "instances, seeds and budgets (docs/protocol.md); only "
-                                 "--optimizers chooses what runs")
+                raise ReachError(f"--{flag}: protocol {protocol.name} fixes its instances, "
+                                 "seeds and budgets (docs/protocol.md); --optimizers chooses "
+                                 "what runs, --tasks a subset of its boards")
         chosen = _names(args.optimizers, "--optimizers")
+        tasks = _names(args.tasks)
         config = protocol.config([OptimizerChoice(n, where="--optimizers") for n in chosen]
-                                 if chosen else reference_roster(protocol))
+                                 if chosen else reference_roster(protocol),
+                                 tasks=tasks if args.tasks is not None else None)
     else:
         config = load_config(args.config) if args.config else preset(
             args.preset or DEFAULT_PRESET)
@@ -200,8 +203,10 @@ def run(args: argparse.Namespace) -> int:
                                              args.instances,
                                              args.budget))
     if protocol is not None:
-        name = f"{config.name}, optimizers {' '.join(args.optimizers)}" if args.optimizers \
-            else f"{config.name}, the reference roster"
+        name = (f"{config.name}, optimizers {' '.join(args.optimizers)}" if args.optimizers
+                else f"{config.name}, the reference roster")
+        if args.tasks is not None:
+            name += f", boards {' '.join(args.tasks)}"
     else:
         name = f"{config.name}, overridden on the command line" if overridden else config.name
     manifest = Manifest.of(name, config.description, specs, command=command,

@@ -68,6 +68,10 @@ _FULL_QUADRATIC = ("a full quadratic surrogate of D = 1 + d + d(d+1)/2 = 5,151 f
 SKIPPED: dict[str, tuple[tuple[int, ...], str]] = {
     **{name: ((100,), _FULL_QUADRATIC) for name in (
         "more-rls", "more-ls", "more-blr", "more-blr-published", "more-kf", "more-kf-noise")},
+    **{name: ((8,), "blocks of the weights of one joint (5 per joint by default) need "
+              "d = joints x basis functions; rosenbrock-8 has no joints (its block size "
+              "must divide 8; the auto variants' ladders hold a block level)")
+       for name in ("more-ls-block", "more-rls-block", "more-ls-auto", "more-rls-auto")},
     "lq-cmaes": ((100,), "its linear-quadratic surrogate grows to a full quadratic model "
                  "with the data: 10-17 ms of CPU per episode at d = 25 already "
                  "(docs/results/heldout-structured.md), not measured at d = 100"),

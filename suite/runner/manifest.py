@@ -5,15 +5,16 @@ description, the exact list of runs), the protocol it ran (:mod:`suite.runner.pr
 if any), the versions of the suite and of the libraries that decide the numbers, the
 command line, the target ladder of each task and a fingerprint of each (task, instance)
 it ran (:func:`instance_fingerprint`). A later sweep into the same folder resumes it
-(finished runs are skipped) or adds to it: runs of new optimisers, instances or seeds are
-added when they are compatible with the folder's runs (:func:`first_difference`: same
-versions and protocol, tasks the folder has with their budgets and objective options,
-the same ladders and instance definitions); otherwise the sweep is refused in one line
-naming the first difference. The rows already there are never touched. The manifest
-keeps the history: ``sweeps`` lists every sweep that wrote to the folder (configuration,
-command, time, versions, machine, runs planned); its other fields are the first
-sweep's, with ``runs``, ``ladders`` and ``instances`` the union of all. The leaderboard
-prints the manifest in its header.
+(finished runs are skipped) or adds to it: runs of new optimisers, instances or seeds
+are added when they are compatible with the folder's runs (:func:`first_difference`:
+same versions and protocol, tasks the folder has (any board of its protocol, in a folder
+of one) with their budgets and objective options, the same ladders and instance
+definitions); otherwise the sweep is refused in one line naming the first difference.
+The rows already there are never touched. The manifest keeps the history: ``sweeps``
+lists every sweep that wrote to the folder (configuration, command, time, versions,
+machine, runs planned); its other fields are the first sweep's, with ``runs``,
+``ladders`` and ``instances`` the union of all. The leaderboard prints the manifest in
+its header.
 
 It also records the machine (:func:`machine`): the CPU model and the BLAS library with the
 kernels it chose at run time. Numbers repeat bit for bit on one machine; on another CPU
@@ -144,8 +145,9 @@ def _boards(runs: list[dict[str, Any]]) -> dict[str, set[tuple[str, int]]]:
 def first_difference(stored: dict[str, Any], new: Manifest) -> str | None:
     """The first way the sweep ``new`` differs from the folder whose manifest is ``stored``,
     in words, or None when its runs can be added: versions, protocol, a task the folder
-    lacks, a budget or objective options its task has not, a ladder, an instance's
-    definition (fields a manifest of an older reach lacks are not compared)."""
+    lacks (allowed in a folder of a protocol: its boards are fixed), a budget or objective
+    options its task has not, a ladder, an instance's definition (fields a manifest of an
+    older reach lacks are not compared)."""
     old_versions = stored.get("versions", {})
     changed = [f"{k} {old_versions.get(k)} -> {v}" for k, v in new.versions.items()
                if k != "python" and old_versions.get(k) != v]
@@ -160,6 +162,8 @@ def first_difference(stored: dict[str, Any], new: Manifest) -> str | None:
     for run in new.runs:
         task, options, budget = run["task"], run["objective_options"], int(run["budget"])
         if task not in boards:
+            if new.protocol is not None:  # a board of the same protocol: its budget is fixed
+                continue
             return (f"task {task!r}: the folder has no runs of it (its tasks: "
                     f"{', '.join(sorted(boards))}); a folder takes new optimisers, instances "
                     "and seeds of its tasks")

@@ -100,12 +100,14 @@ class Protocol:
         """Runs one optimiser makes on the whole protocol."""
         return sum(len(b.instances) for b in self.boards) * len(self.seeds)
 
-    def config(self, optimizers: dict[str, list[OptimizerChoice]] | list[OptimizerChoice]
-               ) -> SweepConfig:
+    def config(self, optimizers: dict[str, list[OptimizerChoice]] | list[OptimizerChoice],
+               tasks: list[str] | None = None) -> SweepConfig:
         """The protocol as a sweep of ``optimizers`` (one list for every board, or a list
-        per task: the reference roster leaves costly cells out, :mod:`.archive`)."""
+        per task: the reference roster leaves costly cells out, :mod:`.archive`), on every
+        board or on the boards of ``tasks`` (a build that grows board by board)."""
+        chosen_boards = self.boards if tasks is None else [self.board(t) for t in tasks]
         groups = []
-        for b in self.boards:
+        for b in chosen_boards:
             chosen = optimizers.get(b.task, []) if isinstance(optimizers, dict) else optimizers
             if chosen:
                 groups.append(Group([b.task], list(chosen), list(self.seeds), b.budget,

@@ -199,7 +199,7 @@ def test_plots_have_log_axes_and_the_ecdf_counts_run_target_pairs(results):
 def test_a_sweep_with_another_configuration_is_refused(results, tmp_path):
     from suite.errors import ReachError
 
-    with pytest.raises(ReachError, match="holds another sweep"):
+    with pytest.raises(ReachError, match="budget 100, the folder's runs of it have 250, 500"):
         run_sweep([RunSpec("sphere-2", "cmaes", 9, 100)], results, workers=1, progress=False)
     # the same sweep again resumes: everything is finished, nothing runs
     specs = [RunSpec("sphere-2", "cmaes", 0, 100)]

@@ -1,0 +1,156 @@
+"""The reference archive (suite/runner/archive.py): cells of the committed v1 archive rerun
+bit for bit on the machine that built it, a board merged from an archive equals the board
+of the same runs in one folder, the archive's bytes repeat, refusals are one line."""
+
+from __future__ import annotations
+
+import dataclasses
+import gzip
+import math
+import shutil
+
+import pytest
+
+from suite.cli import main
+from suite.report.leaderboard import compute_leaderboard, manifest_lines
+from suite.runner import RunSpec, run_sweep
+from suite.runner.archive import (
+    ArchiveStore,
+    build_archive,
+    differences,
+    open_reference,
+    reference_dir,
+    reference_mark,
+)
+from suite.runner.manifest import Manifest, machine
+from suite.runner.protocol import PROTOCOLS, V1, Protocol, ProtocolBoard
+from suite.runner.store import open_results
+
+# cheap cells of the committed archive (rosenbrock-8: microseconds per evaluation)
+RERUN_CELLS = [("rosenbrock-8", 11, "cmaes"), ("rosenbrock-8", 11, "bobyqa"),
+               ("rosenbrock-8", 12, "more-ls-diag"), ("rosenbrock-8", 11, "random")]
+DETERMINISTIC = ("dim", "episodes", "iterations", "best_return", "final_return", "best_error",
+                 "solved_at", "stop_reason", "hits")
+
+
+@pytest.fixture(scope="module")
+def v1_archive() -> ArchiveStore:
+    return ArchiveStore(reference_dir("v1"))
+
+
+@pytest.mark.parametrize("task, instance, optimizer", RERUN_CELLS,
+                         ids=[f"{t}/i{k}/{o}" for t, k, o in RERUN_CELLS])
+def test_reference_cells_rerun_bit_for_bit(v1_archive, tmp_path, task, instance, optimizer):
+    built_on = v1_archive.manifest()["machine"]
+    here = machine()
+    for what in ("cpu", "blas"):
+        if built_on.get(what) != here[what]:
+            pytest.skip(f"{what} here is {here[what]!r}, the archive was built on "
+                        f"{built_on.get(what)!r}: numbers repeat bit for bit on one machine")
+    [stored] = v1_archive.runs(task=task, optimizer=optimizer, instance=instance)
+    spec = RunSpec(task, optimizer, V1.seeds[0], V1.board(task).budget, instance=instance)
+    run_sweep([spec], tmp_path, workers=1, progress=False)
+    with open_results(tmp_path) as store:
+        [rerun] = store.runs()
+    assert rerun.key == stored.key
+    for field in DETERMINISTIC:  # wall and CPU times aside, every number of the summary
+        assert getattr(rerun.summary, field) == getattr(stored.summary, field), field
+
+
+def test_the_committed_archive_covers_its_protocol_and_lists_what_is_missing(v1_archive):
+    info = v1_archive.manifest()
+    assert info["protocol"] == V1.as_dict()
+    for task, n in info["rows"].items():
+        assert len(v1_archive.runs(task=task)) == n
+    for row in v1_archive.runs():
+        board = V1.board(row.key.task)
+        assert row.finished and row.key.budget == board.budget
+        assert row.key.instance in board.instances and row.key.seed in V1.seeds
+    have = {(r.key.task, r.key.optimizer) for r in v1_archive.runs()}
+    for cell in info["missing"]:
+        assert cell["runs"] < cell["expected"] and cell["reason"]
+        assert (cell["runs"] > 0) == ((cell["task"], cell["optimizer"]) in have)
+
+
+TINY = Protocol("t1", "a test protocol", (ProtocolBoard("sphere-2", 2, 300, (11, 12), (), 1e-8),
+                                          ProtocolBoard("rosenbrock-3", 3, 300, (11,), (), 1e-8)))
+
+
+def _protocol_sweep(optimizers: list[str], out) -> None:
+    from suite.runner.config import OptimizerChoice
+
+    specs = TINY.config([OptimizerChoice(o) for o in optimizers]).runs()
+    run_sweep(specs, out, workers=1, progress=False,
+              manifest=Manifest.of("t1", "", specs, protocol="t1"))
+
+
+def _comparable(board, mark: str) -> list:
+    """The boards' entries with the mark taken off and the measured times left out."""
+    out = []
+    for b in board.boards:
+        entries = [dataclasses.replace(e, optimizer=e.optimizer.removesuffix(mark),
+                                       cpu_per_episode=0.0, seconds_to_headline=0.0)
+                   for e in b.entries]
+        out.append((b.task, b.budget, b.instances, b.seeds, entries))
+    pooled = [(e.rank, e.label.removesuffix(mark), e.score, e.boards_solved,
+               dict(e.ratios)) for e in board.pooled]
+    return [out, pooled]
+
+
+def test_a_board_merged_from_the_archive_equals_the_board_of_one_folder(tmp_path, monkeypatch):
+    monkeypatch.setitem(PROTOCOLS, "t1", TINY)
+    reference, user, one = tmp_path / "ref", tmp_path / "user", tmp_path / "one"
+    _protocol_sweep(["cmaes", "random"], reference)
+    report = build_archive(reference, tmp_path / "archive", "t1", command="test")
+    assert (report.added, report.rows) == (6, {"sphere-2": 4, "rosenbrock-3": 2})
+    shutil.copytree(reference, one)
+    _protocol_sweep(["more-ls-diag"], user)
+    _protocol_sweep(["more-ls-diag"], one)  # the same runs added to the reference's folder
+    mark = reference_mark("t1")
+    merged, warnings = open_reference(user, "t1", tmp_path / "archive")
+    with merged, open_results(one) as store:
+        assert warnings == []  # one machine, one set of versions
+        board = compute_leaderboard(merged)
+        assert _comparable(board, mark) == _comparable(compute_leaderboard(store), mark)
+        labels = [e.label for e in board.boards[0].entries]
+        assert sorted(labels) == ["cmaes [ref t1]", "more-ls-diag", "random [ref t1]"]
+        assert "reference: rows marked [ref t1] are 6 runs" in "\n".join(
+            manifest_lines(board.manifest))
+        # the archive's rows carry the reference folder's measured times
+        ref_rows = {r.key.optimizer: r for r in merged.runs(task="rosenbrock-3")}
+        with open_results(reference) as ref_store:
+            for r in ref_store.runs(task="rosenbrock-3"):
+                assert ref_rows[r.key.optimizer + mark].summary.time_total == r.summary.time_total
+    # archiving the folder again adds nothing and writes the same bytes
+    files = sorted((tmp_path / "archive").glob("*.jsonl.gz"))
+    before = [f.read_bytes() for f in files]
+    again = build_archive(reference, tmp_path / "archive", "t1")
+    assert (again.added, again.kept) == (0, 6)
+    assert [f.read_bytes() for f in files] == before
+    assert gzip.decompress(before[0]).count(b"\n") == 2  # rosenbrock-3: 2 runs, one line each
+    assert all(math.isfinite(r.summary.time_total) for r in ArchiveStore(tmp_path /
+                                                                         "archive").runs())
+
+
+def test_refusals_and_warnings_are_one_line(tmp_path, capsys):
+    run_sweep([RunSpec("sphere-2", "cmaes", 0, 200)], tmp_path / "adhoc", workers=1,
+              progress=False)
+    for argv, expected in [
+        (["leaderboard", str(tmp_path / "adhoc"), "--reference", "v1"],
+         "--reference v1: the folder holds runs of no protocol"),
+        (["archive", str(tmp_path / "adhoc"), "--out", str(tmp_path / "a")],
+         "holds runs of no protocol, not of 'v1'"),
+        (["run", "v1", "--seeds", "3"], "--seeds: protocol v1 fixes its instances, seeds"),
+        (["run", "v1", "--tasks", "viapont"], "unknown task of protocol v1 'viapont'"),
+        (["leaderboard", str(tmp_path / "adhoc"), "--page", str(tmp_path / "p")],
+         "--page: only with --reference"),
+    ]:
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip()
+        assert len(err.splitlines()) == 1 and expected in err, err
+    folder = {"versions": {"numpy": "1.0", "python": "3"}, "machine": {"cpu": "A", "blas": "b"}}
+    archive = {"versions": {"numpy": "2.0", "python": "4"}, "machine": {"cpu": "A", "blas": "c"}}
+    assert differences(folder, archive) == [
+        "versions differ from the reference archive's: numpy 1.0 (reference 2.0)",
+        "blas differs from the reference archive's: b (reference c); numbers repeat bit for "
+        "bit only on one machine, the statistics across"]
