@@ -41,7 +41,6 @@ from __future__ import annotations
 import gzip
 import json
 import os
-import subprocess
 import time
 from collections.abc import Iterable
 from dataclasses import dataclass, fields, replace
@@ -52,7 +51,7 @@ from more import OPTIMIZERS
 from more.registry import is_available
 from suite.errors import ReachError
 from suite.runner.config import OptimizerChoice
-from suite.runner.manifest import machine, versions
+from suite.runner.manifest import git_commit, machine, versions
 from suite.runner.protocol import Protocol, get_protocol
 from suite.runner.records import RunKey, RunRow, RunSummary, canonical_options
 from suite.runner.store import KEY_FIELDS, ResultsStore, open_results
@@ -292,20 +291,6 @@ class ArchiveReport:
     missing: list[dict[str, Any]] | None = None
 
 
-def git_commit(where: Path = REFERENCE_ROOT) -> str:
-    """The commit of the checkout holding ``where`` (``-dirty`` with local changes), or
-    ``unknown`` outside a git checkout."""
-    try:
-        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=where, capture_output=True,
-                              text=True, timeout=10, check=True).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
-                               cwd=where, capture_output=True, text=True, timeout=10,
-                               check=True).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-    return head + ("-dirty" if dirty else "")
-
-
 def missing_cells(protocol: Protocol, rows: Iterable[RunRow]) -> list[dict[str, Any]]:
     """Every (board, built-in optimiser) cell with fewer runs than the protocol asks, with
     the runs present and the reason."""
@@ -379,11 +364,13 @@ def build_archive(runs_dir: str | Path, archive_dir: str | Path, protocol: str =
     report.rows = {b.task: len(by_task.get(b.task, [])) for b in proto.boards}
     report.missing = missing_cells(proto, all_rows)
     seconds = estimated_seconds(all_rows)
+    sweeps = [{"command": s.get("command"), "commit": s.get("commit", "unknown")}
+              for s in folder.get("sweeps", [])]
     build = {"command": command, "created": time.time(), "added": report.added,
-             "commit": git_commit(),
-             "runs_folder_sweeps": [s.get("command") for s in folder.get("sweeps", [])]}
+             "commit": git_commit(), "runs_folder_sweeps": sweeps}
+    made_at = [s["commit"] for s in sweeps if s["commit"] != "unknown"] or [build["commit"]]
     manifest = {
-        "protocol": proto.as_dict(), "commit": build["commit"],
+        "protocol": proto.as_dict(), "commit": made_at[-1],
         "versions": info.get("versions") or folder.get("versions") or versions(),
         "machine": info.get("machine") or folder.get("machine") or machine(),
         "builds": [*info.get("builds", []), build],

@@ -3,18 +3,18 @@
 A sweep writes into its folder's results file the configuration it ran (name,
 description, the exact list of runs), the protocol it ran (:mod:`suite.runner.protocol`,
 if any), the versions of the suite and of the libraries that decide the numbers, the
-command line, the target ladder of each task and a fingerprint of each (task, instance)
-it ran (:func:`instance_fingerprint`). A later sweep into the same folder resumes it
-(finished runs are skipped) or adds to it: runs of new optimisers, instances or seeds
-are added when they are compatible with the folder's runs (:func:`first_difference`:
-same versions and protocol, tasks the folder has (any board of its protocol, in a folder
-of one) with their budgets and objective options, the same ladders and instance
-definitions); otherwise the sweep is refused in one line naming the first difference.
-The rows already there are never touched. The manifest keeps the history: ``sweeps``
-lists every sweep that wrote to the folder (configuration, command, time, versions,
-machine, runs planned); its other fields are the first sweep's, with ``runs``,
-``ladders`` and ``instances`` the union of all. The leaderboard prints the manifest in
-its header.
+commit of the checkout (:func:`git_commit`), the command line, the target ladder of each
+task and a fingerprint of each (task, instance) it ran (:func:`instance_fingerprint`). A
+later sweep into the same folder resumes it (finished runs are skipped) or adds to it:
+runs of new optimisers, instances or seeds are added when they are compatible with the
+folder's runs (:func:`first_difference`: same versions and protocol, tasks the folder
+has (any board of its protocol, in a folder of one) with their budgets and objective
+options, the same ladders and instance definitions); otherwise the sweep is refused in
+one line naming the first difference. The rows already there are never touched. The
+manifest keeps the history: ``sweeps`` lists every sweep that wrote to the folder
+(configuration, command, time, versions, machine, runs planned); its other fields are
+the first sweep's, with ``runs``, ``ladders`` and ``instances`` the union of all. The
+leaderboard prints the manifest in its header.
 
 It also records the machine (:func:`machine`): the CPU model and the BLAS library with the
 kernels it chose at run time. Numbers repeat bit for bit on one machine; on another CPU
@@ -30,9 +30,11 @@ import hashlib
 import json
 import os
 import platform
+import subprocess
 import time
 from dataclasses import asdict, dataclass, field
 from importlib import metadata
+from pathlib import Path
 from typing import Any
 
 import numpy as np  # also loads the BLAS that threadpool_info reports
@@ -80,6 +82,21 @@ def machine() -> dict[str, Any]:
             "cores": os.cpu_count() or 0, "blas": "; ".join(blas) or "unknown"}
 
 
+def git_commit(where: Path | None = None) -> str:
+    """The commit of the checkout holding ``where`` (default: this module; ``-dirty`` with
+    local changes to tracked files), or ``unknown`` outside a git checkout."""
+    where = where or Path(__file__).resolve().parent
+    try:
+        head = subprocess.run(["git", "rev-parse", "HEAD"], cwd=where, capture_output=True,
+                              text=True, timeout=10, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
+                               cwd=where, capture_output=True, text=True, timeout=10,
+                               check=True).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    return head + ("-dirty" if dirty else "")
+
+
 def instance_fingerprint(task: str, instance: int) -> str:
     """16 hex digits of SHA-256 over what defines ``instance`` of ``task``: the reaching
     task's spec (waypoints, hole, arm, noise: :func:`suite.tasks.instances.instance_spec`)
@@ -92,6 +109,13 @@ def instance_fingerprint(task: str, instance: int) -> str:
         obj = objective(task, instance=instance)
         data = f"{task}/{obj.dim}/".encode() + np.ascontiguousarray(obj.shift, "<f8").tobytes()
     return hashlib.sha256(data).hexdigest()[:16]
+
+
+def instance_fingerprints(specs: list[RunSpec]) -> dict[str, str]:
+    """``{"task/instance": fingerprint}`` of every (task, instance) of ``specs`` (a reaching
+    instance's draw solves inverse kinematics: about 0.1-0.3 s of CPU each)."""
+    pairs = sorted({(s.task, int(s.instance)) for s in specs})
+    return {f"{t}/{k}": instance_fingerprint(t, k) for t, k in pairs}
 
 
 @dataclass(frozen=True)
@@ -107,18 +131,19 @@ class Manifest:
     created: float = field(default_factory=time.time)
     machine: dict[str, Any] = field(default_factory=machine)
     protocol: str | None = None
+    commit: str = field(default_factory=git_commit)
     ladders: dict[str, list[float]] = field(default_factory=dict)
     instances: dict[str, str] = field(default_factory=dict)  # "task/instance" -> fingerprint
 
     @classmethod
     def of(cls, config: str, description: str, specs: list[RunSpec],
            command: str = "", protocol: str | None = None) -> Manifest:
+        """The manifest of ``specs``; its ``instances`` are filled by the sweep
+        (:func:`instance_fingerprints`, while the budget check runs in a worker)."""
         runs = sorted((s.key.as_dict() for s in specs), key=_run_order)
         tasks = sorted({s.task for s in specs})
-        pairs = sorted({(s.task, int(s.instance)) for s in specs})
         return cls(config, description, runs, command=command, protocol=protocol,
-                   ladders={t: list(ladder(t).targets) for t in tasks},
-                   instances={f"{t}/{k}": instance_fingerprint(t, k) for t, k in pairs})
+                   ladders={t: list(ladder(t).targets) for t in tasks})
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -127,7 +152,8 @@ class Manifest:
         """This sweep as an entry of a folder's history (``sweeps``)."""
         return {"config": self.config, "description": self.description,
                 "command": self.command, "created": self.created, "versions": self.versions,
-                "machine": self.machine, "protocol": self.protocol, "runs": len(self.runs)}
+                "machine": self.machine, "protocol": self.protocol, "commit": self.commit,
+                "runs": len(self.runs)}
 
 
 def _run_order(run: dict[str, Any]) -> tuple:
@@ -219,5 +245,6 @@ def merge_manifests(stored: dict[str, Any], new: Manifest, where: str) -> dict[s
             "protocol": stored.get("protocol"), "sweeps": [*history, new.sweep_entry()]}
 
 
-__all__ = ["Manifest", "check_compatible", "first_difference", "instance_fingerprint",
-           "merge_manifests", "versions"]
+__all__ = ["Manifest", "check_compatible", "first_difference", "git_commit",
+           "instance_fingerprint",
+           "instance_fingerprints", "merge_manifests", "versions"]

@@ -27,7 +27,8 @@ from __future__ import annotations
 import os
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -38,7 +39,7 @@ from suite.runner.config import MAX_SEED, parse_budget
 from suite.runner.engines import Engine, LocalEngine, WorkerLost, WorkerTimeout, make_engine
 from suite.runner.execute import RunResult, probe_first_batches
 from suite.runner.lock import lock_folder
-from suite.runner.manifest import Manifest, merge_manifests, versions
+from suite.runner.manifest import Manifest, instance_fingerprints, merge_manifests, versions
 from suite.runner.progress import Progress
 from suite.runner.records import RunKey
 from suite.runner.spec import RunSpec
@@ -216,8 +217,14 @@ def run_sweep(
         lock.release()
         raise
     store = None
+    # the instances' fingerprints (inverse kinematics, seconds for a sweep of many
+    # instances) are computed here while the budget check waits on a worker
+    fingerprints = ThreadPoolExecutor(1, thread_name_prefix="fingerprints")
     try:
+        pending_fingerprints = fingerprints.submit(instance_fingerprints, specs)
         check_runs(specs, runner, origin=origin)  # in the engine's workers
+        manifest = replace(manifest, instances={**manifest.instances,
+                                                **pending_fingerprints.result()})
         store = open_results(out_dir, create=True)
         stored = store.manifest()
         merged = merge_manifests(stored, manifest, str(out_dir))  # refused: one line
@@ -234,6 +241,7 @@ def run_sweep(
         finally:
             bars.close()
     finally:
+        fingerprints.shutdown(wait=False, cancel_futures=True)
         try:
             runner.close()  # a second close (after _execute's) does nothing
         finally:

@@ -4,6 +4,7 @@ the manifest keeps the history of the sweeps (suite/runner/manifest.py)."""
 
 from __future__ import annotations
 
+import dataclasses
 import sqlite3
 
 import pytest
@@ -12,7 +13,7 @@ from suite.cli import main
 from suite.errors import ReachError
 from suite.report.leaderboard import compute_leaderboard
 from suite.runner import RunSpec, run_sweep
-from suite.runner.manifest import Manifest, first_difference
+from suite.runner.manifest import Manifest, first_difference, instance_fingerprints
 from suite.runner.store import open_results, results_path
 
 
@@ -77,7 +78,8 @@ def test_an_incompatible_add_is_refused_in_one_line(tmp_path, capsys):
 
 
 def test_first_difference_names_versions_protocol_ladders_and_instances():
-    new = Manifest.of("x", "", _specs("cmaes"))
+    specs = _specs("cmaes")
+    new = dataclasses.replace(Manifest.of("x", "", specs), instances=instance_fingerprints(specs))
     stored = new.as_dict()
     assert first_difference(stored, new) is None
     assert "numpy 0.1 -> " in first_difference(
