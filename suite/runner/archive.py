@@ -51,7 +51,7 @@ from more import OPTIMIZERS
 from more.registry import is_available
 from suite.errors import ReachError
 from suite.runner.config import OptimizerChoice
-from suite.runner.manifest import git_commit, machine, versions
+from suite.runner.manifest import git_commit, machine, same_blas, versions
 from suite.runner.protocol import Protocol, get_protocol
 from suite.runner.records import RunKey, RunRow, RunSummary, canonical_options
 from suite.runner.store import KEY_FIELDS, ResultsStore, open_results
@@ -192,6 +192,14 @@ class ArchiveStore:
         pass
 
 
+def _shown(path: Path) -> str:
+    """``suite/reference/v1`` for the package's archives, else the path as given."""
+    try:
+        return path.resolve().relative_to(REFERENCE_ROOT.parents[1]).as_posix()
+    except ValueError:
+        return str(path)
+
+
 def reference_mark(protocol: str) -> str:
     """The suffix of the archive's optimisers on a merged board: ``" [ref v1]"``."""
     return f" [ref {protocol}]"
@@ -209,7 +217,7 @@ class ReferenceStore:
                            for r in archive.runs(status="finished")]
         info = archive.manifest()
         self._manifest = {**store.manifest(), "reference": {
-            "protocol": protocol, "path": str(archive.path), "mark": mark.strip(),
+            "protocol": protocol, "path": _shown(archive.path), "mark": mark.strip(),
             "runs": len(self._reference), "commit": info.get("commit"),
             "machine": info.get("machine", {}), "missing": len(info.get("missing", []))}}
 
@@ -249,7 +257,7 @@ def differences(folder: dict[str, Any], archive: dict[str, Any]) -> list[str]:
         out.append(f"versions differ from the reference archive's: {', '.join(changed)}")
     for what in ("cpu", "blas"):
         a, b = folder.get("machine", {}).get(what), archive.get("machine", {}).get(what)
-        if a != b:
+        if (a != b) if what == "cpu" else not same_blas(a, b):
             out.append(f"{what} differs from the reference archive's: {a} (reference {b}); "
                        "numbers repeat bit for bit only on one machine, the statistics across")
     return out

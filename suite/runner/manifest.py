@@ -72,12 +72,18 @@ def _cpu_model() -> str:
     return platform.processor() or "unknown"
 
 
+def same_blas(a: str | None, b: str | None) -> bool:
+    """Whether two :func:`machine` BLAS descriptions name the same libraries and kernels (in
+    any order: a manifest of an older reach kept the load order)."""
+    return sorted((a or "").split("; ")) == sorted((b or "").split("; "))
+
+
 def machine() -> dict[str, Any]:
     """The CPU model, architecture, core count and the BLAS in use (library, version, the
     kernels it chose for this CPU, threads), as ``threadpoolctl`` reads them."""
-    blas = [f"{i.get('internal_api')} {i.get('version')} ({i.get('architecture')} kernels, "
-            f"{i.get('num_threads')} threads)" for i in threadpool_info()
-            if i.get("user_api") == "blas"]
+    blas = sorted(f"{i.get('internal_api')} {i.get('version')} ({i.get('architecture')} "
+                  f"kernels, {i.get('num_threads')} threads)" for i in threadpool_info()
+                  if i.get("user_api") == "blas")  # sorted: the load order varies
     return {"cpu": _cpu_model(), "architecture": platform.machine(),
             "cores": os.cpu_count() or 0, "blas": "; ".join(blas) or "unknown"}
 
@@ -246,5 +252,5 @@ def merge_manifests(stored: dict[str, Any], new: Manifest, where: str) -> dict[s
 
 
 __all__ = ["Manifest", "check_compatible", "first_difference", "git_commit",
-           "instance_fingerprint",
+           "instance_fingerprint", "machine", "same_blas",
            "instance_fingerprints", "merge_manifests", "versions"]

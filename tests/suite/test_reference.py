@@ -22,12 +22,13 @@ from suite.runner.archive import (
     reference_dir,
     reference_mark,
 )
-from suite.runner.manifest import Manifest, machine
+from suite.runner.manifest import Manifest, machine, same_blas
 from suite.runner.protocol import PROTOCOLS, V1, Protocol, ProtocolBoard
 from suite.runner.store import open_results
 
-# cheap cells of the committed archive (rosenbrock-8: microseconds per evaluation)
-RERUN_CELLS = [("rosenbrock-8", 11, "cmaes"), ("rosenbrock-8", 11, "bobyqa"),
+# cheap cells of the committed archive (rosenbrock-8: microseconds per evaluation; a hole run
+# of CMA-ES stops at 1 mm after about 2,000 episodes)
+RERUN_CELLS = [("hole", 11, "cmaes"), ("rosenbrock-8", 11, "cmaes"), ("rosenbrock-8", 11, "bobyqa"),
                ("rosenbrock-8", 12, "more-ls-diag"), ("rosenbrock-8", 11, "random")]
 DETERMINISTIC = ("dim", "episodes", "iterations", "best_return", "final_return", "best_error",
                  "solved_at", "stop_reason", "hits")
@@ -43,8 +44,8 @@ def v1_archive() -> ArchiveStore:
 def test_reference_cells_rerun_bit_for_bit(v1_archive, tmp_path, task, instance, optimizer):
     built_on = v1_archive.manifest()["machine"]
     here = machine()
-    for what in ("cpu", "blas"):
-        if built_on.get(what) != here[what]:
+    for what, same in (("cpu", str.__eq__), ("blas", same_blas)):
+        if not same(built_on.get(what), here[what]):
             pytest.skip(f"{what} here is {here[what]!r}, the archive was built on "
                         f"{built_on.get(what)!r}: numbers repeat bit for bit on one machine")
     [stored] = v1_archive.runs(task=task, optimizer=optimizer, instance=instance)

@@ -174,8 +174,15 @@ def test_presets_parse_and_cover_what_they_promise():
     thesis = preset("thesis").runs()
     budgets = {s.task: s.budget for s in thesis}
     assert set(budgets) == {"rosenbrock-15", "rosenbrock-8", "viapoint"}
-    assert budgets["rosenbrock-15"] == 20000 and {s.seed for s in thesis} == set(range(10))
-    assert budgets["viapoint"] == 10000
+    assert budgets["rosenbrock-15"] == 20000 and budgets["viapoint"] == 10000
+    # thesis and full report on instances 11-20, one run each (the protocol's rule)
+    full = preset("full").runs()
+    for runs in (thesis, full):
+        assert {(s.instance, s.seed) for s in runs} == {(k, 0) for k in range(11, 21)}
+    # full: every built-in optimiser the registry has (optional dependencies installed)
+    from more import OPTIMIZERS
+    from more.registry import is_available
+    assert {s.optimizer for s in full} == {n for n in OPTIMIZERS if is_available(n)}
     assert set(PRESETS) >= {"quick", "thesis", "full"}
     check_runs(quick)
 
