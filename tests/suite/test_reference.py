@@ -39,23 +39,29 @@ def v1_archive() -> ArchiveStore:
     return ArchiveStore(reference_dir("v1"))
 
 
-@pytest.mark.parametrize("task, instance, optimizer", RERUN_CELLS,
-                         ids=[f"{t}/i{k}/{o}" for t, k, o in RERUN_CELLS])
-def test_reference_cells_rerun_bit_for_bit(v1_archive, tmp_path, task, instance, optimizer):
+def test_reference_cells_rerun_bit_for_bit(v1_archive, tmp_path):
+    """Reruns the cells of RERUN_CELLS (one sweep) where the CPU model and the BLAS kernels
+    are the archive's; skips, naming the difference, elsewhere."""
     built_on = v1_archive.manifest()["machine"]
     here = machine()
     for what, same in (("cpu", str.__eq__), ("blas", same_blas)):
         if not same(built_on.get(what), here[what]):
             pytest.skip(f"{what} here is {here[what]!r}, the archive was built on "
                         f"{built_on.get(what)!r}: numbers repeat bit for bit on one machine")
-    [stored] = v1_archive.runs(task=task, optimizer=optimizer, instance=instance)
-    spec = RunSpec(task, optimizer, V1.seeds[0], V1.board(task).budget, instance=instance)
-    run_sweep([spec], tmp_path, workers=1, progress=False)
+    stored = {}
+    for task, instance, optimizer in RERUN_CELLS:
+        [stored[(task, instance, optimizer)]] = v1_archive.runs(task=task, optimizer=optimizer,
+                                                                instance=instance)
+    specs = [RunSpec(t, o, V1.seeds[0], V1.board(t).budget, instance=k)
+             for t, k, o in RERUN_CELLS]
+    run_sweep(specs, tmp_path, workers=1, progress=False)
     with open_results(tmp_path) as store:
-        [rerun] = store.runs()
-    assert rerun.key == stored.key
-    for field in DETERMINISTIC:  # wall and CPU times aside, every number of the summary
-        assert getattr(rerun.summary, field) == getattr(stored.summary, field), field
+        reruns = {(r.key.task, r.key.instance, r.key.optimizer): r for r in store.runs()}
+    for cell, old in stored.items():
+        assert reruns[cell].key == old.key
+        for field in DETERMINISTIC:  # wall and CPU times aside, every number of the summary
+            assert getattr(reruns[cell].summary, field) == getattr(old.summary, field), (
+                cell, field)
 
 
 def test_the_committed_archive_covers_its_protocol_and_lists_what_is_missing(v1_archive):
