@@ -58,3 +58,7 @@ def test_reach_run_v1_names_its_protocol_and_joins_the_reference(tmp_path, capsy
     captured = capsys.readouterr()
     optimizers = {line.split(",")[4] for line in captured.out.splitlines()[1:]}
     assert "random" in optimizers and "cmaes [ref v1]" in optimizers
+    page = tmp_path / "board"
+    assert main(["leaderboard", out, "--reference", "v1", "--page", str(page)]) == 0
+    assert (page / "plots" / "ecdf.png").is_file() and (page / "leaderboard.md").is_file()
+    assert "cmaes [ref v1]" in (page / "index.html").read_text(encoding="utf-8")
