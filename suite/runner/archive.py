@@ -11,7 +11,7 @@ Layout (``suite/reference/<protocol>/``, package data, :func:`reference_dir`)::
                            its target hits [[target, episodes, wall seconds], ...]
 
 Compact: run summaries and target hits only, no per-iteration rows (those stay in the
-sweep's folder): about 0.3 kB per run gzipped. Floats are written by ``repr`` (exact
+sweep's folder): about 0.2 kB per run gzipped. Floats are written by ``repr`` (exact
 round trip), lines sorted by run key, gzip with a zero time stamp: a rebuild from the same
 runs gives the same bytes.
 
