@@ -17,8 +17,8 @@ full       every reaching task (10,000 episodes), rosenbrock-8, its noisy varian
            (10,000) and rosenbrock-15 (20,000), sphere-10 (2,000) on the reporting
            instances 11-20, seed 0; every built-in optimiser whose dependencies are
            installed, read from the registry (:data:`more.OPTIMIZERS`) when the preset is
-           read (days on 2 cores: the full-quadratic MORE variants cost seconds per
-           iteration on the larger arms)
+           read (on rosenbrock-8 less the block-by-joint and auto variants, whose blocks
+           of 5 weights do not divide 8); days on 2 cores
 scaling   how cost grows with the policy (issue 20): viapoint and hole of the arm family
            at d = 25, 50, 100, 200 (5x5, 10x5, 20x5, 20x10 links x basis functions) on
            held-out instances 11-15, seed 100; CMA-ES, BOBYQA and the structured
@@ -62,8 +62,11 @@ from __future__ import annotations
 
 import tomllib
 
+from more import OPTIMIZERS
+from more.registry import is_available
 from suite.errors import ReachError, unknown_name
 from suite.objectives import testfunctions
+from suite.runner.archive import skip_reason
 from suite.runner.config import SweepConfig, parse_config
 from suite.tasks import TASKS
 
@@ -94,6 +97,13 @@ def _scaling() -> str:
             out += ["", "[[sweep]]", f"tasks = [{task!r}]", f"budget = {budget}",
                     f"optimizers = {optimizers!r}"]
     return "\n".join(out) + "\n"
+
+
+def _builtins_at(dim: int) -> list[str]:
+    """Every built-in optimiser of the registry (dependencies installed) that the reference
+    roster runs at ``dim`` (:func:`suite.runner.archive.skip_reason`): at d = 8 all but the
+    block-by-joint variants and the auto ladders, which need d = joints x basis."""
+    return [n for n in OPTIMIZERS if is_available(n) and skip_reason(n, dim) is None]
 
 
 PRESETS: dict[str, str] = {
@@ -133,7 +143,7 @@ budget = 10000
 tasks = ["viapoint"]
 budget = 10000
 """,
-    "full": """
+    "full": f"""
 description = "every reaching task and the Rosenbrock family, every built-in optimiser (days)"
 seeds = "0"
 instances = "11-20"
@@ -145,6 +155,7 @@ budget = 10000
 [[sweep]]
 tasks = ["rosenbrock-8", "rosenbrock-8-noisy"]
 budget = 10000
+optimizers = {_builtins_at(8)!r}
 
 [[sweep]]
 tasks = ["rosenbrock-15"]

@@ -183,6 +183,11 @@ def test_presets_parse_and_cover_what_they_promise():
     from more import OPTIMIZERS
     from more.registry import is_available
     assert {s.optimizer for s in full} == {n for n in OPTIMIZERS if is_available(n)}
+    import numpy as np
+
+    from more import make_optimizer
+    for name in {s.optimizer for s in full if s.task == "rosenbrock-8"}:  # each builds at d = 8
+        make_optimizer(name, dim=8, mean=np.zeros(8), sigma=1.0, seed=0)
     assert set(PRESETS) >= {"quick", "thesis", "full"}
     check_runs(quick)
 
