@@ -48,7 +48,7 @@ def stored_numbers(out_dir) -> dict[str, list]:
             rows = []
             for row in cursor:
                 key = keys.get(row[run]) if run is not None else ()
-                if table == "manifest" and row[0] in ("command", "created", "machine"):
+                if table == "manifest" and row[0] in ("command", "created", "machine", "sweeps"):
                     continue
                 rows.append((repr(key), *(repr(row[i]) for i in keep)))
             out[table] = sorted(rows)
