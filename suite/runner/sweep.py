@@ -14,12 +14,13 @@ when it ends; a run the engine restarts (a worker died beside it) has them delet
 Nothing is created before the checks pass: a refused sweep leaves no folder and no lock.
 Since a run's numbers depend only on its spec, a killed and restarted sweep ends with
 exactly the numbers of an uninterrupted one. The folder's manifest
-(:mod:`suite.runner.manifest`) must match the sweep: a folder holding another
-configuration is refused, never merged. After every stored run ``on_run_stored(store)`` is
-called (the CLI rewrites the leaderboard there: the runner knows nothing of reports).
-Warnings raised in a run go to ``DIR/warnings.log`` (:data:`WARNINGS_LOG`), one block per
-run appended when it ends, and its progress line counts them; ``warnings="show"`` prints
-their text too.
+(:mod:`suite.runner.manifest`) must match the sweep's: runs of new optimisers, instances or
+seeds join a folder whose runs they are compatible with, and anything else is refused in
+one line naming the first difference (:func:`suite.runner.manifest.first_difference`); the
+rows there never change. After every stored run ``on_run_stored(store)`` is called (the
+CLI rewrites the leaderboard there: the runner knows nothing of reports). Warnings raised
+in a run go to ``DIR/warnings.log`` (:data:`WARNINGS_LOG`), one block per run appended when
+it ends, and its progress line counts them; ``warnings="show"`` prints their text too.
 """
 
 from __future__ import annotations
@@ -27,7 +28,8 @@ from __future__ import annotations
 import os
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, TextIO
 
@@ -39,7 +41,7 @@ from suite.runner.config import MAX_SEED, parse_budget
 from suite.runner.engines import Engine, LocalEngine, WorkerLost, WorkerTimeout, make_engine
 from suite.runner.execute import RunResult, probe_first_batches
 from suite.runner.lock import lock_folder
-from suite.runner.manifest import Manifest, check_compatible, versions
+from suite.runner.manifest import Manifest, instance_fingerprints, merge_manifests, versions
 from suite.runner.progress import Progress
 from suite.runner.records import RunKey
 from suite.runner.spec import RunSpec
@@ -200,8 +202,8 @@ def run_sweep(
         workers: runs at a time (default: CPU count, or the Ray cluster's CPUs).
         address: Ray cluster address (``--engine ray``).
         progress: report progress on ``stream`` (default stderr).
-        manifest: what the sweep is (default: an unnamed configuration of ``specs``); the
-            folder's stored manifest must match it.
+        manifest: what the sweep is (default: an unnamed configuration of ``specs``); it
+            must be compatible with the folder's stored manifest, and joins its history.
         on_run_stored: called with the store after each run is stored.
         origin: where each spec came from, for error messages (see :func:`check_runs`).
         task_origin: where each task was given, for error messages (see :func:`check_runs`).
@@ -222,20 +224,27 @@ def run_sweep(
     manifest = manifest or Manifest.of("unnamed", "", specs)
     runner = make_engine(engine, workers, address)
     store = lock = None
+    # the instances' fingerprints (inverse kinematics, seconds for a sweep of many
+    # instances) are computed here while the budget check waits on a worker
+    fingerprints = ThreadPoolExecutor(1, thread_name_prefix="fingerprints")
     try:
+        pending_fingerprints = fingerprints.submit(instance_fingerprints, specs)
         # a refused sweep leaves nothing behind: the runs are checked (in the engine's
         # workers) and a results file already there is read before the folder is made
         # and locked
         check_runs(specs, runner, origin=origin, task_origin=task_origin)
+        manifest = replace(manifest, instances={**manifest.instances,
+                                                **pending_fingerprints.result()})
         if results_path(out_dir).exists():
             open_results(out_dir).close()
         lock = lock_folder(out_dir)  # one writer per folder, held for the whole sweep
         store = open_results(out_dir, create=True)
-        check_compatible(store.manifest(), manifest, str(out_dir))
-        if not store.manifest():
-            store.write_manifest(manifest.as_dict())
+        stored = store.manifest()
+        merged = merge_manifests(stored, manifest, str(out_dir))  # refused: one line
         finished = store.finished_keys()
         todo = [s for s in specs if s.key not in finished]
+        if todo or not stored:  # a sweep that adds or reruns runs joins the history
+            store.write_manifest(merged)
         report = SweepReport(out_dir, len(specs), skipped=len(specs) - len(todo))
         bars = Progress(len(specs), report.skipped, stream=stream, enabled=progress)
         try:
@@ -245,6 +254,7 @@ def run_sweep(
         finally:
             bars.close()
     finally:
+        fingerprints.shutdown(wait=False, cancel_futures=True)
         try:
             runner.close()  # a second close (after _execute's) does nothing
         finally:
