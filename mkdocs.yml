@@ -49,12 +49,14 @@ plugins:
               - docs/sphinx_roles.py
 nav:
   - Home: index.md
+  - The v1 protocol: protocol.md
   - How-to:
       - Run a sweep: howto/sweep.md
       - Resume a sweep: howto/resume.md
       - Run on a Ray cluster: howto/ray.md
       - Add your own optimiser: howto/own-optimizer.md
       - Export the results: howto/export.md
+      - Place your optimiser on the v1 board: howto/v1-board.md
   - The optimisers: optimizers.md
   - Instances: instances.md
   - Bad inputs: bad-inputs.md
@@ -77,6 +79,7 @@ nav:
       - results/arm-family.md
       - results/heldout-structured.md
       - results/bench-scaling.md
+      - results/field-baselines.md
   - Lab:
       - lab/index.md
       - lab/more-tuning.md
@@ -87,3 +90,4 @@ nav:
       - lab/lowrank-surrogate.md
       - lab/early-phase.md
       - lab/blr-published.md
+      - lab/warp-rule.md

@@ -152,6 +152,7 @@ class Manifest:
                    ladders={t: list(ladder(t).targets) for t in tasks})
 
     def as_dict(self) -> dict[str, Any]:
+        """The manifest as plain data (what the results file stores as JSON)."""
         return asdict(self)
 
     def sweep_entry(self) -> dict[str, Any]:
