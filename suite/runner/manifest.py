@@ -42,7 +42,7 @@ from threadpoolctl import threadpool_info
 
 import suite
 from suite.errors import ReachError
-from suite.objectives import ladder, objective
+from suite.objectives import check_name, ladder, objective
 from suite.objectives.targets import is_reaching_task
 from suite.runner.spec import RunSpec
 from suite.tasks.instances import instance_spec
@@ -124,6 +124,15 @@ def instance_fingerprints(specs: list[RunSpec]) -> dict[str, str]:
     return {f"{t}/{k}": instance_fingerprint(t, k) for t, k in pairs}
 
 
+def _known(task: str) -> bool:
+    """Whether the suite knows ``task`` (:func:`suite.objectives.check_name`)."""
+    try:
+        check_name(task)
+    except (ReachError, ValueError):
+        return False
+    return True
+
+
 @dataclass(frozen=True)
 class Manifest:
     """What a sweep is: its configuration, its runs, versions and command line, the protocol
@@ -145,9 +154,11 @@ class Manifest:
     def of(cls, config: str, description: str, specs: list[RunSpec],
            command: str = "", protocol: str | None = None) -> Manifest:
         """The manifest of ``specs``; its ``instances`` are filled by the sweep
-        (:func:`instance_fingerprints`, while the budget check runs in a worker)."""
+        (:func:`instance_fingerprints`, while the budget check runs in a worker). A task the
+        suite does not know has no ladder here: the sweep refuses it, naming the flag or
+        file key that gave it (:func:`suite.runner.sweep.check_runs`)."""
         runs = sorted((s.key.as_dict() for s in specs), key=_run_order)
-        tasks = sorted({s.task for s in specs})
+        tasks = sorted({s.task for s in specs if _known(s.task)})
         return cls(config, description, runs, command=command, protocol=protocol,
                    ladders={t: list(ladder(t).targets) for t in tasks})
 
