@@ -48,14 +48,13 @@ import numpy as np
 from scipy.linalg import expm
 
 from more._validate import (
-    check_asked,
-    finite_array,
     integer,
     positive,
     seed_generator,
     start_distribution,
 )
 from more.baselines._stopping import Stagnation
+from more.baselines._told import told
 from more.sampling import default_samples
 
 
@@ -98,13 +97,7 @@ class _NES:
         return self._mean.copy()
 
     def _told(self, X: np.ndarray, returns: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        check_asked(self._asked, self.name)
-        X = finite_array(X, "X", (self.samples, self.dim))
-        returns = finite_array(returns, "returns", (self.samples,))
-        self.evaluations += len(returns)
-        i = int(np.argmax(returns))
-        if returns[i] > self.best_return:
-            self.best_return, self.best_x = float(returns[i]), X[i].copy()
+        X, returns = told(self, X, returns, self.name, self.samples)
         self._stagnation.record(returns)
         return X, nes_utilities(returns)
 

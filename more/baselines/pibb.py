@@ -35,8 +35,6 @@ import math
 import numpy as np
 
 from more._validate import (
-    check_asked,
-    finite_array,
     in_unit_interval,
     integer,
     positive,
@@ -44,6 +42,7 @@ from more._validate import (
     start_distribution,
 )
 from more.baselines._stopping import Stagnation
+from more.baselines._told import told
 
 
 def pibb_weights(returns: np.ndarray, eliteness: float) -> np.ndarray:
@@ -116,13 +115,7 @@ class PIBB:
         return self._mean + self.rng.standard_normal((self.samples, self.dim)) @ chol.T
 
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
-        check_asked(self._asked, "pibb")
-        X = finite_array(X, "X", (self.samples, self.dim))
-        returns = finite_array(returns, "returns", (self.samples,))
-        self.evaluations += len(returns)
-        i = int(np.argmax(returns))
-        if returns[i] > self.best_return:
-            self.best_return, self.best_x = float(returns[i]), X[i].copy()
+        X, returns = told(self, X, returns, "pibb", self.samples)
         p = pibb_weights(returns, self.eliteness)
         eps = X - self._mean  # about the old mean
         cov = (p[:, None] * eps).T @ eps

@@ -39,14 +39,13 @@ import math
 import numpy as np
 
 from more._validate import (
-    check_asked,
-    finite_array,
     integer,
     positive,
     seed_generator,
     start_distribution,
 )
 from more.baselines._stopping import Stagnation
+from more.baselines._told import told
 
 
 def power_weights(returns: np.ndarray) -> np.ndarray:
@@ -107,15 +106,9 @@ class PoWER:
         return self._mean + eps
 
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
-        check_asked(self._asked, "power")
-        X = finite_array(X, "X", (None, self.dim))
-        returns = finite_array(returns, "returns", (X.shape[0],))
+        X, returns = told(self, X, returns, "power")
         if not len(returns):
             return
-        self.evaluations += len(returns)
-        i = int(np.argmax(returns))
-        if returns[i] > self.best_return:
-            self.best_return, self.best_x = float(returns[i]), X[i].copy()
         # importance sampling: keep the n_best highest returns so far (stable: older first)
         X_all = np.vstack([self._X, X])
         R_all = np.concatenate([self._R, returns])

@@ -54,8 +54,6 @@ from scipy.optimize import minimize_scalar
 from scipy.special import logsumexp
 
 from more._validate import (
-    check_asked,
-    finite_array,
     integer,
     non_negative,
     positive,
@@ -63,6 +61,7 @@ from more._validate import (
     start_distribution,
 )
 from more.baselines._stopping import Stagnation
+from more.baselines._told import told
 from more.sampling import default_samples
 
 LOG_ETA_BOUNDS = (math.log(1e-8), math.log(1e8))
@@ -144,15 +143,9 @@ class REPS:
         return self._mean + self.rng.standard_normal((self.samples, self.dim)) @ chol.T
 
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
-        check_asked(self._asked, "reps")
-        X = finite_array(X, "X", (None, self.dim))
-        returns = finite_array(returns, "returns", (X.shape[0],))
+        X, returns = told(self, X, returns, "reps")
         if not len(returns):
             return
-        self.evaluations += len(returns)
-        i = int(np.argmax(returns))
-        if returns[i] > self.best_return:
-            self.best_return, self.best_x = float(returns[i]), X[i].copy()
         self._X = np.vstack([self._X, X])[-self.pool_size:]
         self._R = np.concatenate([self._R, returns])[-self.pool_size:]
         w, eta = reps_weights(self._R, self.epsilon)

@@ -56,13 +56,12 @@ import warnings
 import numpy as np
 
 from more._validate import (
-    check_asked,
-    finite_array,
     integer,
     positive,
     seed_generator,
     start_distribution,
 )
+from more.baselines._told import told
 
 LENGTH_INIT, LENGTH_MIN, LENGTH_MAX = 0.8, 0.5**7, 1.6
 SUCCESS_TOLERANCE = 3
@@ -142,15 +141,9 @@ class TuRBO:
         return self._to_x(self._thompson())
 
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
-        check_asked(self._asked, "turbo")
-        X = finite_array(X, "X", (None, self.dim))
-        returns = finite_array(returns, "returns", (X.shape[0],))
+        X, returns = told(self, X, returns, "turbo")
         if not len(returns):
             return
-        self.evaluations += len(returns)
-        i = int(np.argmax(returns))
-        if returns[i] > self.best_return:
-            self.best_return, self.best_x = float(returns[i]), X[i].copy()
         f_new = -returns
         if len(self._f) >= self.n_init:  # after the design: TuRBO's success counting
             best = float(self._f.min())

@@ -7,12 +7,14 @@ from pathlib import Path
 import pytest
 
 BASELINES = Path(__file__).resolve().parents[2] / "more" / "baselines"
-ALLOWED_MORE = {"more._validate", "more.sampling", "more.baselines._stopping"}
-ALLOWED_ROOTS = {"__future__", "importlib", "math", "warnings", "collections", "numpy", "scipy",
+ALLOWED_MORE = {"more._validate", "more.sampling", "more.baselines._stopping",
+                "more.baselines._told"}
+ALLOWED_ROOTS = {"__future__", "importlib", "math", "typing", "warnings", "collections", "numpy",
+                 "scipy",
                  "sklearn"}
 
 
-@pytest.mark.parametrize("module", ["reps", "power", "pibb", "nes", "turbo", "_stopping"])
+@pytest.mark.parametrize("module", ["reps", "power", "pibb", "nes", "turbo", "_stopping", "_told"])
 def test_imports(module):
     tree = ast.parse((BASELINES / f"{module}.py").read_text())
     names = set()
