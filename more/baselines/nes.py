@@ -54,7 +54,7 @@ from more._validate import (
     start_distribution,
 )
 from more.baselines._stopping import Stagnation
-from more.baselines._told import told
+from more.baselines._told import TellRecord, told
 from more.sampling import default_samples
 
 
@@ -68,7 +68,7 @@ def nes_utilities(returns: np.ndarray) -> np.ndarray:
     return raw / raw.sum() - 1.0 / n
 
 
-class _NES:
+class _NES(TellRecord):
     """What xNES and SNES share: samples, best tracking, convergence and restarts."""
 
     name = "nes"
@@ -86,15 +86,8 @@ class _NES:
         self.rng = seed_generator(seed)
         self._mean = self._start_mean.copy()
         self._stagnation = Stagnation(self.dim, self.samples, self.tol_std, self.tol_fun)
-        self._asked = False
+        self._start_record()
         self._s: np.ndarray | None = None
-        self.evaluations = 0
-        self.best_return = -math.inf
-        self.best_x: np.ndarray | None = None
-
-    @property
-    def mean(self) -> np.ndarray:
-        return self._mean.copy()
 
     def _told(self, X: np.ndarray, returns: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         X, returns = told(self, X, returns, self.name, self.samples)

@@ -42,7 +42,7 @@ from more._validate import (
     start_distribution,
 )
 from more.baselines._stopping import Stagnation
-from more.baselines._told import told
+from more.baselines._told import TellRecord, told
 
 
 def pibb_weights(returns: np.ndarray, eliteness: float) -> np.ndarray:
@@ -62,7 +62,7 @@ def bound_eigenvalues(cov: np.ndarray, relative: float) -> np.ndarray:
     return (vecs * vals) @ vecs.T
 
 
-class PIBB:
+class PIBB(TellRecord):
     """PI^BB (module doc); maximises ``returns``."""
 
     def __init__(
@@ -96,14 +96,7 @@ class PIBB:
         self._mean = self._start_mean.copy()
         self._cov = self.sigma0**2 * np.eye(self.dim)
         self._stagnation = Stagnation(self.dim, self.samples, self.tol_std, self.tol_fun)
-        self._asked = False
-        self.evaluations = 0
-        self.best_return = -math.inf
-        self.best_x: np.ndarray | None = None
-
-    @property
-    def mean(self) -> np.ndarray:
-        return self._mean.copy()
+        self._start_record()
 
     @property
     def cov(self) -> np.ndarray:

@@ -45,7 +45,7 @@ from more._validate import (
     start_distribution,
 )
 from more.baselines._stopping import Stagnation
-from more.baselines._told import told
+from more.baselines._told import TellRecord, told
 
 
 def power_weights(returns: np.ndarray) -> np.ndarray:
@@ -57,7 +57,7 @@ def power_weights(returns: np.ndarray) -> np.ndarray:
     return np.exp((returns - returns.max()) / spread)
 
 
-class PoWER:
+class PoWER(TellRecord):
     """Episodic PoWER (module doc); maximises ``returns``."""
 
     def __init__(
@@ -87,14 +87,7 @@ class PoWER:
         self._X = np.empty((0, self.dim))  # the best rollouts so far, best first
         self._R = np.empty(0)
         self._stagnation = Stagnation(self.dim, self.samples, self.tol_std, self.tol_fun)
-        self._asked = False
-        self.evaluations = 0
-        self.best_return = -math.inf
-        self.best_x: np.ndarray | None = None
-
-    @property
-    def mean(self) -> np.ndarray:
-        return self._mean.copy()
+        self._start_record()
 
     @property
     def cov(self) -> np.ndarray:

@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from more._validate import check_asked, finite_array, integer, seed_generator, start_distribution
+from more.baselines._told import TellRecord
 from more.sampling import default_samples
 
 
-class RandomSearch:
+class RandomSearch(TellRecord):
     """The floor every optimiser should beat: the distribution never moves."""
 
     def __init__(
@@ -25,14 +24,7 @@ class RandomSearch:
         self.dim, self._mean, self.sigma = start_distribution(dim, mean, sigma)
         self.samples = default_samples(self.dim) if samples is None else integer(samples, "samples")
         self.rng = seed_generator(seed)
-        self._asked = False
-        self.evaluations = 0
-        self.best_return = -math.inf
-        self.best_x: np.ndarray | None = None
-
-    @property
-    def mean(self) -> np.ndarray:
-        return self._mean.copy()
+        self._start_record()
 
     @property
     def cov(self) -> np.ndarray:

@@ -61,7 +61,7 @@ from more._validate import (
     start_distribution,
 )
 from more.baselines._stopping import Stagnation
-from more.baselines._told import told
+from more.baselines._told import TellRecord, told
 from more.sampling import default_samples
 
 LOG_ETA_BOUNDS = (math.log(1e-8), math.log(1e8))
@@ -90,7 +90,7 @@ def reps_weights(returns: np.ndarray, epsilon: float) -> tuple[np.ndarray, float
     return w, eta
 
 
-class REPS:
+class REPS(TellRecord):
     """Episode-based REPS (module doc); maximises ``returns``."""
 
     def __init__(
@@ -123,15 +123,8 @@ class REPS:
         self._X = np.empty((0, d))
         self._R = np.empty(0)
         self._stagnation = Stagnation(d, self.samples, self.tol_std, self.tol_fun)
-        self._asked = False
-        self.evaluations = 0
-        self.best_return = -math.inf
-        self.best_x: np.ndarray | None = None
+        self._start_record()
         self.last_update_info: dict = {}
-
-    @property
-    def mean(self) -> np.ndarray:
-        return self._mean.copy()
 
     @property
     def cov(self) -> np.ndarray:

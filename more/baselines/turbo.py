@@ -61,7 +61,7 @@ from more._validate import (
     seed_generator,
     start_distribution,
 )
-from more.baselines._told import told
+from more.baselines._told import TellRecord, told
 
 LENGTH_INIT, LENGTH_MIN, LENGTH_MAX = 0.8, 0.5**7, 1.6
 SUCCESS_TOLERANCE = 3
@@ -77,7 +77,7 @@ def trust_region(center: np.ndarray, lengthscales: np.ndarray, length: float
             np.clip(center + w * length / 2, 0.0, 1.0))
 
 
-class TuRBO:
+class TuRBO(TellRecord):
     """TuRBO-1 (module doc); maximises ``returns``."""
 
     def __init__(
@@ -111,10 +111,7 @@ class TuRBO:
         self._U = np.empty((0, d))  # this run's points in the unit cube
         self._f = np.empty(0)  # and their f = -return
         self._lengthscales = np.full(d, 0.5)
-        self._asked = False
-        self.evaluations = 0
-        self.best_return = -math.inf
-        self.best_x: np.ndarray | None = None
+        self._start_record()
 
     # -- the contract --------------------------------------------------------------------
     @property
