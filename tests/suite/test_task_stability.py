@@ -9,6 +9,8 @@ paths.
 
 from __future__ import annotations
 
+import zlib
+
 import numpy as np
 import pytest
 
@@ -46,7 +48,9 @@ def _episode(env, actions) -> tuple[float, float, bool]:
 def test_random_in_spec_actions_never_destabilise_the_arm(name, kind):
     env = suite.load(name, seed=0)
     spec = env.action_spec()
-    rng = np.random.default_rng(abs(hash((name, kind))) % 2**32)
+    # a seed of its own per case, the same in every process (hash() of a str is salted per
+    # process: the cases were drawn anew on every run)
+    rng = np.random.default_rng(zlib.crc32(f"{name}/{kind}".encode()))
     for _ in range(15):
         actions = _actions(kind, rng, spec.minimum, spec.maximum, 200)
         total, top, unstable = _episode(env, actions)
