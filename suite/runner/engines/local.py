@@ -176,8 +176,12 @@ class LocalEngine:
             raise WorkerLost(_death(codes[0] if codes else None)) from None
 
     def _reset_pool(self) -> None:
+        # the pool is broken or its workers were killed: waiting joins its manager thread
+        # now (quick: no worker is left), where otherwise the interpreter's exit hook
+        # (concurrent.futures.process._python_exit) may race it and print a traceback
+        # after the one-line error
         if self._pool is not None:
-            self._pool.shutdown(wait=False)
+            self._pool.shutdown(wait=True)
             self._pool = None
 
     def _rerun_alone(self, broken: _Pool) -> list[Batch]:
