@@ -16,7 +16,8 @@ Regenerate (only where a change of the numbers is intended, and say so in the co
     .venv/bin/python tests/more/test_pinned_iterations.py
 
 A name removed from the registry is dropped from the data on regeneration; a name added is
-pinned from then on (it is skipped until it is in the data).
+pinned from then on (a registered name missing from the data, or a pinned name no longer
+registered, fails until the data is regenerated).
 """
 
 from __future__ import annotations
@@ -77,7 +78,7 @@ PINNED_NAMES = sorted({k.split("/")[0] for k in _pinned() if "/" in k}) if DATA.
 @pytest.mark.parametrize("name", PINNED_NAMES)
 def test_first_iterations_bit_for_bit(name):
     if name not in OPTIMIZERS:
-        pytest.skip(f"{name} is no longer registered (regenerate the data)")
+        pytest.fail(f"{name} is pinned but no longer registered: regenerate the data")
     if not is_available(name):
         pytest.skip(f"{name}: optional dependency missing")
     pinned = _pinned()
