@@ -6,7 +6,8 @@ results folder to a reference archive (:mod:`suite.runner.archive`).
     reach run v1 --out results/v1-reference            # resumable; --engine ray works
     reach archive results/v1-reference --out suite/reference/v1
 
-Rows already archived are kept; the archive's manifest lists the cells still missing.
+Rows already archived are kept, those of optimisers no longer registered dropped; the
+archive's manifest lists the cells still missing.
 """
 
 from __future__ import annotations
@@ -36,7 +37,9 @@ def run(args: argparse.Namespace) -> int:
     command = shlex.join(["reach", *(args.argv or [])])
     report = build_archive(args.dir, args.out, args.protocol, command=command)
     print(f"{report.path}: {report.added} runs added, {report.kept} already archived, "
-          f"{report.ignored} not protocol cells or unfinished, left out", file=sys.stderr)
+          f"{report.ignored} not protocol cells or unfinished, left out"
+          + (f", {report.dropped} of optimisers no longer registered dropped"
+             if report.dropped else ""), file=sys.stderr)
     for task, n in (report.rows or {}).items():
         print(f"  {task}: {n} runs", file=sys.stderr)
     missing = report.missing or []

@@ -293,6 +293,7 @@ class ArchiveReport:
     path: Path
     added: int = 0
     kept: int = 0  # already archived
+    dropped: int = 0  # archived rows of optimisers no longer registered
     ignored: int = 0  # runs of the folder that are no protocol cell, or unfinished
     rows: dict[str, int] | None = None
     missing: list[dict[str, Any]] | None = None
@@ -328,7 +329,8 @@ def estimated_seconds(rows: Iterable[RunRow]) -> dict[str, float]:
 def build_archive(runs_dir: str | Path, archive_dir: str | Path, protocol: str = "v1",
                   command: str = "") -> ArchiveReport:
     """Add the finished protocol runs of the folder ``runs_dir`` to the archive in
-    ``archive_dir`` (created); rows already there are kept as they are.
+    ``archive_dir`` (created); rows already there are kept as they are, but those of an
+    optimiser that has left the registry are dropped (the archive ranks what the code has).
 
     Refused in one line: a folder of another protocol (or none), or one whose versions,
     CPU model or BLAS kernels differ from the archive's."""
@@ -354,6 +356,9 @@ def build_archive(runs_dir: str | Path, archive_dir: str | Path, protocol: str =
     ignored += len(rows) - len(cells)
     archived = {r.key: r for r in (old.runs() if old else [])}
     report = ArchiveReport(archive_dir, ignored=ignored)
+    for key in [k for k in archived if k.optimizer not in OPTIMIZERS]:
+        del archived[key]  # a name that left the registry leaves the archive: it equals the code
+        report.dropped += 1
     for r in cells:
         if r.key in archived:
             report.kept += 1

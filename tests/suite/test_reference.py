@@ -11,6 +11,7 @@ import shutil
 
 import pytest
 
+from more import OPTIMIZERS
 from suite.cli import main
 from suite.report.leaderboard import compute_leaderboard, manifest_lines
 from suite.runner import RunSpec, run_sweep
@@ -137,6 +138,19 @@ def test_a_board_merged_from_the_archive_equals_the_board_of_one_folder(tmp_path
     assert gzip.decompress(before[0]).count(b"\n") == 2  # rosenbrock-3: 2 runs, one line each
     assert all(math.isfinite(r.summary.time_total) for r in ArchiveStore(tmp_path /
                                                                          "archive").runs())
+
+
+
+def test_an_optimiser_that_leaves_the_registry_leaves_the_archive(tmp_path, monkeypatch):
+    monkeypatch.setitem(PROTOCOLS, "t1", TINY)
+    _protocol_sweep(["cmaes", "random"], tmp_path / "ref")
+    build_archive(tmp_path / "ref", tmp_path / "archive", "t1")
+    monkeypatch.delitem(OPTIMIZERS, "random")  # a variant removed from the roster
+    report = build_archive(tmp_path / "ref", tmp_path / "archive", "t1")
+    assert (report.added, report.kept, report.dropped) == (0, 3, 3)
+    assert report.rows == {"sphere-2": 2, "rosenbrock-3": 1}
+    assert {r.key.optimizer for r in ArchiveStore(tmp_path / "archive").runs()} == {"cmaes"}
+    assert not any(c["optimizer"] == "random" for c in report.missing)
 
 
 def test_refusals_and_warnings_are_one_line(tmp_path, capsys):
