@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from more._validate import check_asked, finite_array, integer, seed_generator, start_distribution
-from more.baselines._told import TellRecord
+from more._validate import integer, seed_generator, start_distribution
+from more.baselines._told import TellRecord, told
 from more.sampling import default_samples
 
 
@@ -37,14 +37,7 @@ class RandomSearch(TellRecord):
 
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
         """Update on the asked ``X`` and their returns (higher is better)."""
-        check_asked(self._asked, "random")
-        X = finite_array(X, "X", (None, self.dim))
-        returns = finite_array(returns, "returns", (X.shape[0],))
-        self.evaluations += len(returns)
-        if len(returns):
-            i = int(np.argmax(returns))
-            if returns[i] > self.best_return:
-                self.best_return, self.best_x = float(returns[i]), X[i].copy()
+        told(self, X, returns, "random")  # the distribution never moves: only the record
 
     def stop(self) -> str | None:
         """Why the search should stop, or None."""
