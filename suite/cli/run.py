@@ -39,7 +39,7 @@ from suite.errors import ReachError
 from suite.report.leaderboard import compact_range, write_leaderboard
 from suite.report.page import write_report_page
 from suite.report.plots import write_plots
-from suite.runner.archive import reference_roster
+from suite.runner.archive import reference_roster, skip_reason
 from suite.runner.config import (
     OptimizerChoice,
     apply_overrides,
@@ -182,6 +182,19 @@ def _interrupted(exc: KeyboardInterrupt, out: Path) -> int:
     return 128 + signum
 
 
+def _note_skipped_cells(protocol, chosen: list[str], tasks: list[str] | None) -> None:
+    """One note line per named built-in optimiser that runs on a board the reference build
+    leaves out (:data:`suite.runner.archive.SKIPPED`: hours to days per run there)."""
+    boards = [b for b in protocol.boards if tasks is None or b.task in tasks]
+    for name in chosen:
+        left_out = [b for b in boards if skip_reason(name, b.dim)]
+        if left_out:
+            where = ", ".join(f"{b.task} (d = {b.dim})" for b in left_out)
+            print(f"note: --optimizers {name} runs on {where}, which the reference build "
+                  f"leaves out: {skip_reason(name, left_out[0].dim)}; --tasks chooses the "
+                  "boards", file=sys.stderr)
+
+
 def run(args: argparse.Namespace) -> int:
     """Plan, check and execute the sweep."""
     for flag, what in (("config", "a TOML file"), ("out", "a folder"),
@@ -207,6 +220,7 @@ def run(args: argparse.Namespace) -> int:
         config = protocol.config([OptimizerChoice(n, where="--optimizers") for n in chosen]
                                  if chosen else reference_roster(protocol),
                                  tasks=tasks if args.tasks is not None else None)
+        _note_skipped_cells(protocol, chosen, tasks if args.tasks is not None else None)
     else:
         config = load_config(args.config) if args.config else preset(
             args.preset or DEFAULT_PRESET)

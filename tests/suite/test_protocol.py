@@ -43,11 +43,17 @@ def test_the_reference_roster_leaves_out_only_the_skipped_cells():
 
 
 @pytest.mark.slow
-def test_reach_run_v1_names_its_protocol_and_joins_the_reference(tmp_path, capsys):
+def test_reach_run_v1_names_its_protocol_and_joins_the_reference(tmp_path, capsys,
+                                                                 monkeypatch):
     out = str(tmp_path / "mine")
     argv = ["run", "v1", "--tasks", "rosenbrock-8", "--optimizers", "random", "--out", out,
             "--no-render", "--workers", "2"]
+    # a named optimiser runs on a cell the reference build leaves out, with a note saying so
+    monkeypatch.setitem(SKIPPED, "random", ((8,), "the test's reason"))
     assert main(argv) == 0
+    assert ("note: --optimizers random runs on rosenbrock-8 (d = 8), which the reference "
+            "build leaves out: the test's reason") in capsys.readouterr().err
+    monkeypatch.delitem(SKIPPED, "random")
     with open_results(out) as store:
         manifest = store.manifest()
         assert manifest["protocol"] == "v1"
