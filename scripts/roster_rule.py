@@ -4,9 +4,17 @@ earn their place.
 A MORE variant stays registered if it is the thesis's or a paper's algorithm as published
 (:data:`PUBLISHED`), or if on at least one board it is the best MORE variant or not
 significantly worse than it: the two-sided rank-sum test on the runtimes to the headline
-target (``suite/report/significance.py``), Bonferroni-corrected over the boards, as the
-leaderboard's "vs next" column. "Best" is the leaderboard's order among the MORE variants
-(aRT at the headline target, then runs solved, then the best error).
+target (``suite/report/significance.py``, the leaderboard's test). "Best" is the
+leaderboard's order among the MORE variants (aRT at the headline target, then runs solved,
+then the best error).
+
+The p-values are not corrected for the number of boards, unlike the leaderboard's "vs
+next" column: a variant leaves only if it is significantly worse on *every* board, an
+intersection-union test (Berger 1982, "Multiparameter hypothesis testing and acceptance
+sampling", Technometrics 24), whose level is that of its per-board tests. Bonferroni over
+7 or 8 boards would also make the d = 50 and d = 100 boards mute: with 5 runs against 5
+the smallest two-sided rank-sum p is 2/252 = 0.0079, times 7 boards 0.056 > 0.05. The
+best is chosen after seeing the data, which favours "worse"; the rule accepts that.
 
     python scripts/roster_rule.py                       # suite/reference/v1
     python scripts/roster_rule.py --folder results/v1-reference
@@ -68,13 +76,14 @@ def main() -> None:
             if e is None:
                 cells[name].append("-")
                 continue
-            p = rank_sum_p(best.outcomes, e.outcomes, n)
+            p = rank_sum_p(best.outcomes, e.outcomes)  # uncorrected (module doc)
             worse = e is not best and significant(p)
             if not worse:
                 holds[name].append(b.task)
             mark = "best" if e is best else f"p = {p:.2g}{' *' if worse else ''}"
             cells[name].append(f"{e.art[k]:,.0f} ({e.hits[k]}/{e.runs}), {mark}")
-    print(f"Rank-sum p against the board's best MORE variant, x{n} boards (* p < 0.05)\n")
+    print(f"Rank-sum p against the board's best MORE variant, uncorrected, {n} boards "
+          "(* p < 0.05)\n")
     print("| variant | " + " | ".join(header) + " | verdict |")
     print("|---|" + "---|" * len(header) + "---|")
     for name in names:
