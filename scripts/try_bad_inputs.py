@@ -611,7 +611,7 @@ def issue30_cases(f: dict[str, Path], work: Path) -> list[Case]:
         *[(f"{name} at dim={d} with its defaults (was: block_size refused)",
            f"o = more.make_optimizer({name!r}, dim={d}, seed=0)\nX = o.ask()\n"
            "o.tell(X, -np.sum(X**2, axis=1))\nprint('ran')", None)
-          for name in ("more-ls-block", "more-ls-auto", "more-rls-block", "more-rls-auto")
+          for name in ("more-ls-block", "more-ls-auto", "more-rls-auto")
           for d in (7, 8)],
     ]
     for label, code, expect in api:

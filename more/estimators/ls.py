@@ -11,8 +11,9 @@ map's ``D`` samples (:meth:`more.maps.MapRule.min_samples`).  The registered for
 map rule (:mod:`more.maps`):
 
 * ``more-ls``: :class:`~more.maps.full.Full`, ``D = 1 + d + d(d+1)/2``;
-* ``more-ls-diag``, ``more-ls-block``: :class:`~more.maps.block.Diagonal`,
-  :class:`~more.maps.block.Block` (block-diagonal whitening);
+* ``more-ls-block``: :class:`~more.maps.block.Block` (block-diagonal whitening;
+  :class:`~more.maps.block.Diagonal`, ``more-ls-diag``, left the registry:
+  ``docs/lab/removed-variants.md``);
 * ``more-ls-lowrank``: :class:`~more.maps.lowrank.LowRank`, ``diag(a) + U S U^T``, ``U`` the
   principal Hessian directions of the pool, recomputed at every fit;
 * ``cas-more``: :class:`~more.maps.block.Growing`, CAS-MORE's incrementally completed

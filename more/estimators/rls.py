@@ -16,12 +16,14 @@ open, made here:
   last, on top of the state carried over from the previous fit.
 * Warm start: the first fit processes everything in the pool from the prior.
 
-The registered forms, by the map rule (:mod:`more.maps`): ``more-rls`` (the full quadratic),
-``more-rls-block`` (:class:`~more.maps.block.Block`; ``block_size`` 1: the diagonal
-quadratic) and ``more-rls-lowrank`` (:class:`~more.maps.lowrank.LowRank`: exact for the
+The registered forms, by the map rule (:mod:`more.maps`): ``more-rls`` (the full quadratic)
+and ``more-rls-lowrank`` (:class:`~more.maps.lowrank.LowRank`: exact for the
 constant, the linear term and the diagonal of ``R``, the subspace part projected).  Under
 the block-diagonal whitening a block belief is carried exactly, neither projected nor
-restarted (:mod:`more.maps.block`), at ``O(D^2)`` per sample instead of ``O(d^4)``.
+restarted (:mod:`more.maps.block`), at ``O(D^2)`` per sample instead of ``O(d^4)``: the
+block levels of ``more-rls-auto``'s ladder (:class:`~more.maps.block.Block`, ``block_size`` 1
+the diagonal quadratic; ``more-rls-block`` and ``more-rls-diag``, RLS on one block map,
+left the registry: ``docs/lab/removed-variants.md``).
 
 The thesis's "more model noise for older samples" (4.2.1, formula missing), the pure
 recursion without a pool and the restart from the prior at every fit were switches of

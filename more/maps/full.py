@@ -6,7 +6,8 @@ has the same features in the same order.  Its carry-over is the dense exact map 
 :func:`more.features.affine_feature_map` under *any* affine change of coordinates (a
 quadratic stays a quadratic), which RLS, KF and the full level of the recursive ladder use;
 :class:`~more.maps.block.BlockMap` with ``b = d`` carries the same belief through the sparse
-product instead (``more-rls-block`` at ``d <= block_size``), whose rounding differs.
+product instead (RLS on :class:`~more.maps.block.Block` at ``d <= block_size``, the
+block level of ``more-rls-auto``), whose rounding differs.
 """
 
 from __future__ import annotations

@@ -23,7 +23,7 @@ Decisions (issue 22; the measurements in ``docs/lab/lowrank-surrogate.md``):
   ``diag(a)`` in ``z`` is then diagonal in ``x`` (``R_x = D^-1 R_z D^-1``), so ``a`` is
   the curvature of each weight, whatever the covariance; and the change of coordinates
   between iterations, ``z_old = A z_new + b``, has a diagonal ``A``, so the constant,
-  linear and diagonal coefficients carry over exactly, as in ``more-rls-block``.  The
+  linear and diagonal coefficients carry over exactly, as in a block map.  The
   full Cholesky whitening would make ``diag(a)`` a diagonal in rotated coordinates that
   change with every update and whose carry-over is not closed.  The price: once the
   covariance is correlated (the low-rank part makes it so) the samples are not white in

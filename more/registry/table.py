@@ -37,7 +37,7 @@ from more.estimators.kf import KF
 from more.estimators.ls import LS
 from more.estimators.rls import RLS
 from more.maps import MapRule
-from more.maps.block import Block, Diagonal, Growing
+from more.maps.block import Block, Growing
 from more.maps.full import Full
 from more.maps.lowrank import RECURSIVE_RANK, LowRank
 from more.preprocessing import Preprocessing
@@ -168,7 +168,7 @@ def _kf_noise(d: int) -> dict[str, Any]:
 
 
 def _map_pool(maps: type[MapRule]) -> Callable[[int], dict[str, Any]]:
-    """more-ls-diag, -block, -lowrank: like more-ls, a pool of 1.5 times the features ``D``
+    """more-ls-block, -lowrank: like more-ls, a pool of 1.5 times the features ``D``
     of the map (:func:`pool_of`)."""
     return lambda d: {"pool_size": pool_of(LS, d, maps)}
 
@@ -215,15 +215,11 @@ OPTIMIZERS: dict[str, OptimizerSpec] = {
                      "prediction step (thesis 6.2)", KF, Full, _kf),
         more_variant("more-kf-noise", "more-kf with the measurement noise learned online "
                      "(variational Bayes)", KF, Full, _kf_noise),
-        more_variant("more-ls-diag", "more-ls on a diagonal quadratic (D = 1 + 2d)", LS,
-                     Diagonal, _map_pool(Diagonal)),
         more_variant("more-ls-block", "more-ls on a block-diagonal quadratic by joint "
                      "(blocks of block_size weights)", LS, Block, _map_pool(Block)),
         more_variant("more-ls-auto", "MORE with ridge regression whose model (linear, diagonal, "
                      "block, full) and ridge are chosen by leave-one-out error at every fit",
                      LSAuto, None, _ls_auto),
-        more_variant("more-rls-block", "more-rls on a block-diagonal quadratic by joint "
-                     "(blocks of block_size weights)", RLS, Block, _rls),
         more_variant("more-ls-lowrank", "more-ls on a low-rank-plus-diagonal quadratic "
                      "(rank principal Hessian directions)", LS, LowRank, _map_pool(LowRank)),
         more_variant("more-rls-lowrank", "more-rls on a low-rank-plus-diagonal quadratic "

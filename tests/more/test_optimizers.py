@@ -42,7 +42,7 @@ def test_registry_names():
     assert set(OPTIMIZERS) == {
         "more-rls", "more-ls", "more-blr", "more-blr-published", "more-kf", "more-kf-noise",
         "cmaes", "lq-cmaes", "random", "bobyqa", "ngopt",
-        "more-ls-diag", "more-ls-block", "more-ls-auto", "more-rls-block",
+        "more-ls-block", "more-ls-auto",
         "more-rls-auto", "cas-more", "more-ls-lowrank", "more-rls-lowrank",
         "reps", "power", "pibb", "xnes", "snes", "turbo",
     }  # fmt: skip

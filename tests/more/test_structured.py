@@ -15,7 +15,7 @@ from more.maps.block import Block, BlockMap, Diagonal, block_size_for, block_whi
 from more.preprocessing import Preprocessing, RewardNormalizer
 
 STANDARDIZE = Preprocessing(reward_transform="standardize")
-NEW_VARIANTS = ["more-ls-diag", "more-ls-block", "more-ls-auto", "more-rls-block"]
+NEW_VARIANTS = ["more-ls-block", "more-ls-auto", "more-rls-auto"]
 
 
 def block_problem(seed, d, block, n, full_cov=True):
@@ -64,7 +64,7 @@ def test_block_size_is_validated_against_the_dimension():
     with pytest.raises(ValueError, match="block_size.*divisor of dim=7"):
         block_size_for(5, 7)
     with pytest.raises(ValueError, match="block_size"):
-        make_optimizer("more-rls-block", dim=12, block_size=5)
+        make_optimizer("more-ls-block", dim=12, block_size=5)
     with pytest.raises(ValueError, match="block_size"):
         make_optimizer("more-ls-auto", dim=12, block_size=0)
 

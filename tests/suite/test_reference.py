@@ -30,7 +30,7 @@ from suite.runner.store import open_results
 # cheap cells of the committed archive (rosenbrock-8: microseconds per evaluation; a hole run
 # of CMA-ES stops at 1 mm after about 2,000 episodes)
 RERUN_CELLS = [("hole", 11, "cmaes"), ("rosenbrock-8", 11, "cmaes"), ("rosenbrock-8", 11, "bobyqa"),
-               ("rosenbrock-8", 12, "more-ls-diag"), ("rosenbrock-8", 11, "random")]
+               ("rosenbrock-8", 12, "more-ls-block"), ("rosenbrock-8", 11, "random")]
 DETERMINISTIC = ("dim", "episodes", "iterations", "best_return", "final_return", "best_error",
                  "solved_at", "stop_reason", "hits")
 
@@ -112,8 +112,8 @@ def test_a_board_merged_from_the_archive_equals_the_board_of_one_folder(tmp_path
     report = build_archive(reference, tmp_path / "archive", "t1", command="test")
     assert (report.added, report.rows) == (6, {"sphere-2": 4, "rosenbrock-3": 2})
     shutil.copytree(reference, one)
-    _protocol_sweep(["more-ls-diag"], user)
-    _protocol_sweep(["more-ls-diag"], one)  # the same runs added to the reference's folder
+    _protocol_sweep(["more-ls-block"], user)
+    _protocol_sweep(["more-ls-block"], one)  # the same runs added to the reference's folder
     mark = reference_mark("t1")
     merged, warnings = open_reference(user, "t1", tmp_path / "archive")
     with merged, open_results(one) as store:
@@ -121,7 +121,7 @@ def test_a_board_merged_from_the_archive_equals_the_board_of_one_folder(tmp_path
         board = compute_leaderboard(merged)
         assert _comparable(board, mark) == _comparable(compute_leaderboard(store), mark)
         labels = [e.label for e in board.boards[0].entries]
-        assert sorted(labels) == ["cmaes [ref t1]", "more-ls-diag", "random [ref t1]"]
+        assert sorted(labels) == ["cmaes [ref t1]", "more-ls-block", "random [ref t1]"]
         assert "reference: rows marked [ref t1] are 6 runs" in "\n".join(
             manifest_lines(board.manifest))
         # the archive's rows carry the reference folder's measured times

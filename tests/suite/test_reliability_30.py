@@ -169,7 +169,7 @@ def test_the_default_block_is_5_wherever_5_divides_d_and_a_divisor_elsewhere():
     assert all(default_block(d) == 5 for d in range(5, 500, 5))
 
 
-@pytest.mark.parametrize("name", ["more-ls-block", "more-ls-auto", "more-rls-block",
+@pytest.mark.parametrize("name", ["more-ls-block", "more-ls-auto",
                                   "more-rls-auto"])
 def test_the_default_block_gives_the_numbers_of_block_size_5_at_d_25(name):
     """Bit for bit: the boards of d = 25 (and every d that 5 divides) keep their numbers."""
