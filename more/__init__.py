@@ -24,11 +24,11 @@ from more.baselines.ngopt import NGOpt
 from more.baselines.random_search import RandomSearch
 from more.core import MORE
 from more.estimators.blr import BLR
-from more.estimators.kf import KF, AdaptiveNoiseKF
+from more.estimators.kf import KF
 from more.estimators.ls import LS
 from more.estimators.rls import RLS
 from more.features import Quadratic, n_features, quadratic_features
-from more.kalman import KalmanState, NoiseBelief
+from more.kalman import KalmanState
 from more.pool import SamplePool
 from more.preprocessing import Preprocessing, RewardNormalizer, Whitening
 from more.registry import (
@@ -55,9 +55,7 @@ __all__ = [
     "NGOpt",
     "OPTIMIZERS",
     "RLS",
-    "AdaptiveNoiseKF",
     "KalmanState",
-    "NoiseBelief",
     "PathSchedule",
     "Preprocessing",
     "RelativeSchedule",

@@ -28,8 +28,7 @@ and reward normalisation of the fit that left it) and the operations on it:
   With a warping reward transform (``"log"``, ``"robust"``) only its affine part is mapped;
   the drift absorbs the change of the warp between iterations;
 * :meth:`KalmanState.update`: Algorithm 1 over the rows of a design matrix, with drift
-  ``Q_n = q I`` per sample and a fixed measurement noise, or one learned by
-  :class:`NoiseBelief` (variational Bayes).  The updates stay sequential (with drift
+  ``Q_n = q I`` per sample and a fixed measurement noise.  The updates stay sequential (with drift
   ``Q_n > 0`` a block update is *not* equivalent); the rank-one downdate of ``P`` is done
   in place with BLAS ``dger`` (a d = 25 ask+tell went from ~20 ms to ~12 ms).
 
@@ -40,13 +39,12 @@ which differ only in which samples they process and what happens to the belief b
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.linalg.blas import dger as _dger
 
-from more._validate import in_unit_interval, non_negative, positive
+from more._validate import non_negative, positive
 from more.features import Quadratic
 from more.preprocessing import Preprocessing, RewardNormalizer, Whitening
 
@@ -60,48 +58,6 @@ def filter_options(drift: float, noise_var: float, prior_var: float) -> tuple[fl
     (``P0 = prior_var I``); a ValueError naming the option otherwise."""
     return (non_negative(drift, "drift"), positive(noise_var, "noise_var"),
             positive(prior_var, "prior_var"))
-
-
-class NoiseBelief:
-    """An inverse-gamma belief ``IG(a, b)`` over the measurement noise ``sigma^2``.
-
-    The variational-Bayes adaptive Kalman filter of Sarkka and Nummenmaa (2009,
-    "Recursive noise adaptive Kalman filtering by variational Bayesian approximations",
-    IEEE TAC 54(3)), one fixed-point iteration per sample: forgetting ``a^- = rho a``,
-    ``b^- = rho b``; ``a = a^- + 1/2``; the Kalman update with ``sigma^2 = b^- / a``
-    (:meth:`predict`); then ``b = b^- + ((y - h m)^2 + h P h^T) / 2`` with the posterior
-    ``m, P`` (:meth:`correct`).  The estimate is ``b / a``; the prior is ``prior_count``
-    pseudo-observations of ``noise_var`` (``a = prior_count / 2``, ``b = a noise_var``).
-    """
-
-    def __init__(self, forgetting: float, prior_count: float, noise_var: float) -> None:
-        self.forgetting = in_unit_interval(forgetting, "noise_forgetting")
-        if self.forgetting == 0.0:
-            raise ValueError("noise_forgetting: expected a number in (0, 1], got 0")
-        self.prior_count = positive(prior_count, "noise_prior_count")
-        self.noise_var = noise_var
-        self.reset()
-
-    def reset(self) -> None:
-        """Back to the prior."""
-        self.a = 0.5 * self.prior_count
-        self.b = self.a * self.noise_var
-        self._b_pred = self.b
-
-    @property
-    def estimate(self) -> float:
-        """``b / a``: the learned measurement-noise variance."""
-        return self.b / self.a
-
-    def predict(self) -> float:
-        """Forget, count the next sample and give the noise its update uses."""
-        a_pred, self._b_pred = self.forgetting * self.a, self.forgetting * self.b
-        self.a = a_pred + 0.5
-        return max(self._b_pred / self.a, 1e-300)
-
-    def correct(self, v: float, hPh: float, s2: float, S: float) -> None:
-        """Posterior residual ``y - h m = v s2 / S`` and ``h P h^T = hPh s2 / S``."""
-        self.b = self._b_pred + 0.5 * ((v * s2 / S) ** 2 + hPh * s2 / S)
 
 
 class KalmanState:
@@ -156,12 +112,9 @@ class KalmanState:
         self.wh, self.norm = wh, norm
         return pre.to_original(self.map.to_quadratic(self.m), wh, norm)
 
-    def update(
-        self, H: np.ndarray, y: np.ndarray, drift: float, noise_var: float,
-        belief: NoiseBelief | None = None,
-    ) -> None:
+    def update(self, H: np.ndarray, y: np.ndarray, drift: float, noise_var: float) -> None:
         """Algorithm 1 over the rows of ``H`` (design matrix) and ``y``: drift ``drift I``
-        before each row, measurement noise ``noise_var`` or, with ``belief``, learned."""
+        before each row, measurement noise ``noise_var``."""
         m = self.m
         P = np.ascontiguousarray(self.P)
         Pt = P.T  # Fortran-ordered view of the same memory, for BLAS's in-place rank-1 update
@@ -170,8 +123,6 @@ class KalmanState:
         for h, yn in zip(H, y, strict=True):
             if drift > 0.0:
                 P[diag] += drift  # P_n^- = P_{n-1} + Q_n
-            if belief is not None:
-                s2 = belief.predict()
             Ph = P @ h
             hPh = float(h @ Ph)
             S = hPh + s2
@@ -181,8 +132,4 @@ class KalmanState:
             # P -= K Ph^T (= P^- h h^T P^- / S), in place: dger on P^T, the same matrix
             # up to rounding since K Ph^T is symmetric; 10x faster than np.outer at D=351
             _dger(-1.0, Ph, K, a=Pt, overwrite_a=True)
-            if belief is not None:
-                belief.correct(v, hPh, s2, S)
         self.P = 0.5 * (P + P.T)
-        if belief is not None and not math.isfinite(belief.b):
-            raise FloatingPointError("kf-noise: non-finite noise estimate")

@@ -24,25 +24,11 @@ samples at every fit (4.2.1 calls this "theoretically unsound").  Here:
   KL divergence of the step, because the farther the distribution moves the less the
   local quadratic of the old region says about the new one.  (``more-rls`` applies the
   same map, :meth:`more.kalman.KalmanState.carry_to`, without process noise.)
-* ``noise_forgetting`` set (``more-kf-noise``, :func:`AdaptiveNoiseKF`): the measurement
-  noise ``sigma^2`` is
-  learned from the data by the variational-Bayes adaptive Kalman filter of Sarkka and
-  Nummenmaa (2009, "Recursive noise adaptive Kalman filtering by variational Bayesian
-  approximations", IEEE TAC 54(3)), one fixed-point iteration per sample
-  (:class:`more.kalman.NoiseBelief`, in normalised reward units, forgetting ``rho =
-  noise_forgetting``).  Thesis 6.1 reports that the RLS
-  surrogate "did not work with ... noisy objective functions": with ``sigma^2`` fixed
-  at 1 the filter cannot tell a noisy reward from a curvature it has to follow.  The
-  noise belief is kept in normalised reward units and is *not* rescaled when the
-  normalisation changes: ``sigma^2`` mixes true noise (constant in raw units) and the
-  misfit of the quadratic (which shrinks with the search region), and rescaling by
-  ``(s_old / s_new)^2`` made the estimate grow geometrically while the distribution
-  contracted on a noise-free sphere (the evidence of four samples per iteration could
-  not keep up); the forgetting ``rho`` lets the estimate track the ratio instead.
-
 The filter itself (eq. 2.8 and its typos corrected) is :class:`more.kalman.KalmanState`;
 :class:`KF` is :class:`more.estimators.rls.RLS` (the template, its options) with the
-prediction step, the noise belief and each sample once.
+prediction step and each sample once.  A learned measurement noise (the variational-Bayes
+filter of Sarkka and Nummenmaa 2009, registered as ``more-kf-noise``) left the registry
+with its numbers (``docs/lab/removed-variants.md``).
 """
 
 from __future__ import annotations
@@ -51,7 +37,6 @@ import numpy as np
 
 from more._validate import non_negative
 from more.estimators.rls import RLS
-from more.kalman import NoiseBelief
 from more.maps import FeatureMap, MapRule
 from more.pool import SamplePool
 from more.preprocessing import Preprocessing, RewardNormalizer, Whitening
@@ -71,12 +56,8 @@ def whitened_step_kl(old: Whitening, new: Whitening) -> float:
 
 
 class KF(RLS):
-    """Pool-free Kalman filter over the quadratic's coefficients, with a prediction step.
-
-    ``noise_forgetting`` None: the measurement noise is ``noise_var`` (``more-kf``); a
-    number in (0, 1]: it is learned, starting from ``noise_prior_count`` pseudo-samples of
-    ``noise_var`` (``more-kf-noise``; module doc).
-    """
+    """Pool-free Kalman filter over the quadratic's coefficients, with a prediction step
+    (module doc); the measurement noise is ``noise_var``."""
 
     kind = "kf"
 
@@ -89,28 +70,11 @@ class KF(RLS):
         kl_noise: float = 0.1,
         noise_var: float = 1.0,
         prior_var: float = 1.0,
-        noise_forgetting: float | None = None,
-        noise_prior_count: float = 2.0,
     ) -> None:
         super().__init__(preprocessing, maps, drift=drift, noise_var=noise_var,
                          prior_var=prior_var)  # fmt: skip
         self.kl_noise = non_negative(kl_noise, "kl_noise")
-        self.noise = (None if noise_forgetting is None
-                      else NoiseBelief(noise_forgetting, noise_prior_count, self.noise_var))
-        if self.noise is not None:
-            self.name += "-noise"
         self.last_step_kl = 0.0
-
-    @property
-    def noise_estimate(self) -> float:
-        """The measurement-noise variance the filter uses (normalised reward units)."""
-        return self.noise_var if self.noise is None else self.noise.estimate
-
-    def reset(self) -> None:
-        """Forget the belief (and the learned noise); the next fit starts from the prior."""
-        super().reset()
-        if self.noise is not None:
-            self.noise.reset()
 
     def predict(
         self, wh: Whitening, norm: RewardNormalizer, fmap: FeatureMap | None = None
@@ -127,13 +91,3 @@ class KF(RLS):
         """Each sample enters once: the batch no fit has used (``pool.counts == 0``)."""
         return np.flatnonzero(np.asarray(pool.counts) == 0)
 
-
-def AdaptiveNoiseKF(  # noqa: N802 - a constructor by name: more-kf-noise's surrogate
-    preprocessing: Preprocessing | None = None,
-    maps: MapRule | None = None,
-    *,
-    noise_forgetting: float = 0.99,
-    **options: float,
-) -> KF:
-    """:class:`KF` whose measurement noise is learned online (variational Bayes, module doc)."""
-    return KF(preprocessing, maps, noise_forgetting=noise_forgetting, **options)

@@ -36,7 +36,7 @@ from __future__ import annotations
 import numpy as np
 
 from more.features import Quadratic
-from more.kalman import KalmanState, NoiseBelief, filter_options
+from more.kalman import KalmanState, filter_options
 from more.maps import FeatureMap, MapRule
 from more.maps.full import Full
 from more.pool import SamplePool
@@ -49,13 +49,11 @@ class RLS(Surrogate):
     Kalman belief over the coefficients of ``maps``' feature map (default the full
     quadratic), refined at every fit (module doc).
 
-    ``drift``: ``Q_n = drift I`` per processed sample; ``noise_var``: the measurement noise
-    (``noise`` a :class:`~more.kalman.NoiseBelief` where it is learned); ``prior_var``:
-    ``P0 = prior_var I``.
+    ``drift``: ``Q_n = drift I`` per processed sample; ``noise_var``: the measurement noise;
+    ``prior_var``: ``P0 = prior_var I``.
     """
 
     kind = "rls"
-    noise: NoiseBelief | None = None
 
     def __init__(
         self, preprocessing: Preprocessing | None = None, maps: MapRule | None = None, *,
@@ -98,6 +96,6 @@ class RLS(Surrogate):
 
     def assimilate(self, pool: SamplePool, H: np.ndarray, y: np.ndarray) -> None:
         """The Kalman update over the rows of ``H`` (the features of :meth:`rows`)."""
-        self.state.update(H, y, self.drift, self.noise_var, self.noise)
+        self.state.update(H, y, self.drift, self.noise_var)
 
 

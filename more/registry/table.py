@@ -159,14 +159,6 @@ def _kf(d: int) -> dict[str, Any]:
     return {"samples": n, "pool_size": n, "epsilon": RECURSIVE_EPSILON}
 
 
-def _kf_noise(d: int) -> dict[str, Any]:
-    """more-kf-noise, the variant for noisy objectives: the measurement noise learned
-    (forgetting 0.99), and the mean not evaluated: a candidate at the mean informs only the
-    model's constant, and the learned-noise filter, which has no pool to make up for it,
-    then failed on viapoint-noisy far more often (``docs/lab/more-tuning.md``)."""
-    return {**_kf(d), "noise_forgetting": 0.99, "evaluate_mean": False}
-
-
 def _map_pool(maps: type[MapRule]) -> Callable[[int], dict[str, Any]]:
     """more-ls-block, -lowrank: like more-ls, a pool of 1.5 times the features ``D``
     of the map (:func:`pool_of`)."""
@@ -213,8 +205,6 @@ OPTIMIZERS: dict[str, OptimizerSpec] = {
                      "averaged by their evidence", BLR, None, _blr_published),
         more_variant("more-kf", "MORE with a pool-free Kalman-filter surrogate and "
                      "prediction step (thesis 6.2)", KF, Full, _kf),
-        more_variant("more-kf-noise", "more-kf with the measurement noise learned online "
-                     "(variational Bayes)", KF, Full, _kf_noise),
         more_variant("more-ls-block", "more-ls on a block-diagonal quadratic by joint "
                      "(blocks of block_size weights)", LS, Block, _map_pool(Block)),
         more_variant("more-ls-auto", "MORE with ridge regression whose model (linear, diagonal, "

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from more import make_optimizer
-from more.estimators.kf import KF, AdaptiveNoiseKF, whitened_step_kl
+from more.estimators.kf import KF, whitened_step_kl
 from more.features import Quadratic, affine_feature_map, quadratic_features
 from more.kalman import KalmanState
 from more.maps.full import FullMap
@@ -147,41 +147,8 @@ def test_step_kl_matches_the_gaussian_kl():
     assert kl == pytest.approx(gaussian_kl(m1, c1, m0, c0), rel=1e-9)
 
 
-@pytest.mark.parametrize("true_var", [0.04, 1.0])
-def test_learned_noise_converges_to_the_true_variance(true_var):
-    """Known model class, Gaussian noise of variance ``true_var``: ``b / a -> true_var``.
-
-    Fixed distribution, raw rewards (``normalize=False``), no drift; forgetting 0.999
-    (about 1000 samples in the estimate: standard error ``sqrt(2 / 1000) = 4.5 %``), 8000
-    samples, so the poor fits of the first samples have decayed by ``0.999^8000 = 3e-4``.
-    """
-    rng = np.random.default_rng(4)
-    d = 3
-    f = true_quadratic(rng, d)
-    kf = AdaptiveNoiseKF(
-        RAW, drift=0.0, noise_var=1.0 / true_var, noise_forgetting=0.999
-    )  # starts 25x (or 1x) off
-    for _ in range(400):
-        feed(kf, rng, f, np.zeros(d), np.eye(d), 20, noise=np.sqrt(true_var))
-    assert kf.noise_estimate == pytest.approx(true_var, rel=0.15)
-
-
-def test_learned_noise_follows_the_reward_scale():
-    """Rewards scaled by c: the estimate (normalised units) is the same, sigma^2 / s^2."""
-    d = 2
-    est = []
-    for c in (1.0, 1e3):
-        rng = np.random.default_rng(5)
-        f = true_quadratic(rng, d)
-        kf = AdaptiveNoiseKF(STANDARDIZE, drift=0.0, noise_forgetting=1.0)
-        for _ in range(100):
-            feed(kf, rng, lambda X, f=f, c=c: c * f(X), np.zeros(d), np.eye(d), 20, 0.1 * c)
-        est.append(kf.noise_estimate)
-    assert est[0] == pytest.approx(est[1], rel=1e-6)
-
-
-@pytest.mark.parametrize("name", ["more-kf", "more-kf-noise"])
-def test_registered_variants_solve_a_sphere(name):
+def test_more_kf_solves_a_sphere():
+    name = "more-kf"
     opt = make_optimizer(name, dim=4, mean=np.full(4, 2.0), sigma=1.0, seed=0)
     for _ in range(300):
         X = opt.ask()

@@ -40,7 +40,7 @@ def minimise(name, function, dim, mean, sigma, budget, seed=0, **options):
 
 def test_registry_names():
     assert set(OPTIMIZERS) == {
-        "more-rls", "more-ls", "more-blr", "more-blr-published", "more-kf", "more-kf-noise",
+        "more-rls", "more-ls", "more-blr", "more-blr-published", "more-kf",
         "cmaes", "lq-cmaes", "random", "bobyqa", "ngopt",
         "more-ls-block", "more-ls-auto",
         "more-rls-auto", "cas-more", "more-ls-lowrank", "more-rls-lowrank",
@@ -201,16 +201,14 @@ def test_more_defaults_use_the_auto_reward_transform():
 def test_every_more_variant_shares_one_entropy_schedule():
     """The surrogate is the only difference of schedule between the MORE rows (issue 10)."""
     for d in (3, 8, 25):
-        for name in ("more-rls", "more-ls", "more-blr", "more-blr-published", "more-kf",
-                     "more-kf-noise"):
+        for name in ("more-rls", "more-ls", "more-blr", "more-blr-published", "more-kf"):
             opt = make_optimizer(name, dim=d, seed=0)
             assert isinstance(opt.update.schedule, PathSchedule)
             assert opt.update.schedule.damp == 4.0
             assert opt.update.schedule.gamma == default_gamma(d) == 1.0 - 0.015 / d
             assert opt.restart_growth == 1.5
             assert opt.tol_fun == 1e-12 and opt.max_restarts is None
-            # the learned-noise variant keeps every candidate random (registry._kf_noise)
-            assert opt.evaluate_mean is (name != "more-kf-noise")
+            assert opt.evaluate_mean is True
 
 
 @pytest.mark.parametrize("key", ["sigma", "seed", "mean", "dim"])
@@ -250,7 +248,6 @@ ROSENBROCK_4_RUNS = {
     'more-blr': (400, 274.5218832899412, 1.6812073461132937, 0.002585484045617445),
     'more-blr-published': (400, 44.67100691611215, 0.2971383679168999, 0.0003571165162076762),
     'more-kf': (400, 486.5472737742684, 2.8831563436505254, 0.0006026718358608314),
-    'more-kf-noise': (400, 1045.6221322842732, 3.999959695376267, 1.9440677763489212e-05),
     'cmaes': (400, 514.5100332267627, 2.295912190609598, 0.006248805592457577),
     'random': (400, 32.03650895592337, 0.0, 1.0),
     'bobyqa': (400, 1282.5182986456052, 3.9999999999999982, 0.0),
@@ -295,7 +292,7 @@ def test_more_variant_options_are_the_signatures_of_its_parts(name):
     # one default per option: what the signature says, unless the variant departs from it
     defaults = describe(name, 3)
     assert defaults["path_damp"] == 4.0 and defaults["reward_transform"] == "auto"
-    assert defaults["evaluate_mean"] is (name != "more-kf-noise")
+    assert defaults["evaluate_mean"] is True
 
 
 def test_removed_options_are_refused():
