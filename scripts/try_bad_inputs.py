@@ -467,7 +467,7 @@ def issue23_cases(f: dict[str, Path], work: Path, http: Listener, silent: Listen
         *[(f"{name}: tell() before ask()",
            f"o = more.make_optimizer({name!r}, dim=3, seed=0)\n"
            "o.tell(np.zeros((6, 3)), np.zeros(6))", "ask")
-          for name in ("more-rls", "more-ls", "more-blr", "more-kf",
+          for name in ("more-rls", "more-ls", "more-blr-published", "more-kf",
                        "random", "cmaes", "ngopt")],
         ("bobyqa: interpreter exit after make_optimizer",
          "o = more.make_optimizer('bobyqa', dim=5, seed=0)\nprint('made')", None),

@@ -16,10 +16,10 @@ with ``A_k = alpha I + Phi^T Phi / sigma^2`` (Bishop 2006, eq. 3.86).  The weigh
 With ``p = d`` each projection is a rotation and each model is the full quadratic fit.
 Projections are redrawn every fit from the surrogate's own generator (``seed``).
 
-The class defaults are ``more-blr``'s: one projection to ``p = d``, i.e. Bayesian ridge
-regression of the full quadratic, because the published ``p = ceil(d / 3)`` in 30
-projections (``more-blr-published``, :func:`default_projection_dim`) did not reach
-``f < 1e-8`` on Rosenbrock within the budgets (``docs/lab/more-tuning.md``).
+The class defaults are one projection to ``p = d``, i.e. Bayesian ridge regression of the
+full quadratic (the former ``more-blr``, which left the registry:
+``docs/lab/removed-variants.md``); the registered ``more-blr-published`` sets the published
+``p = ceil(d / 3)`` in 30 projections (:func:`default_projection_dim`).
 """
 
 from __future__ import annotations

@@ -139,17 +139,14 @@ def _ls(d: int) -> dict[str, Any]:
     return {"pool_size": pool_of(LS, d)}
 
 
-def _blr(d: int) -> dict[str, Any]:
-    """more-blr: at least ten batches in the pool (``docs/lab/more-tuning.md``)."""
-    return {"pool_size": max(pool_of(LS, d), 10 * default_samples(d))}
-
-
 def _blr_published(d: int) -> dict[str, Any]:
-    """more-blr's pool with the published surrogate: ``p = ceil(d / 3)`` dimensions in 30
-    random projections, weighted by their evidence (Abdolmaleki et al. 2015, sec. 3.3).
-    Kept beside more-blr so that a leaderboard can show the published method and the
-    departure; on Rosenbrock it did not reach ``f < 1e-8`` within the budgets."""
-    return {**_blr(d), "projection_dim": default_projection_dim(d), "n_projections": 30}
+    """more-blr-published: the published surrogate, ``p = ceil(d / 3)`` dimensions in 30
+    random projections, weighted by their evidence (Abdolmaleki et al. 2015, sec. 3.3), on
+    a pool of at least ten batches (``docs/lab/more-tuning.md``); on Rosenbrock it did not
+    reach ``f < 1e-8`` within the budgets.  (``more-blr``, one projection to ``p = d``, the
+    class defaults, left the registry: ``docs/lab/removed-variants.md``.)"""
+    return {"pool_size": max(pool_of(LS, d), 10 * default_samples(d)),
+            "projection_dim": default_projection_dim(d), "n_projections": 30}
 
 
 def _kf(d: int) -> dict[str, Any]:
@@ -198,11 +195,9 @@ OPTIMIZERS: dict[str, OptimizerSpec] = {
                      "thesis Alg. 2", RLS, Full, _rls),
         more_variant("more-ls", "MORE with a ridge-regression surrogate on the sample pool",
                      LS, Full, _ls),
-        more_variant("more-blr", "original MORE: Bayesian regression in random projections",
-                     BLR, None, _blr),
-        more_variant("more-blr-published", "more-blr with the surrogate as published "
-                     "(Abdolmaleki et al. 2015): 30 random projections to p = ceil(d/3), "
-                     "averaged by their evidence", BLR, None, _blr_published),
+        more_variant("more-blr-published", "original MORE with the surrogate as published "
+                     "(Abdolmaleki et al. 2015): Bayesian regression in 30 random projections "
+                     "to p = ceil(d/3), averaged by their evidence", BLR, None, _blr_published),
         more_variant("more-kf", "MORE with a pool-free Kalman-filter surrogate and "
                      "prediction step (thesis 6.2)", KF, Full, _kf),
         more_variant("more-ls-block", "more-ls on a block-diagonal quadratic by joint "

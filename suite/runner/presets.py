@@ -5,7 +5,8 @@ preset     what it runs
 =========  ==========================================================================
 quick      the README's main job (minutes on 2 cores): viapoint and viapoint-noisy
            (6,000 episodes), hole (4,000) and rosenbrock-8 (5,000) on instances 1-5,
-           seed 0; the three MORE variants more-rls, more-ls and more-blr, CMA-ES,
+           seed 0; the thesis's three MORE variants more-rls, more-ls and the original
+           MORE as published, more-blr-published, CMA-ES,
            random search and BOBYQA. Instances 1-5 are tuning instances: a first look,
            not a reported result (that is protocol ``v1``: ``reach run v1``)
 thesis     the thesis's comparison at its scale: rosenbrock-15 (20,000 evaluations),
@@ -70,14 +71,14 @@ from suite.runner.archive import skip_reason
 from suite.runner.config import SweepConfig, parse_config
 from suite.tasks import TASKS
 
-BASELINES = ["more-rls", "more-ls", "more-blr", "cmaes", "random"]
+BASELINES = ["more-rls", "more-ls", "more-blr-published", "cmaes", "random"]
 THESIS_FUTURE_WORK = ["more-kf"]  # the pool-free Kalman surrogate (thesis 6.2)
 MODEL_BASED = ["bobyqa", "ngopt", "lq-cmaes"]
 
 SCALING_EVERY_D = ["cmaes", "bobyqa"]  # optimisers of every size of the scaling preset
 SCALING_STRUCTURED = ["more-ls-lowrank", "more-ls-block"]  # every d: O(d) coefficients
 SCALING_SURROGATE_CMA = ["lq-cmaes"]  # d <= 50 only: a full quadratic model too (module doc)
-SCALING_MORE = ["more-rls", "more-kf", "more-ls", "more-blr"]  # d <= 50 only (module doc)
+SCALING_MORE = ["more-rls", "more-kf", "more-ls", "more-blr-published"]  # d <= 50 only (module doc)
 SCALING_SIZES = {  # d -> (viapoint task, its budget, hole task, its budget)
     25: ("viapoint", 10000, "hole", 4000),
     50: ("viapoint-10x5", 20000, "hole-10x5", 4000),

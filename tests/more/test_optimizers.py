@@ -40,7 +40,7 @@ def minimise(name, function, dim, mean, sigma, budget, seed=0, **options):
 
 def test_registry_names():
     assert set(OPTIMIZERS) == {
-        "more-rls", "more-ls", "more-blr", "more-blr-published", "more-kf",
+        "more-rls", "more-ls", "more-blr-published", "more-kf",
         "cmaes", "lq-cmaes", "random", "bobyqa", "ngopt",
         "more-ls-block", "more-ls-auto",
         "more-rls-auto", "cas-more", "more-ls-lowrank", "more-rls-lowrank",
@@ -72,12 +72,7 @@ def test_more_rls_best_sample_solves_rosenbrock_8():
     assert loop.best_error < 1e-8
 
 
-def test_more_blr_defaults_solve_rosenbrock_8():
-    value, _ = minimise("more-blr", "rosenbrock", 8, np.zeros(8), 1.0, 15000)
-    assert value < 1e-8
-
-
-@pytest.mark.parametrize("name", ["more-ls", "more-blr"])
+@pytest.mark.parametrize("name", ["more-ls", "more-blr-published"])
 def test_other_surrogates_make_progress_on_sphere(name):
     value, _ = minimise(name, "sphere", 3, np.ones(3), 1.0, 3000)
     assert value < 1e-3
@@ -190,7 +185,7 @@ def test_bad_option_values():
 
 
 def test_more_defaults_use_the_auto_reward_transform():
-    for name in ("more-rls", "more-ls", "more-blr"):
+    for name in ("more-rls", "more-ls", "more-blr-published"):
         opt = make_optimizer(name, dim=3, seed=0)
         assert opt.surrogate.preprocessing.reward_transform == "auto"
         assert opt.surrogate.preprocessing.reward_clip == DEFAULT_CLIP == 5.0
@@ -201,7 +196,7 @@ def test_more_defaults_use_the_auto_reward_transform():
 def test_every_more_variant_shares_one_entropy_schedule():
     """The surrogate is the only difference of schedule between the MORE rows (issue 10)."""
     for d in (3, 8, 25):
-        for name in ("more-rls", "more-ls", "more-blr", "more-blr-published", "more-kf"):
+        for name in ("more-rls", "more-ls", "more-blr-published", "more-kf"):
             opt = make_optimizer(name, dim=d, seed=0)
             assert isinstance(opt.update.schedule, PathSchedule)
             assert opt.update.schedule.damp == 4.0
@@ -224,7 +219,8 @@ def test_own_arguments_given_as_options_are_refused(key):
     [
         ("more-rls", {"normalize": 3}, r"'normalize' of more-rls: expected a bool .*got 3 \(int\)"),
         ("more-ls", {"ridge": "small"}, r"'ridge' of more-ls: expected a number, got 'small'"),
-        ("more-blr", {"n_projections": 1.5}, r"'n_projections' of more-blr: expected an integer"),
+        ("more-blr-published", {"n_projections": 1.5},
+         r"'n_projections' of more-blr-published: expected an integer"),
         ("more-rls", {"reward_transform": 1}, r"'reward_transform' of more-rls: expected a string"),
         ("cmaes", {"population_size": True}, r"'population_size' of cmaes: expected an integer or"),
         ("more-rls", {"epsilon": None}, r"'epsilon' of more-rls: expected a number, got None"),
@@ -245,7 +241,6 @@ def test_options_of_the_right_type_pass():
 ROSENBROCK_4_RUNS = {
     'more-rls': (400, 269.72158776321186, 1.6936945756226733, 0.00019351650268095081),
     'more-ls': (400, 720.5997285423514, 3.704820470492592, 0.010812004872259957),
-    'more-blr': (400, 274.5218832899412, 1.6812073461132937, 0.002585484045617445),
     'more-blr-published': (400, 44.67100691611215, 0.2971383679168999, 0.0003571165162076762),
     'more-kf': (400, 486.5472737742684, 2.8831563436505254, 0.0006026718358608314),
     'cmaes': (400, 514.5100332267627, 2.295912190609598, 0.006248805592457577),

@@ -167,8 +167,8 @@ def test_presets_parse_and_cover_what_they_promise():
     quick = preset("quick").runs()
     assert {s.task for s in quick} == {"viapoint", "hole", "viapoint-noisy", "rosenbrock-8"}
     assert {(s.instance, s.seed) for s in quick} == {(k, 0) for k in range(1, 6)}
-    assert {s.optimizer for s in quick} == {"more-rls", "more-ls", "more-blr", "cmaes", "random",
-                                            "bobyqa"}
+    assert {s.optimizer for s in quick} == {"more-rls", "more-ls", "more-blr-published", "cmaes",
+                                            "random", "bobyqa"}
     # budgets at which CMA-ES reached 1 cm on every measured seed (docs/results/budgets.md)
     assert {s.task: s.budget for s in quick}["viapoint"] >= 6000
     thesis = preset("thesis").runs()

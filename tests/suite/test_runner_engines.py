@@ -18,7 +18,7 @@ SPECS = [
     RunSpec("sphere-4", "cmaes", 0, 120),
     RunSpec("rosenbrock-4", "more-rls", 1, 160),
     RunSpec("sphere-4-noisy", "more-ls", 2, 150),
-    RunSpec("rosenbrock-4", "more-blr", 0, 120),
+    RunSpec("rosenbrock-4", "more-blr-published", 0, 120),
     RunSpec("viapoint-noisy", "cmaes", 0, 48),
     RunSpec("viapoint", "more-rls", 1, 36),
 ]
