@@ -14,7 +14,7 @@ import pytest
 from more import OPTIMIZERS
 from suite.cli import main
 from suite.report.leaderboard import compute_leaderboard, manifest_lines
-from suite.runner import RunSpec, run_sweep
+from suite.runner import RunSpec, archive, run_sweep
 from suite.runner.archive import (
     ArchiveStore,
     build_archive,
@@ -145,7 +145,9 @@ def test_an_optimiser_that_leaves_the_registry_leaves_the_archive(tmp_path, monk
     monkeypatch.setitem(PROTOCOLS, "t1", TINY)
     _protocol_sweep(["cmaes", "random"], tmp_path / "ref")
     build_archive(tmp_path / "ref", tmp_path / "archive", "t1")
-    monkeypatch.delitem(OPTIMIZERS, "random")  # a variant removed from the roster
+    # a variant removed from the roster (a filtered copy: the registry's order stays as it is)
+    monkeypatch.setattr(archive, "OPTIMIZERS", {k: v for k, v in OPTIMIZERS.items()
+                                                if k != "random"})
     report = build_archive(tmp_path / "ref", tmp_path / "archive", "t1")
     assert (report.added, report.kept, report.dropped) == (0, 3, 3)
     assert report.rows == {"sphere-2": 2, "rosenbrock-3": 1}
