@@ -119,13 +119,12 @@ class KalmanState:
         P = np.ascontiguousarray(self.P)
         Pt = P.T  # Fortran-ordered view of the same memory, for BLAS's in-place rank-1 update
         diag = np.diag_indices_from(P)
-        s2 = noise_var
         for h, yn in zip(H, y, strict=True):
             if drift > 0.0:
                 P[diag] += drift  # P_n^- = P_{n-1} + Q_n
             Ph = P @ h
             hPh = float(h @ Ph)
-            S = hPh + s2
+            S = hPh + noise_var
             v = yn - float(h @ m)
             K = Ph / S
             m += K * v

@@ -20,7 +20,7 @@ best is chosen after seeing the data, which favours "worse"; the rule accepts th
     python scripts/roster_rule.py --folder results/v1-reference
 
 Prints one markdown table: per variant and board the aRT at the headline (runs solved), the
-corrected p against the board's best MORE variant (``*``: significantly worse, ``best``),
+uncorrected p against the board's best MORE variant (``*``: significantly worse, ``best``),
 and the verdict.
 """
 

@@ -51,7 +51,7 @@ from suite.runner.config import (
 from suite.runner.engines import interrupt_on_sigterm
 from suite.runner.manifest import Manifest
 from suite.runner.presets import PRESETS, preset
-from suite.runner.protocol import PROTOCOLS, get_protocol
+from suite.runner.protocol import PROTOCOLS, Protocol, get_protocol
 from suite.runner.store import open_results
 from suite.runner.sweep import WARNING_MODES, WARNINGS_LOG, run_sweep
 
@@ -182,17 +182,16 @@ def _interrupted(exc: KeyboardInterrupt, out: Path) -> int:
     return 128 + signum
 
 
-def _note_skipped_cells(protocol, chosen: list[str], tasks: list[str] | None) -> None:
+def _note_skipped_cells(protocol: Protocol, chosen: list[str], tasks: list[str] | None) -> None:
     """One note line per named built-in optimiser that runs on a board the reference build
     leaves out (:data:`suite.runner.archive.SKIPPED`: hours to days per run there)."""
-    boards = [b for b in protocol.boards if tasks is None or b.task in tasks]
+    boards = protocol.chosen_boards(tasks)
     for name in chosen:
-        left_out = [b for b in boards if skip_reason(name, b.dim)]
+        left_out = [(b, why) for b in boards if (why := skip_reason(name, b.dim))]
         if left_out:
-            where = ", ".join(f"{b.task} (d = {b.dim})" for b in left_out)
+            where = ", ".join(f"{b.task} (d = {b.dim})" for b, _ in left_out)
             print(f"note: --optimizers {name} runs on {where}, which the reference build "
-                  f"leaves out: {skip_reason(name, left_out[0].dim)}; --tasks chooses the "
-                  "boards", file=sys.stderr)
+                  f"leaves out: {left_out[0][1]}; --tasks chooses the boards", file=sys.stderr)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -220,7 +219,7 @@ def run(args: argparse.Namespace) -> int:
         config = protocol.config([OptimizerChoice(n, where="--optimizers") for n in chosen]
                                  if chosen else reference_roster(protocol),
                                  tasks=tasks if args.tasks is not None else None)
-        _note_skipped_cells(protocol, chosen, tasks if args.tasks is not None else None)
+        _note_skipped_cells(protocol, chosen, tasks)
     else:
         config = load_config(args.config) if args.config else preset(
             args.preset or DEFAULT_PRESET)

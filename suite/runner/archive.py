@@ -354,11 +354,10 @@ def build_archive(runs_dir: str | Path, archive_dir: str | Path, protocol: str =
                              f"{problems[0]}; build a new archive in an empty folder")
     cells = [r for r in rows if is_protocol_cell(r.key, proto)]
     ignored += len(rows) - len(cells)
-    archived = {r.key: r for r in (old.runs() if old else [])}
-    report = ArchiveReport(archive_dir, ignored=ignored)
-    for key in [k for k in archived if k.optimizer not in OPTIMIZERS]:
-        del archived[key]  # a name that left the registry leaves the archive: it equals the code
-        report.dropped += 1
+    old_rows = old.runs() if old else []
+    # a name that has left the registry leaves the archive: it ranks what the code has
+    archived = {r.key: r for r in old_rows if r.key.optimizer in OPTIMIZERS}
+    report = ArchiveReport(archive_dir, ignored=ignored, dropped=len(old_rows) - len(archived))
     for r in cells:
         if r.key in archived:
             report.kept += 1

@@ -96,6 +96,11 @@ class Protocol:
                 return b
         raise unknown_name(f"task of protocol {self.name}", task, [b.task for b in self.boards])
 
+    def chosen_boards(self, tasks: list[str] | None = None) -> list[ProtocolBoard]:
+        """The boards of ``tasks`` (every board where None; a ReachError for a task the
+        protocol lacks)."""
+        return list(self.boards) if tasks is None else [self.board(t) for t in tasks]
+
     def runs_per_optimizer(self) -> int:
         """Runs one optimiser makes on the whole protocol."""
         return sum(len(b.instances) for b in self.boards) * len(self.seeds)
@@ -105,9 +110,8 @@ class Protocol:
         """The protocol as a sweep of ``optimizers`` (one list for every board, or a list
         per task: the reference roster leaves costly cells out, :mod:`.archive`), on every
         board or on the boards of ``tasks`` (a build that grows board by board)."""
-        chosen_boards = self.boards if tasks is None else [self.board(t) for t in tasks]
         groups = []
-        for b in chosen_boards:
+        for b in self.chosen_boards(tasks):
             chosen = optimizers.get(b.task, []) if isinstance(optimizers, dict) else optimizers
             if chosen:
                 groups.append(Group([b.task], list(chosen), list(self.seeds), b.budget,

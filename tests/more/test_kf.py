@@ -148,8 +148,7 @@ def test_step_kl_matches_the_gaussian_kl():
 
 
 def test_more_kf_solves_a_sphere():
-    name = "more-kf"
-    opt = make_optimizer(name, dim=4, mean=np.full(4, 2.0), sigma=1.0, seed=0)
+    opt = make_optimizer("more-kf", dim=4, mean=np.full(4, 2.0), sigma=1.0, seed=0)
     for _ in range(300):
         X = opt.ask()
         opt.tell(X, -np.sum(X**2, axis=1))
