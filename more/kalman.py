@@ -25,7 +25,7 @@ and reward normalisation of the fit that left it) and the operations on it:
   map's :meth:`~more.maps.FeatureMap.carry`: dense for the full quadratic, sparse for a
   block one, a projection for the low-rank one, whose basis changes) and ``c = (o_old -
   o_new) / s_new e_0``.
-  With a warping reward transform (``"log"``, ``"robust"``) only its affine part is mapped;
+  With a warping reward transform (``"rank"``, ``"robust"``) only its affine part is mapped;
   the drift absorbs the change of the warp between iterations;
 * :meth:`KalmanState.update`: Algorithm 1 over the rows of a design matrix, with drift
   ``Q_n = q I`` per sample and a fixed measurement noise.  The updates stay sequential (with drift

@@ -16,19 +16,22 @@ of ~0.01 in normalised units.  The ``"robust"`` transform compresses the bad tai
 logarithmically (:func:`soft_clip` below the pool's median minus ``clip`` robust
 standard deviations) and then standardises.  5 robust deviations
 (:data:`DEFAULT_CLIP`) is the smallest clip that left Rosenbrock unchanged
-(``docs/lab/more-tuning.md``, "Registry defaults").  The ``"log"`` transform (issue 22)
-compresses from the pool's best reward down: a reward ``Delta`` below the best counts as
-``spread log(1 + Delta / spread)``, so that the quadratic is fitted to the *logarithm* of
-the distance to the best, the scale on which the reaching returns (sums of squared
-distances over five decades, plus penalties) vary smoothly.  A linear fit to the
-returns steers worse than CMA-ES's selection of the best samples, a fit to their
-logarithm as well; with it every MORE variant measured reached 1 cm sooner on the
-held-out instances of viapoint, viapoint-noisy and hole.  Where the returns are what a
-quadratic fits (the smooth test functions) the logarithm only bends them: 2.6 times
-more-rls's evaluations to 1e-8 on the sphere, 16 times more-ls's.  ``"auto"`` (the
-default since issue 31, :meth:`Preprocessing.auto_transform`) takes the log warp until
-the surrogate's last model ranks the new batches well, then ``"robust"`` for the rest of
-the run; the rule and the measurements behind it are in ``docs/lab/warp-rule.md``.
+(``docs/lab/more-tuning.md``, "Registry defaults").  The ``"rank"`` transform (issue 31)
+replaces each reward of the pool by the normal score of its rank, ``Phi^-1((r - 1/2) / n)``
+(ties share their mean rank; the scores interpolated linearly between the pool's rewards,
+so that the warp is a strictly increasing function), then standardises: the quadratic is
+fitted to what CMA-ES's selection sees, the order of the samples, on a normal scale.  The
+reaching returns span five decades (sums of squared distances) and collisions add cliffs
+of 1e4: a linear fit to the returns steers worse than CMA-ES's selection of the best samples
+(``docs/lab/early-phase.md``), and a fit to the scores of their ranks steers as selection
+does while keeping a model (on the tuning instances, episodes to 1 cm 0.6-0.85 times those
+of the log warp it replaced, ``docs/lab/warp-rule.md`` section 7).  Where the returns are what a
+quadratic fits (the smooth test functions) the ranks only bend them.  ``"auto"`` (the
+default, :meth:`Preprocessing.auto_transform`) takes the rank scores until the
+surrogate's last model ranks the new batches well, then ``"robust"`` for the rest of the
+run; the rule and the measurements behind it are in ``docs/lab/warp-rule.md``.  The log
+warp that ``"auto"`` used before (issues 22 and 31, compression from the pool's best reward
+down) was measured and removed (``docs/lab/removed-options.md``).
 
 :class:`Preprocessing` is what a surrogate takes: the two transformations with their
 options, applied to a pool (:meth:`Preprocessing.apply`) and undone on a fitted model
@@ -38,11 +41,12 @@ options, applied to a pool (:meth:`Preprocessing.apply`) and undone on a fitted 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.stats import spearmanr
+from scipy.special import ndtri
+from scipy.stats import rankdata, spearmanr
 
 from more._validate import positive
 from more.features import Quadratic
@@ -117,14 +121,14 @@ class Whitening:
         return float(np.linalg.slogdet(self.W_inv)[1])
 
 
-REWARD_TRANSFORMS = ("standardize", "robust", "log")
+REWARD_TRANSFORMS = ("standardize", "robust", "rank")
 """Names of the reward preprocessings of :meth:`RewardNormalizer.fit` (``method``)."""
 
 DEFAULT_CLIP = 5.0
 """Where the ``"robust"`` transform starts compressing, in robust standard deviations."""
 
 AUTO_SWITCH = 0.7
-"""The ``"auto"`` rule leaves the log warp once the models rank the new batches this well
+"""The ``"auto"`` rule leaves the rank scores once the models rank the new batches this well
 (running Spearman correlation, :meth:`Preprocessing.auto_transform`)."""
 
 AUTO_MEMORY = 0.3
@@ -168,10 +172,13 @@ class RewardNormalizer:
       robust deviations and a handful of them no longer dominates the least-squares fit
       of a quadratic; the upper tail (the samples we climb towards) is untouched.
 
-    * ``"log"``: the robust warp centred at the pool's *best* reward with ``clip = 0``,
-      ``w(y) = best - spread * log(1 + (best - y) / spread)``: slope 1 at the best, every
-      reward below it compressed logarithmically (:meth:`fit` stores it as ``"robust"``
-      with ``center = best``, ``clip = 0``; the warp and its inverse are the same formulas).
+    * ``"rank"``: ``w`` the pool's normal scores of ranks, ``Phi^-1((r_i - 1/2) / n)`` at
+      the pool's rewards ``y_i`` (``r_i`` the rank, ties their mean rank; Hazen's
+      plotting position, the choice of the field's rank-based weights being as arbitrary),
+      linear between them and, beyond the pool's range, continued with the slope of the
+      outermost segment, so that the warp is defined and strictly increasing everywhere
+      (``knots_y``, ``knots_w``).  It depends on the pool only through the order of its
+      rewards.
 
     Every ``w`` is strictly increasing on distinct rewards and invertible
     (:meth:`inverse`).  ``RewardNormalizer.identity()`` leaves rewards unchanged.
@@ -187,6 +194,8 @@ class RewardNormalizer:
     center: float = 0.0
     spread: float = 1.0
     clip: float = DEFAULT_CLIP
+    knots_y: np.ndarray | None = field(default=None, compare=False, repr=False)
+    knots_w: np.ndarray | None = field(default=None, compare=False, repr=False)
 
     @staticmethod
     def _moments(v: np.ndarray) -> tuple[float, float]:
@@ -205,17 +214,36 @@ class RewardNormalizer:
             raise ValueError(
                 f"reward_transform: expected one of {', '.join(REWARD_TRANSFORMS)}, got {method!r}"
             )
+        if method == "rank":
+            return cls._rank(y)
         q25, q50, q75 = np.percentile(y, [25.0, 50.0, 75.0])
         spread = float(q75 - q25) / 1.349
         if not np.isfinite(spread) or spread <= 1e-300:
             spread = cls._moments(y)[1]
-        if method == "log":  # compressed from the best reward down: soft_clip at the top, c = 0
-            base = cls(0.0, 1.0, "robust", float(np.max(y)), spread, 0.0)
-            offset, scale = cls._moments(base.warp(y))
-            return cls(offset, scale, "robust", base.center, spread, 0.0)
         base = cls(0.0, 1.0, method, float(q50), spread, float(clip))
         offset, scale = cls._moments(base.warp(y))
         return cls(offset, scale, method, base.center, spread, float(clip))
+
+    @classmethod
+    def _rank(cls, y: np.ndarray) -> RewardNormalizer:
+        """The ``"rank"`` transform of the rewards ``y`` (class doc)."""
+        scores = ndtri((rankdata(y) - 0.5) / len(y))
+        knots_y, first = np.unique(y, return_index=True)
+        base = cls(0.0, 1.0, "rank", knots_y=knots_y, knots_w=scores[first])
+        offset, scale = cls._moments(base.warp(y))
+        return cls(offset, scale, "rank", knots_y=base.knots_y, knots_w=base.knots_w)
+
+    @staticmethod
+    def _interp(v: np.ndarray, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+        """The piecewise-linear function through ``(xs, ys)`` (increasing), continued
+        linearly beyond both ends with the outermost slopes (slope 1 with one knot)."""
+        if len(xs) == 1:
+            return ys[0] + (v - xs[0])
+        out = np.interp(v, xs, ys)
+        lo, hi = v < xs[0], v > xs[-1]
+        out[lo] = ys[0] + (v[lo] - xs[0]) * (ys[1] - ys[0]) / (xs[1] - xs[0])
+        out[hi] = ys[-1] + (v[hi] - xs[-1]) * (ys[-1] - ys[-2]) / (xs[-1] - xs[-2])
+        return out
 
     @classmethod
     def identity(cls) -> RewardNormalizer:
@@ -227,6 +255,8 @@ class RewardNormalizer:
         y = np.asarray(y, dtype=np.float64)
         if self.method == "robust":
             return self.center + self.spread * soft_clip((y - self.center) / self.spread, self.clip)
+        if self.method == "rank":
+            return self._interp(np.atleast_1d(y), self.knots_y, self.knots_w).reshape(y.shape)
         return y
 
     def unwarp(self, w: np.ndarray) -> np.ndarray:
@@ -235,6 +265,8 @@ class RewardNormalizer:
         if self.method == "robust":
             u = soft_clip_inverse((w - self.center) / self.spread, self.clip)
             return self.center + self.spread * u
+        if self.method == "rank":
+            return self._interp(np.atleast_1d(w), self.knots_w, self.knots_y).reshape(w.shape)
         return w
 
     def transform(self, y: np.ndarray) -> np.ndarray:
@@ -260,9 +292,9 @@ class Preprocessing:
     ``whiten``: samples in the whitened coordinates ``z = W (x - mu)`` of the current search
     distribution (thesis 2.6.1, 4.2.2; otherwise the original coordinates); ``normalize``:
     rewards through :class:`RewardNormalizer` with ``reward_transform`` fitted to the pool:
-    ``"auto"`` (the default: ``"log"`` while the surrogate predicts poorly, else
-    ``"robust"``, :meth:`auto_transform`); ``"log"``: compressed logarithmically from the
-    best reward down, then standardised; ``"robust"``: the bad tail compressed beyond
+    ``"auto"`` (the default: ``"rank"`` while the surrogate predicts poorly, else
+    ``"robust"``, :meth:`auto_transform`); ``"rank"``: the normal scores of the rewards'
+    ranks in the pool, then standardised; ``"robust"``: the bad tail compressed beyond
     ``reward_clip`` robust standard deviations, then standardised; ``"standardize"``:
     standardised only.
     ``reward_clip`` is the ``"robust"`` transform's only.  With ``"auto"`` the object
@@ -285,7 +317,7 @@ class Preprocessing:
             )
         self.reward_transform = reward_transform
         self.reward_clip = positive(reward_clip, "reward_clip")
-        self.current_transform = "log" if reward_transform == "auto" else reward_transform
+        self.current_transform = "rank" if reward_transform == "auto" else reward_transform
         self.agreement: float | None = None  # "auto": running rank correlation
         self._last_model: Quadratic | None = None
         self._judged: int | None = None  # the batch the rule judged last
@@ -294,18 +326,21 @@ class Preprocessing:
         self._settled = False  # "auto": robust for good
 
     def auto_transform(self, pool: SamplePool) -> str:
-        """The ``"auto"`` rule: the log warp while the surrogate's models predict poorly.
+        """The ``"auto"`` rule: the rank scores while the surrogate's models predict poorly.
 
-        The log warp (issue 22) steers like selection where the returns span decades and
-        a quadratic model of them is poor, as in the reaching tasks; where the model
-        predicts, the returns are what a quadratic fits and the logarithm only bends them
-        (2-16 times the evaluations on the sphere, ``docs/lab/warp-rule.md``).  The first
-        fit takes the log warp; before each later fit the last model predicts the pool's
-        unused (newest) samples, and once the Spearman correlation of prediction and
+        The rank scores steer like selection where the returns span decades and a
+        quadratic model of them is poor, as in the reaching tasks; where the model
+        predicts, the returns are what a quadratic fits and the ranks only bend them.  The
+        rule was chosen with the log warp in the first phase (issue 31; on the sphere the
+        log warp alone cost 2-16 times the evaluations, ``docs/lab/warp-rule.md``) and
+        kept, thresholds unchanged, when the rank scores replaced it (section 7 there).
+        The first fit takes the rank scores; before each later fit the last model predicts
+        the pool's unused (newest) samples, and once the Spearman correlation of prediction and
         return, in a running mean of weight :data:`AUTO_MEMORY` per batch, reaches
         :data:`AUTO_SWITCH`, ``"robust"`` for the rest of the run: the warp changes once
         at most, because a recursive surrogate's carried belief is in the warp's scale
-        (starting robust and switching to log cost hole 2.7 times the episodes to 10 cm).
+        (starting robust and switching to the log warp cost hole 2.7 times the episodes to
+        10 cm).
         """
         new = pool.counts == 0
         batch = hash(pool.y[new].tobytes())
@@ -319,7 +354,7 @@ class Preprocessing:
             self.agreement = rho if self.agreement is None else (
                 (1.0 - AUTO_MEMORY) * self.agreement + AUTO_MEMORY * rho)
             self._settled = self.agreement >= AUTO_SWITCH
-            self.current_transform = "robust" if self._settled else "log"
+            self.current_transform = "robust" if self._settled else "rank"
         return self.current_transform
 
     def apply(

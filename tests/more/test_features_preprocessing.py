@@ -93,7 +93,7 @@ def test_reward_normalisation_round_trips():
     assert RewardNormalizer.fit(np.ones(5), "standardize").scale == 1.0
 
 
-@pytest.mark.parametrize("method", ["standardize", "robust"])
+@pytest.mark.parametrize("method", ["standardize", "robust", "rank"])
 def test_reward_transforms_are_monotone_invertible_and_standardised(method):
     rng = np.random.default_rng(3)
     # a smooth bulk plus collision-like penalties far below it, and a tie
@@ -127,23 +127,25 @@ def test_robust_transform_compresses_only_the_bad_tail():
     assert np.std(plain.transform(bulk)) < 0.02 < 0.3 < np.std(norm.transform(bulk))
 
 
-def test_log_transform_by_hand():
-    y = np.array([-1e6, -1e3, -10.0, -2.0, -1.0, 0.0])
-    norm = RewardNormalizer.fit(y, "log")
-    q25, q75 = np.percentile(y, [25.0, 50.0 + 25.0])
-    spread = (q75 - q25) / 1.349
-    assert norm.center == 0.0 and norm.spread == pytest.approx(spread) and norm.clip == 0.0
-    # w(y) = best - spread log(1 + (best - y) / spread), then standardised
-    w = -spread * np.log1p(-y / spread)
-    np.testing.assert_allclose(norm.warp(y), w, rtol=1e-12)
-    np.testing.assert_allclose(norm.transform(y), (w - w.mean()) / w.std(), rtol=1e-12)
-    grid = np.linspace(-1e7, 5.0, 5001)  # increasing and inverted, also beyond the best
-    g = norm.transform(grid)
-    assert np.all(np.diff(g) > 0)
-    np.testing.assert_allclose(norm.inverse(g), grid, rtol=1e-8, atol=1e-6)
-    # a decade further below the best costs about spread * log(10), not ten times more
-    far = norm.warp(np.array([-1e5, -1e6]))
-    assert far[0] - far[1] == pytest.approx(spread * np.log((1e6 + spread) / (1e5 + spread)))
+def test_rank_transform_by_hand():
+    # ranks 1, 2, 3.5, 3.5, 5 (a tie shares its mean rank): scores Phi^-1((r - 1/2) / 5)
+    y = np.array([-7e5, -1e4, -3.0, -3.0, -1.0])
+    norm = RewardNormalizer.fit(y, "rank")
+    s = np.array([-1.2815515655446004, -0.5244005127080409, 0.2533471031357997,
+                  0.2533471031357997, 1.2815515655446004])  # Phi^-1 of 0.1, 0.3, 0.6, 0.6, 0.9
+    np.testing.assert_allclose(norm.warp(y), s, rtol=1e-12)
+    np.testing.assert_allclose(norm.transform(y), (s - s.mean()) / s.std(), rtol=1e-12)
+    # linear between the pool's rewards: halfway between -3 and -1 lies halfway between the scores
+    assert norm.warp(np.array([-2.0]))[0] == pytest.approx((s[2] + s[4]) / 2)
+    # beyond the pool, the outermost slopes: 1e6 below the worst costs 1e6 / 6.9e5 first gaps
+    below = norm.warp(np.array([-1.7e6]))[0]
+    assert below == pytest.approx(s[0] - 1e6 * (s[1] - s[0]) / (7e5 - 1e4))
+    # only the order matters: any increasing map of the rewards gives the same transform
+    np.testing.assert_allclose(RewardNormalizer.fit(np.cbrt(y) * 3 + 8, "rank").transform(
+        np.cbrt(y) * 3 + 8), norm.transform(y), rtol=1e-12)
+    # one distinct reward: every score 0 and the scale 1
+    flat = RewardNormalizer.fit(np.full(4, -2.0), "rank")
+    assert flat.scale == 1.0 and np.all(flat.transform(np.full(4, -2.0)) == 0.0)
 
 
 def test_soft_clip_is_smooth_and_inverted():
@@ -159,13 +161,13 @@ def test_unknown_reward_transform_is_refused():
     with pytest.raises(ValueError, match="reward_transform"):
         RewardNormalizer.fit(np.arange(5.0), "quantile")
     with pytest.raises(ValueError, match="reward_transform"):
-        Preprocessing(reward_transform="rank")
+        Preprocessing(reward_transform="log")
     with pytest.raises(ValueError, match="reward_transform"):
-        RewardNormalizer.fit(np.arange(5.0), "rank")  # measured and removed (issue 21)
+        RewardNormalizer.fit(np.arange(5.0), "log")  # measured and removed (issue 31)
 
 
-def test_auto_transform_leaves_the_log_warp_once_the_models_rank_the_new_batches():
-    """The "auto" rule by hand: log until the running Spearman correlation of the last
+def test_auto_transform_leaves_the_rank_scores_once_the_models_rank_the_new_batches():
+    """The "auto" rule by hand: rank scores until the running Spearman correlation of the last
     model's predictions of the new batch reaches AUTO_SWITCH, then robust for good."""
     rng = np.random.default_rng(5)
     d = 3
@@ -174,15 +176,15 @@ def test_auto_transform_leaves_the_log_warp_once_the_models_rank_the_new_batches
     assert pre.reward_transform == "auto"
     X = rng.standard_normal((8, d))
     pool.add(X, truth(X))
-    assert pre.auto_transform(pool) == "log"  # no model yet: the log warp
+    assert pre.auto_transform(pool) == "rank"  # no model yet: the rank scores
     identity = Whitening.from_distribution(np.zeros(d), np.eye(d))  # z = x
     pre.to_original(truth, identity, RewardNormalizer.identity())  # the model it keeps
     pool.mark_used()
-    # a batch the model ranks backwards: correlation -1, still log
+    # a batch the model ranks backwards: correlation -1, still rank
     X = rng.standard_normal((8, d))
     pool.add(X, -truth(X))
-    assert pre.auto_transform(pool) == "log" and pre.agreement == pytest.approx(-1.0)
-    assert pre.auto_transform(pool) == "log"  # the same batch is judged once
+    assert pre.auto_transform(pool) == "rank" and pre.agreement == pytest.approx(-1.0)
+    assert pre.auto_transform(pool) == "rank"  # the same batch is judged once
     assert pre.agreement == pytest.approx(-1.0)
     # batches ranked exactly: the running mean climbs by AUTO_MEMORY * (1 - mean)
     agreement, steps = -1.0, 0
@@ -190,7 +192,7 @@ def test_auto_transform_leaves_the_log_warp_once_the_models_rank_the_new_batches
         pool.mark_used()
         X = rng.standard_normal((8, d))
         pool.add(X, truth(X))
-        assert pre.current_transform == "log"
+        assert pre.current_transform == "rank"
         pre.auto_transform(pool)
         agreement = (1 - AUTO_MEMORY) * agreement + AUTO_MEMORY
         steps += 1

@@ -299,7 +299,7 @@ def test_removed_options_are_refused():
         with pytest.raises(ValueError, match=rf"unknown option for more-rls {key!r}"):
             make_optimizer("more-rls", dim=3, **{key: value})
     with pytest.raises(ValueError, match=r"reward_transform: expected one of standardize, robu"):
-        make_optimizer("more-ls", dim=3, reward_transform="rank")
+        make_optimizer("more-ls", dim=3, reward_transform="log")
 
 
 # --- issue 23: bad calls and inputs -----------------------------------------------------
