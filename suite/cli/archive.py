@@ -7,7 +7,13 @@ results folder to a reference archive (:mod:`suite.runner.archive`).
     reach archive results/v1-reference --out suite/reference/v1
 
 Rows already archived are kept, those of optimisers no longer registered dropped; the
-archive's manifest lists the cells still missing.
+archive's manifest lists the cells still missing.  After a change of an optimiser's code or
+defaults, rebuild its cells into a new folder and archive them with ``--replace NAME ...``:
+its old rows all leave, the folder's runs of it come in, and the cells the folder lacks
+are listed as missing (the archive always equals what the code does)::
+
+    reach run v1 --optimizers more-rls --out results/v1-more-rls
+    reach archive results/v1-more-rls --out suite/reference/v1 --replace more-rls
 """
 
 from __future__ import annotations
@@ -28,6 +34,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="the archive folder (created; e.g. suite/reference/v1)")
     parser.add_argument("--protocol", choices=tuple(PROTOCOLS), default="v1",
                         help="the protocol the folder ran (default v1)")
+    parser.add_argument("--replace", nargs="+", metavar="NAME", default=[],
+                        help="optimisers whose code or defaults changed: their archived rows "
+                             "are dropped and only this folder's runs of them archived")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -35,11 +44,14 @@ def run(args: argparse.Namespace) -> int:
     if not args.out.strip():
         raise ReachError("--out: expected a folder, got an empty string")
     command = shlex.join(["reach", *(args.argv or [])])
-    report = build_archive(args.dir, args.out, args.protocol, command=command)
+    report = build_archive(args.dir, args.out, args.protocol, command=command,
+                           replace=args.replace)
     print(f"{report.path}: {report.added} runs added, {report.kept} already archived, "
           f"{report.ignored} not protocol cells or unfinished, left out"
           + (f", {report.dropped} of optimisers no longer registered dropped"
-             if report.dropped else ""), file=sys.stderr)
+             if report.dropped else "")
+          + (f", {report.replaced} old rows of {', '.join(sorted(set(args.replace)))} replaced"
+             if args.replace else ""), file=sys.stderr)
     for task, n in (report.rows or {}).items():
         print(f"  {task}: {n} runs", file=sys.stderr)
     missing = report.missing or []

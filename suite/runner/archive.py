@@ -49,7 +49,7 @@ from typing import Any
 
 from more import OPTIMIZERS
 from more.registry import is_available
-from suite.errors import ReachError
+from suite.errors import ReachError, unknown_name
 from suite.runner.config import OptimizerChoice
 from suite.runner.manifest import git_commit, machine, same_blas, versions
 from suite.runner.protocol import Protocol, get_protocol
@@ -294,6 +294,7 @@ class ArchiveReport:
     added: int = 0
     kept: int = 0  # already archived
     dropped: int = 0  # archived rows of optimisers no longer registered
+    replaced: int = 0  # archived rows of the ``replace`` optimisers, dropped
     ignored: int = 0  # runs of the folder that are no protocol cell, or unfinished
     rows: dict[str, int] | None = None
     missing: list[dict[str, Any]] | None = None
@@ -327,15 +328,23 @@ def estimated_seconds(rows: Iterable[RunRow]) -> dict[str, float]:
 
 
 def build_archive(runs_dir: str | Path, archive_dir: str | Path, protocol: str = "v1",
-                  command: str = "") -> ArchiveReport:
+                  command: str = "", replace: Iterable[str] = ()) -> ArchiveReport:
     """Add the finished protocol runs of the folder ``runs_dir`` to the archive in
     ``archive_dir`` (created); rows already there are kept as they are, but those of an
     optimiser that has left the registry are dropped (the archive ranks what the code has).
+
+    ``replace``: registered optimisers whose code or defaults changed; their archived rows
+    are all dropped and only the folder's runs of them are archived, so that the archive
+    keeps equal to the code (cells the folder lacks become missing, "not built yet").
 
     Refused in one line: a folder of another protocol (or none), or one whose versions,
     CPU model or BLAS kernels differ from the archive's."""
     proto = get_protocol(protocol)
     archive_dir = Path(archive_dir)
+    replace = set(replace)
+    for name in sorted(replace):
+        if name not in OPTIMIZERS:
+            raise unknown_name("optimiser in --replace", name, OPTIMIZERS)
     with open_results(runs_dir) as store:
         folder = store.manifest()
         rows = store.runs(status="finished")
@@ -357,7 +366,11 @@ def build_archive(runs_dir: str | Path, archive_dir: str | Path, protocol: str =
     old_rows = old.runs() if old else []
     # a name that has left the registry leaves the archive: it ranks what the code has
     archived = {r.key: r for r in old_rows if r.key.optimizer in OPTIMIZERS}
-    report = ArchiveReport(archive_dir, ignored=ignored, dropped=len(old_rows) - len(archived))
+    dropped = len(old_rows) - len(archived)
+    stale = [k for k in archived if k.optimizer in replace]
+    for k in stale:
+        del archived[k]
+    report = ArchiveReport(archive_dir, ignored=ignored, dropped=dropped, replaced=len(stale))
     for r in cells:
         if r.key in archived:
             report.kept += 1

@@ -13,6 +13,7 @@ import pytest
 
 from more import OPTIMIZERS
 from suite.cli import main
+from suite.errors import ReachError
 from suite.report.leaderboard import compute_leaderboard, manifest_lines
 from suite.runner import RunSpec, archive, run_sweep
 from suite.runner.archive import (
@@ -153,6 +154,33 @@ def test_an_optimiser_that_leaves_the_registry_leaves_the_archive(tmp_path, monk
     assert report.rows == {"sphere-2": 2, "rosenbrock-3": 1}
     assert {r.key.optimizer for r in ArchiveStore(tmp_path / "archive").runs()} == {"cmaes"}
     assert not any(c["optimizer"] == "random" for c in report.missing)
+
+
+def test_replace_swaps_an_optimisers_rows_for_the_folders(tmp_path, monkeypatch):
+    """After a default changes: the named optimiser's rows all come from the new folder,
+    the cells it lacks become missing, every other row stays."""
+    monkeypatch.setitem(PROTOCOLS, "t1", TINY)
+    _protocol_sweep(["cmaes", "random"], tmp_path / "ref")
+    build_archive(tmp_path / "ref", tmp_path / "archive", "t1")
+    _protocol_sweep(["random"], tmp_path / "new")
+    with open_results(tmp_path / "new") as store:  # the new rows carry the new folder's times
+        new_times = {r.key: r.summary.time_total for r in store.runs()}
+    with open_results(tmp_path / "ref") as store:
+        ref_times = {r.key: r.summary.time_total for r in store.runs()}
+    report = build_archive(tmp_path / "new", tmp_path / "archive", "t1", replace=["random"])
+    assert (report.added, report.kept, report.replaced) == (3, 0, 3)
+    rows = {r.key: r.summary.time_total for r in ArchiveStore(tmp_path / "archive").runs()}
+    assert {k: t for k, t in rows.items() if k.optimizer == "random"} == new_times
+    assert {k: t for k, t in rows.items() if k.optimizer == "cmaes"} == {
+        k: t for k, t in ref_times.items() if k.optimizer == "cmaes"}
+    # a folder without cmaes replacing it: its cells become missing, "not built yet"
+    report = build_archive(tmp_path / "new", tmp_path / "archive", "t1", replace=["cmaes"])
+    assert (report.added, report.kept, report.replaced) == (0, 3, 3)
+    assert report.rows == {"sphere-2": 2, "rosenbrock-3": 1}
+    assert {(c["task"], c["reason"]) for c in report.missing if c["optimizer"] == "cmaes"} == {
+        ("sphere-2", "not built yet"), ("rosenbrock-3", "not built yet")}
+    with pytest.raises(ReachError, match=r"unknown optimiser in --replace 'cmaess'; did you m"):
+        build_archive(tmp_path / "new", tmp_path / "archive", "t1", replace=["cmaess"])
 
 
 def test_refusals_and_warnings_are_one_line(tmp_path, capsys):
