@@ -1,9 +1,0 @@
-import numpy as np
-from scipy.stats import norm as _N, rankdata
-import more.preprocessing as P
-_orig = P.Preprocessing.apply
-def apply(self, pool, mean, cov, whitening=P.Whitening.from_distribution):
-    Z, yn, wh, nm = _orig(self, pool, mean, cov, whitening)
-    r = rankdata(pool.y); s = _N.ppf((r - 0.5) / len(r)); s = (s - s.mean()) / s.std()
-    return Z, s, wh, P.RewardNormalizer.identity()
-P.Preprocessing.apply = apply
