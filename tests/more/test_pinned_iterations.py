@@ -6,7 +6,9 @@ reference values are in ``tests/more/data/pinned_iterations.npz``, written by th
 was before the refactor (3014dcf), and regenerated once since, at c3bdcf8 (the data's
 ``commit`` entry), when issue 31 changed MORE's default reward transform and issue 28 added
 six names: before that, every name of the 3014dcf data was checked bit for bit with
-``reward_transform="log"``, the former default.  Each name runs on
+``reward_transform="log"``, the former default; and again at dabd092 when issue 31's
+rank scores replaced the log warp in ``"auto"`` (every name that does not take ``"auto"``,
+cas-more and the baselines, was bit for bit before).  Each name runs on
 the pure-numpy Rosenbrock below (``-f``: the optimisers maximise) from ``N(0, 0.5^2 I)``,
 seed 0, until its distribution has changed :data:`UPDATES` times (a pool-based surrogate
 waits for its pool to hold its features first) or :data:`MAX_ITERATIONS` iterations.

@@ -100,11 +100,11 @@ def test_every_level_equals_its_single_level_surrogate():
     """Fast path = slow path: the same pools and distributions (full covariances, a moving
     mean, a pool that drops old samples) give each level the model of its own surrogate."""
     d, rng = 4, np.random.default_rng(5)
-    # the log warp fixed: "auto" decides from the models of its own surrogate (one per single)
-    log = lambda: Preprocessing(reward_transform="log")  # noqa: E731
-    auto = RLSAuto(log(), models="linear,diagonal,block,full", block_size=2)
-    singles = {"linear": RLS(log(), Linear()), "diagonal": RLS(log(), Block(block_size=1)),
-               "block2": RLS(log(), Block(block_size=2)), "full": RLS(log())}  # fmt: skip
+    # the rank scores fixed: "auto" decides from the models of its own surrogate (one per single)
+    rank = lambda: Preprocessing(reward_transform="rank")  # noqa: E731
+    auto = RLSAuto(rank(), models="linear,diagonal,block,full", block_size=2)
+    singles = {"linear": RLS(rank(), Linear()), "diagonal": RLS(rank(), Block(block_size=1)),
+               "block2": RLS(rank(), Block(block_size=2)), "full": RLS(rank())}  # fmt: skip
     pool = SamplePool(d, 15)
     for k in range(6):
         mean = rng.standard_normal(d)
