@@ -6,6 +6,9 @@ the same test and the same Bonferroni correction (times the folder's boards) as 
 board's "vs next" column (``suite/report/significance.py``), and whose aRT is lower.
 
     python scripts/pairwise_ranksum.py DIR --reference more-ls --others reps power pibb xnes
+
+``DIR`` is a results folder or a reference archive (a folder with ``manifest.json``, such
+as ``suite/reference/v1``).
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ from pathlib import Path
 
 from suite.report.leaderboard import compute_leaderboard
 from suite.report.significance import rank_sum_p, significant
+from suite.runner.archive import ARCHIVE_MANIFEST, ArchiveStore
 from suite.runner.store import ResultsStore
 
 
@@ -24,7 +28,10 @@ def main() -> None:
     parser.add_argument("--reference", required=True)
     parser.add_argument("--others", nargs="+", required=True)
     args = parser.parse_args()
-    board = compute_leaderboard(ResultsStore(Path(args.folder) / "results.sqlite"))
+    folder = Path(args.folder)
+    store = (ArchiveStore(folder) if (folder / ARCHIVE_MANIFEST).is_file()
+             else ResultsStore(folder / "results.sqlite"))
+    board = compute_leaderboard(store)
     n = len(board.boards)
     print(f"| board | pair | aRT 1 cm (reference) | aRT 1 cm (other) | p (x{n} boards) |")
     print("|---|---|---:|---:|---:|")
