@@ -24,9 +24,12 @@ fitted to what CMA-ES's selection sees, the order of the samples, on a normal sc
 reaching returns span five decades (sums of squared distances) and collisions add cliffs
 of 1e4: a linear fit to the returns steers worse than CMA-ES's selection of the best samples
 (``docs/lab/early-phase.md``), and a fit to the scores of their ranks steers as selection
-does while keeping a model (on the tuning instances, episodes to 1 cm 0.6-0.85 times those
-of the log warp it replaced, ``docs/lab/warp-rule.md`` section 7).  Where the returns are what a
-quadratic fits (the smooth test functions) the ranks only bend them.  ``"auto"`` (the
+does while keeping a model (on the tuning instances, episodes to 1 cm 0.65-0.85 times
+those of the log warp it replaced; held out, on hole 0.26-0.63 times, on viapoint
+0.78 times for more-rls; ``docs/lab/warp-rule.md`` section 7).  Where the returns are
+what a quadratic fits (the smooth test functions) the ranks only bend them: the
+pool-fitted variants take up to 2.6 times the robust transform's evaluations on the
+sphere and the ellipsoid.  ``"auto"`` (the
 default, :meth:`Preprocessing.auto_transform`) takes the rank scores until the
 surrogate's last model ranks the new batches well, then ``"robust"`` for the rest of the
 run; the rule and the measurements behind it are in ``docs/lab/warp-rule.md``.  The log
