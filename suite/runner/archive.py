@@ -365,12 +365,10 @@ def build_archive(runs_dir: str | Path, archive_dir: str | Path, protocol: str =
     ignored += len(rows) - len(cells)
     old_rows = old.runs() if old else []
     # a name that has left the registry leaves the archive: it ranks what the code has
-    archived = {r.key: r for r in old_rows if r.key.optimizer in OPTIMIZERS}
-    dropped = len(old_rows) - len(archived)
-    stale = [k for k in archived if k.optimizer in replace]
-    for k in stale:
-        del archived[k]
-    report = ArchiveReport(archive_dir, ignored=ignored, dropped=dropped, replaced=len(stale))
+    registered = [r for r in old_rows if r.key.optimizer in OPTIMIZERS]
+    archived = {r.key: r for r in registered if r.key.optimizer not in replace}
+    report = ArchiveReport(archive_dir, ignored=ignored, dropped=len(old_rows) - len(registered),
+                           replaced=len(registered) - len(archived))
     for r in cells:
         if r.key in archived:
             report.kept += 1
