@@ -24,7 +24,7 @@ from suite.runner.archive import (
     reference_dir,
     reference_mark,
 )
-from suite.runner.manifest import Manifest, machine, same_blas
+from suite.runner.manifest import Manifest, machine, versions
 from suite.runner.protocol import PROTOCOLS, V1, Protocol, ProtocolBoard
 from suite.runner.store import open_results
 
@@ -42,14 +42,12 @@ def v1_archive() -> ArchiveStore:
 
 
 def test_reference_cells_rerun_bit_for_bit(v1_archive, tmp_path):
-    """Reruns the cells of RERUN_CELLS (one sweep) where the CPU model and the BLAS kernels
-    are the archive's; skips, naming the difference, elsewhere."""
-    built_on = v1_archive.manifest()["machine"]
-    here = machine()
-    for what, same in (("cpu", str.__eq__), ("blas", same_blas)):
-        if not same(built_on.get(what), here[what]):
-            pytest.skip(f"{what} here is {here[what]!r}, the archive was built on "
-                        f"{built_on.get(what)!r}: numbers repeat bit for bit on one machine")
+    """Reruns the cells of RERUN_CELLS (one sweep) where the CPU model, the BLAS kernels and
+    the versions of the libraries that decide the numbers are the archive's; skips, naming
+    the differences, elsewhere (a fresh install may take newer releases)."""
+    here = {"versions": versions(), "machine": machine()}
+    if differ := differences(here, v1_archive.manifest()):
+        pytest.skip("; ".join(differ))
     stored = {}
     for task, instance, optimizer in RERUN_CELLS:
         [stored[(task, instance, optimizer)]] = v1_archive.runs(task=task, optimizer=optimizer,
