@@ -36,6 +36,18 @@ run; the rule and the measurements behind it are in ``docs/lab/warp-rule.md``.  
 warp that ``"auto"`` used before (issues 22 and 31, compression from the pool's best reward
 down) was measured and removed (``docs/lab/removed-options.md``).
 
+``"select"`` (issue 31, the default of the surrogates fitted afresh on the pool by least
+squares: more-ls, more-ls-block, more-ls-lowrank, more-ls-auto) makes the same choice at
+every fit, by cross-validation instead of a running record: the surrogate fits both
+:data:`SELECT_TRANSFORMS` and keeps ``"robust"`` where its leave-one-out predictions rank
+the pool at least :data:`AUTO_SWITCH` well (Spearman) and better than the rank scores'
+do (:func:`select_transform`), else the rank scores.  A pool-fitted surrogate carries no
+belief from fit to fit, so its warp may change at every fit; a recursive one cannot
+refit the pool under another warp and keeps ``"auto"``.  On the smooth test functions the
+robust fit's predictions are exact and it is chosen from the first fit; on hole and
+viapoint both correlations stay near 0.1-0.3 and the rank scores are kept
+(``docs/lab/warp-rule.md`` section 9).
+
 :class:`Preprocessing` is what a surrogate takes: the two transformations with their
 options, applied to a pool (:meth:`Preprocessing.apply`) and undone on a fitted model
 (:meth:`Preprocessing.to_original`).
@@ -136,6 +148,28 @@ AUTO_SWITCH = 0.7
 
 AUTO_MEMORY = 0.3
 """Weight of the newest batch in the ``"auto"`` rule's running correlation."""
+
+SELECT_TRANSFORMS = ("rank", "robust")
+"""The reward transforms a ``"select"`` fit tries, the default first (:func:`select_transform`)."""
+
+
+def select_transform(agreement: dict[str, float]) -> str:
+    """The ``"select"`` rule (module doc): ``"robust"`` where its fit's leave-one-out
+    predictions rank the pool at least :data:`AUTO_SWITCH` well (``agreement``: Spearman
+    correlation of prediction and reward per transform, :func:`loo_agreement`) and better
+    than the rank scores' fit, else ``"rank"``.  The bar is the ``"auto"`` rule's: below
+    it neither model predicts, and the rank scores steer as selection does."""
+    robust, rank = agreement["robust"], agreement["rank"]
+    return "robust" if robust >= AUTO_SWITCH and robust > rank else "rank"
+
+
+def loo_agreement(y: np.ndarray, residuals: np.ndarray) -> float:
+    """Spearman correlation of the leave-one-out predictions ``y - residuals`` with ``y``
+    (``-inf`` where a residual is not finite or the correlation undefined)."""
+    if not np.all(np.isfinite(residuals)):
+        return -np.inf
+    rho = float(spearmanr(y - residuals, y).statistic)
+    return rho if np.isfinite(rho) else -np.inf
 
 
 def soft_clip(u: np.ndarray, c: float) -> np.ndarray:
@@ -299,7 +333,9 @@ class Preprocessing:
     ``"robust"``, :meth:`auto_transform`); ``"rank"``: the normal scores of the rewards'
     ranks in the pool, then standardised; ``"robust"``: the bad tail compressed beyond
     ``reward_clip`` robust standard deviations, then standardised; ``"standardize"``:
-    standardised only.
+    standardised only; ``"select"``: ``"rank"`` or ``"robust"`` chosen at every fit by the
+    surrogate's leave-one-out predictions (:func:`select_transform`; only a surrogate that
+    fits the pool afresh, :attr:`more.surrogate.Surrogate.selects_transform`, takes it).
     ``reward_clip`` is the ``"robust"`` transform's only.  With ``"auto"`` the object
     holds the rule's state for one run (a restart keeps it: the landscape is the same).
     """
@@ -313,14 +349,15 @@ class Preprocessing:
     ) -> None:
         self.whiten = bool(whiten)
         self.normalize = bool(normalize)
-        if reward_transform not in (*REWARD_TRANSFORMS, "auto"):
+        if reward_transform not in (*REWARD_TRANSFORMS, "auto", "select"):
             raise ValueError(
                 f"reward_transform: expected one of {', '.join(REWARD_TRANSFORMS)}, auto, "
-                f"got {reward_transform!r}"
+                f"select, got {reward_transform!r}"
             )
         self.reward_transform = reward_transform
         self.reward_clip = positive(reward_clip, "reward_clip")
-        self.current_transform = "rank" if reward_transform == "auto" else reward_transform
+        self.current_transform = (
+            "rank" if reward_transform in ("auto", "select") else reward_transform)
         self.agreement: float | None = None  # "auto": running rank correlation
         self._last_model: Quadratic | None = None
         self._judged: int | None = None  # the batch the rule judged last
@@ -363,23 +400,36 @@ class Preprocessing:
     def apply(
         self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray,
         whitening: Callable[[np.ndarray, np.ndarray], Whitening] = Whitening.from_distribution,
+        method: str | None = None,
     ) -> tuple[np.ndarray, np.ndarray, Whitening, RewardNormalizer]:
         """Whitened samples, normalised rewards and the two (invertible) transformations;
         ``whitening(mean, cov)`` builds the whitening (the structured surrogates pass the
-        block-diagonal one, :meth:`more.maps.FeatureMap.whitening`)."""
+        block-diagonal one, :meth:`more.maps.FeatureMap.whitening`).  ``method``: a reward
+        transform of :data:`SELECT_TRANSFORMS`, which a ``"select"`` fit passes for each of
+        its candidates; otherwise that of ``reward_transform`` (and ``"auto"``'s rule)."""
         d = pool.dim
         if self.whiten:
             wh = whitening(mean, cov)
         else:
             wh = Whitening(np.zeros(d), np.eye(d), np.eye(d), "none")
-        method = self.auto_transform(pool) if self.reward_transform == "auto" else (
-            self.reward_transform)
+        if self.reward_transform == "select":
+            if method not in SELECT_TRANSFORMS:
+                raise ValueError(f"reward_transform 'select': a fit passes one of "
+                                 f"{', '.join(SELECT_TRANSFORMS)}, got {method!r}")
+        elif self.reward_transform == "auto":
+            method = self.auto_transform(pool)
+        else:
+            method = self.reward_transform
         norm = (
             RewardNormalizer.fit(pool.y, method, self.reward_clip)
             if self.normalize
             else RewardNormalizer.identity()
         )
         return wh.transform(pool.X), norm.transform(pool.y), wh, norm
+
+    def chose(self, method: str) -> None:
+        """A ``"select"`` fit took the transform ``method`` (kept in ``current_transform``)."""
+        self.current_transform = method
 
     def to_original(self, model_z: Quadratic, wh: Whitening, norm: RewardNormalizer) -> Quadratic:
         """A model of normalised rewards in whitened coordinates -> original ones (with

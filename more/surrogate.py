@@ -28,9 +28,19 @@ class Surrogate(ABC):
     """A quadratic surrogate ``f(x) ~ x^T R x + x^T r + r0`` learned from a sample pool."""
 
     name: str = "surrogate"
+    selects_transform: bool = False
+    """Whether :meth:`fit` can refit the pool under each candidate reward transform and
+    choose by leave-one-out error: the ``"select"`` transform
+    (:func:`more.preprocessing.select_transform`)."""
 
     def __init__(self, preprocessing: Preprocessing | None = None) -> None:
         self.preprocessing = Preprocessing() if preprocessing is None else preprocessing
+        if self.preprocessing.reward_transform == "select" and not self.selects_transform:
+            raise ValueError(
+                f"reward_transform: 'select' refits the pool under each transform and needs a "
+                f"surrogate fitted afresh by least squares (ls, ls-auto), not "
+                f"{type(self).__name__}; use 'auto'"
+            )
 
     @abstractmethod
     def min_samples(self, dim: int) -> int:

@@ -102,7 +102,7 @@ from more.maps import FeatureMap, Given
 from more.maps.block import BlockMap, block_size_for
 from more.maps.full import FullMap
 from more.pool import SamplePool
-from more.preprocessing import Preprocessing
+from more.preprocessing import SELECT_TRANSFORMS, Preprocessing, loo_agreement, select_transform
 from more.surrogate import Surrogate
 
 Rung = BlockMap | FullMap
@@ -139,9 +139,15 @@ class LSAuto(Surrogate):
     and full, the block-diagonal part for block, the diagonal for diagonal); the LOO errors
     compare predictions of the same normalised rewards.  Ties go to the simpler model.
     ``choices`` counts the models chosen; ``last_choice`` is ``(model, t, loo_mse)``.
+    With the ``"select"`` reward transform the choice is made under each of
+    :data:`~more.preprocessing.SELECT_TRANSFORMS` (one decomposition per map serves both) and
+    the transform chosen by the leave-one-out ranking of its best model
+    (:func:`~more.preprocessing.select_transform`; ``last_agreement``): the errors of the two
+    are in different units, their rankings are not.
     """
 
     name = "ls-auto"
+    selects_transform = True
 
     def __init__(
         self,
@@ -160,6 +166,7 @@ class LSAuto(Surrogate):
         self.block_size = block_size
         self.choices: Counter[str] = Counter()
         self.last_choice: tuple[str, float, float] | None = None
+        self.last_agreement: dict[str, float] = {}
 
     def ladder(self, dim: int, capacity: int | None = None) -> list[Rung]:
         """The ladder's feature maps at ``dim`` (duplicates dropped: at d <= block the block
@@ -175,17 +182,27 @@ class LSAuto(Surrogate):
 
     def fit(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray) -> Quadratic:
         n = len(pool)
-        best_mse, best = math.inf, None
+        pre = self.preprocessing
+        methods = SELECT_TRANSFORMS if pre.reward_transform == "select" else (None,)
+        best: dict[str | None, tuple] = {m: (math.inf, None, None) for m in methods}
         for st in self.ladder(pool.dim, pool.max_size):
-            Z, y, wh, norm = self.preprocessing.apply(pool, mean, cov, st.whitening)
-            path = RidgePath(st.features(Z), y)
-            for t in self.ridges:
-                mse, _ = path.loo(n * t)
-                if mse < best_mse:  # strict: ties go to the simpler model, the smaller ridge
-                    best_mse, best = mse, (st, t, path, wh, norm)
-        if best is None:
+            path = None
+            for method in methods:
+                Z, y, wh, norm = pre.apply(pool, mean, cov, st.whitening, method)
+                # one decomposition per map, whatever the rewards (RidgePath.with_rewards)
+                path = RidgePath(st.features(Z), y) if path is None else path.with_rewards(y)
+                for t in self.ridges:
+                    mse, e = path.loo(n * t)
+                    if mse < best[method][0]:  # strict: ties go to the simpler model, smaller ridge
+                        best[method] = (mse, (st, t, path, wh, norm), (y, e))
+        if any(b[1] is None for b in best.values()):
             raise ValueError(f"ls-auto: no model has a finite leave-one-out error on {n} samples")
-        st, t, path, wh, norm = best
+        method = None
+        if pre.reward_transform == "select":  # the warp by its best model's LOO ranking
+            self.last_agreement = {m: loo_agreement(*best[m][2]) for m in methods}
+            method = select_transform(self.last_agreement)
+            pre.chose(method)
+        best_mse, (st, t, path, wh, norm), _ = best[method]
         self.last_choice = (st.name, t, best_mse)
         self.choices[st.name] += 1
         beta = path.coefficients(n * t)

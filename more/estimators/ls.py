@@ -32,18 +32,24 @@ from __future__ import annotations
 import numpy as np
 
 from more._validate import non_negative
-from more.estimators.ridge import ridge_fit
+from more.estimators.ridge import ridge_fit, ridge_fit_loo
 from more.features import Quadratic
-from more.maps import MapRule
+from more.maps import FeatureMap, MapRule
 from more.maps.full import Full
 from more.pool import SamplePool
-from more.preprocessing import Preprocessing
+from more.preprocessing import SELECT_TRANSFORMS, Preprocessing, loo_agreement, select_transform
 from more.surrogate import Surrogate
 
 
 class LS(Surrogate):
     """Ridge regression on the pool on the features of ``maps`` (default the full quadratic;
-    module doc)."""
+    module doc).  With the ``"select"`` reward transform every fit is solved under both
+    :data:`~more.preprocessing.SELECT_TRANSFORMS` with its leave-one-out residuals
+    (:func:`~more.estimators.ridge.ridge_fit_loo`, one factorisation where the map does not
+    depend on the rewards) and the model of :func:`~more.preprocessing.select_transform`'s
+    choice returned; ``last_agreement`` holds the last fit's correlations."""
+
+    selects_transform = True
 
     def __init__(
         self, preprocessing: Preprocessing | None = None, maps: MapRule | None = None, *,
@@ -53,13 +59,41 @@ class LS(Surrogate):
         self.maps = Full() if maps is None else maps
         self.name = "-".join(filter(None, ("ls", self.maps.name)))
         self.ridge = non_negative(ridge, "ridge")
+        self.last_agreement: dict[str, float] = {}
 
     def min_samples(self, dim: int) -> int:
         return self.maps.min_samples(dim)
 
     def fit(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray) -> Quadratic:
         fmap = self.maps.at(pool.dim, len(pool))
-        Z, y, wh, norm = self.preprocessing.apply(pool, mean, cov, fmap.whitening)
+        pre = self.preprocessing
+        if pre.reward_transform == "select":
+            return self._fit_selected(pool, mean, cov, fmap)
+        Z, y, wh, norm = pre.apply(pool, mean, cov, fmap.whitening)
         fmap = fmap.adapt(Z, y, wh, cov)
         beta = ridge_fit(fmap.features(Z), y, self.ridge)
-        return self.preprocessing.to_original(fmap.to_quadratic(beta), wh, norm)
+        return pre.to_original(fmap.to_quadratic(beta), wh, norm)
+
+    def _fit_selected(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray,
+                      fmap: FeatureMap) -> Quadratic:
+        """The ``"select"`` fit (class doc)."""
+        pre, fits = self.preprocessing, {}
+        for method in SELECT_TRANSFORMS:
+            Z, y, wh, norm = pre.apply(pool, mean, cov, fmap.whitening, method)
+            fits[method] = (fmap.adapt(Z, y, wh, cov), Z, y, wh, norm)
+        adapted = {id(f[0]) for f in fits.values()}
+        if len(adapted) == 1:  # the map does not depend on the rewards: one factorisation
+            m, Z = fits[SELECT_TRANSFORMS[0]][:2]
+            Y = np.column_stack([fits[t][2] for t in SELECT_TRANSFORMS])
+            beta, e = ridge_fit_loo(m.features(Z), Y, self.ridge)
+            solved = {t: (beta[:, k], e[:, k]) for k, t in enumerate(SELECT_TRANSFORMS)}
+        else:
+            solved = {}
+            for t, (m, Z, y, _, _) in fits.items():
+                beta, e = ridge_fit_loo(m.features(Z), y[:, None], self.ridge)
+                solved[t] = (beta[:, 0], e[:, 0])
+        self.last_agreement = {t: loo_agreement(fits[t][2], solved[t][1]) for t in fits}
+        choice = select_transform(self.last_agreement)
+        pre.chose(choice)
+        m, _, _, wh, norm = fits[choice]
+        return pre.to_original(m.to_quadratic(solved[choice][0]), wh, norm)

@@ -4,6 +4,7 @@ the pool-based estimators (:mod:`more.estimators.ls`, :mod:`more.estimators.auto
 from __future__ import annotations
 
 import numpy as np
+from scipy.linalg import cho_factor, cho_solve, solve_triangular
 
 
 def ridge_fit(H: np.ndarray, y: np.ndarray, ridge: float) -> np.ndarray:
@@ -18,6 +19,35 @@ def ridge_fit(H: np.ndarray, y: np.ndarray, ridge: float) -> np.ndarray:
     if not np.all(np.isfinite(beta)):
         beta = np.linalg.lstsq(H, y, rcond=None)[0]
     return beta
+
+
+def ridge_fit_loo(H: np.ndarray, Y: np.ndarray, ridge: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`ridge_fit` for each column of ``Y`` (n, k), with the leave-one-out residuals.
+
+    Ridge regression is a linear smoother, ``y_hat = S y`` with the hat matrix ``S = H A^-1
+    H^T``, ``A = H^T H + ridge diag(0, 1, ..., 1)``, and for a fixed penalty the refit without
+    sample ``i`` predicts ``y_i - e_(i)`` with ``e_(i) = (y_i - y_hat_i) / (1 - S_ii)`` (the
+    closed form of :class:`RidgePath`).  One Cholesky factor ``A = L L^T`` gives the
+    coefficients of every column and ``S_ii = |L^-1 h_i|^2``: about twice the work of
+    :func:`ridge_fit`.  Returns ``beta`` (D, k) and the residuals (n, k); where ``A`` is not
+    numerically positive definite or ``S_ii`` reaches 1 (a sample the fit interpolates
+    whatever its reward), the residuals are ``inf`` and ``beta`` is :func:`ridge_fit`'s.
+    """
+    D = H.shape[1]
+    A = H.T @ H
+    A[np.diag_indices(D)] += ridge * np.r_[0.0, np.ones(D - 1)]
+    try:
+        factor = cho_factor(A, lower=True)
+    except (np.linalg.LinAlgError, ValueError):  # not positive definite, or not finite
+        beta = np.column_stack([ridge_fit(H, y, ridge) for y in Y.T])
+        return beta, np.full(Y.shape, np.inf)
+    beta = cho_solve(factor, H.T @ Y)
+    leverage = np.sum(solve_triangular(factor[0], H.T, lower=True) ** 2, axis=0)  # S_ii
+    one_minus = 1.0 - leverage
+    if not np.all(np.isfinite(beta)) or np.any(one_minus <= 1e-10):
+        beta = np.column_stack([ridge_fit(H, y, ridge) for y in Y.T])
+        return beta, np.full(Y.shape, np.inf)
+    return beta, (Y - H @ beta) / one_minus[:, None]
 
 
 class RidgePath:
@@ -58,6 +88,16 @@ class RidgePath:
             self.s, self.U = s[keep], U[:, keep]
         self.Gc, self.yc = Gc, yc
         self.Uy = self.U.T @ yc
+
+    def with_rewards(self, y: np.ndarray) -> RidgePath:
+        """The path of the same design matrix for other rewards ``y``: the decomposition is
+        shared, only the projections ``U^T yc`` are new."""
+        other = object.__new__(RidgePath)
+        other.__dict__.update(self.__dict__)
+        other.y_mean = float(np.mean(y))
+        other.yc = y - other.y_mean
+        other.Uy = self.U.T @ other.yc
+        return other
 
     def loo(self, ridge: float) -> tuple[float, np.ndarray]:
         """Mean squared leave-one-out residual and the residuals (n,) at ``ridge``."""

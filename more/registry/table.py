@@ -134,9 +134,19 @@ def pool_of(surrogate: Any, d: int, maps: type[MapRule] | None = None) -> int:
     return math.ceil(1.5 * need)
 
 
+SELECTED_TRANSFORM = {"reward_transform": "select"}
+"""The reward transform of the variants fitted afresh on the pool by least squares (more-ls,
+-block, -lowrank, -auto): rank scores or robust, chosen at every fit by leave-one-out
+(:func:`more.preprocessing.select_transform`).  On the tuning set it reached 1e-8 on the
+sphere and the ellipsoid in the robust transform's evaluations (``"auto"``: up to 2.3
+times), and 1 cm on viapoint sooner than ``"auto"`` (``docs/lab/warp-rule.md`` section 9).
+The recursive surrogates, which cannot refit the pool under another warp, keep ``"auto"``."""
+
+
 def _ls(d: int) -> dict[str, Any]:
-    """more-ls: a pool of 1.5 times the features ``D`` the fit needs at least."""
-    return {"pool_size": pool_of(LS, d)}
+    """more-ls: a pool of 1.5 times the features ``D`` the fit needs at least, and the
+    selected transform (:data:`SELECTED_TRANSFORM`)."""
+    return {"pool_size": pool_of(LS, d), **SELECTED_TRANSFORM}
 
 
 def _blr_published(d: int) -> dict[str, Any]:
@@ -158,8 +168,8 @@ def _kf(d: int) -> dict[str, Any]:
 
 def _map_pool(maps: type[MapRule]) -> Callable[[int], dict[str, Any]]:
     """more-ls-block, -lowrank: like more-ls, a pool of 1.5 times the features ``D``
-    of the map (:func:`pool_of`)."""
-    return lambda d: {"pool_size": pool_of(LS, d, maps)}
+    of the map (:func:`pool_of`) and the selected transform."""
+    return lambda d: {"pool_size": pool_of(LS, d, maps), **SELECTED_TRANSFORM}
 
 
 def _rls_lowrank(d: int) -> dict[str, Any]:
@@ -184,8 +194,9 @@ AUTO_POOL_CAP = 1000
 
 def _ls_auto(d: int) -> dict[str, Any]:
     """more-ls-auto: the pool of more-ls (1.5 D of the full quadratic), at most
-    :data:`AUTO_POOL_CAP` samples (the full model is then off the ladder: d >= 32)."""
-    return {"pool_size": min(pool_of(LS, d), AUTO_POOL_CAP)}
+    :data:`AUTO_POOL_CAP` samples (the full model is then off the ladder: d >= 32), and the
+    selected transform."""
+    return {"pool_size": min(pool_of(LS, d), AUTO_POOL_CAP), **SELECTED_TRANSFORM}
 
 
 OPTIMIZERS: dict[str, OptimizerSpec] = {

@@ -184,10 +184,13 @@ def test_bad_option_values():
         make_optimizer("cmaes", dim=0)
 
 
-def test_more_defaults_use_the_auto_reward_transform():
-    for name in ("more-rls", "more-ls", "more-blr-published"):
+def test_more_defaults_reward_transforms():
+    """"auto" for the recursive and Bayesian surrogates, "select" for the pool-fitted least
+    squares (issue 31); the robust clip is shared."""
+    for name, transform in (("more-rls", "auto"), ("more-blr-published", "auto"),
+                            ("more-ls", "select")):
         opt = make_optimizer(name, dim=3, seed=0)
-        assert opt.surrogate.preprocessing.reward_transform == "auto"
+        assert opt.surrogate.preprocessing.reward_transform == transform
         assert opt.surrogate.preprocessing.reward_clip == DEFAULT_CLIP == 5.0
     opt = make_optimizer("more-rls", dim=3, seed=0, reward_transform="standardize")
     assert opt.surrogate.preprocessing.reward_transform == "standardize"
@@ -286,7 +289,9 @@ def test_more_variant_options_are_the_signatures_of_its_parts(name):
     assert set(OPTIMIZERS[name].options) == set().union(*parts)
     # one default per option: what the signature says, unless the variant departs from it
     defaults = describe(name, 3)
-    assert defaults["path_damp"] == 4.0 and defaults["reward_transform"] == "auto"
+    pool_fitted = name in ("more-ls", "more-ls-block", "more-ls-lowrank", "more-ls-auto")
+    assert defaults["path_damp"] == 4.0
+    assert defaults["reward_transform"] == ("select" if pool_fitted else "auto")
     assert defaults["evaluate_mean"] is True
 
 

@@ -8,7 +8,10 @@ was before the refactor (3014dcf), and regenerated once since, at c3bdcf8 (the d
 six names: before that, every name of the 3014dcf data was checked bit for bit with
 ``reward_transform="log"``, the former default; and again at dabd092 when issue 31's
 rank scores replaced the log warp in ``"auto"`` (every name that does not take ``"auto"``,
-cas-more and the baselines, was bit for bit before).  Each name runs on
+cas-more and the baselines, was bit for bit before); and again on top of f720f44 when the
+pool-fitted variants took the ``"select"`` transform (more-ls, more-ls-block and
+more-ls-lowrank moved; the other 18 names, more-ls-auto among them, whose first updates
+keep the rank scores, were bit for bit before).  Each name runs on
 the pure-numpy Rosenbrock below (``-f``: the optimisers maximise) from ``N(0, 0.5^2 I)``,
 seed 0, until its distribution has changed :data:`UPDATES` times (a pool-based surrogate
 waits for its pool to hold its features first) or :data:`MAX_ITERATIONS` iterations.
