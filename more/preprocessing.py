@@ -44,9 +44,9 @@ the pool at least :data:`AUTO_SWITCH` well (Spearman) and better than the rank s
 do (:func:`select_transform`), else the rank scores.  A pool-fitted surrogate carries no
 belief from fit to fit, so its warp may change at every fit; a recursive one cannot
 refit the pool under another warp and keeps ``"auto"``.  On the smooth test functions the
-robust fit's predictions are exact and it is chosen from the first fit; on hole and
-viapoint both correlations stay near 0.1-0.3 and the rank scores are kept
-(``docs/lab/warp-rule.md`` section 9).
+robust fit's predictions are exact and it is chosen from the first fit; on hole both
+correlations stay below about 0.35 and the rank scores are kept; on viapoint the robust fit
+reaches the bar in the late phase, near the optimum (``docs/lab/warp-rule.md`` section 9).
 
 :class:`Preprocessing` is what a surrogate takes: the two transformations with their
 options, applied to a pool (:meth:`Preprocessing.apply`) and undone on a fitted model
