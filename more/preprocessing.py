@@ -44,8 +44,9 @@ the pool at least :data:`AUTO_SWITCH` well (Spearman) and better than the rank s
 do (:func:`select_transform`), else the rank scores.  A pool-fitted surrogate carries no
 belief from fit to fit, so its warp may change at every fit; a recursive one cannot
 refit the pool under another warp and keeps ``"auto"``.  On the smooth test functions the
-robust fit's predictions are exact and it is chosen from the first fit; on hole both
-correlations stay below about 0.35 and the rank scores are kept; on viapoint the robust fit
+robust fit's predictions are exact and it is chosen from the first fit; on the tuning
+instances of hole the robust fit never reached the bar (its correlation stayed within
+-0.2-0.35 in the run traced) and the rank scores were kept throughout; on viapoint the robust fit
 reaches the bar in the late phase, near the optimum (``docs/lab/warp-rule.md`` section 9).
 
 :class:`Preprocessing` is what a surrogate takes: the two transformations with their
