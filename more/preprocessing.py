@@ -421,12 +421,19 @@ class Preprocessing:
             method = self.auto_transform(pool)
         else:
             method = self.reward_transform
+        y, norm = self.normalised(pool, method)
+        return wh.transform(pool.X), y, wh, norm
+
+    def normalised(self, pool: SamplePool, method: str) -> tuple[np.ndarray, RewardNormalizer]:
+        """The pool's rewards under the transform ``method`` (with ``normalize``) and the
+        normaliser: what :meth:`apply` gives beside the samples, for a ``"select"`` fit's
+        second candidate without a second whitening."""
         norm = (
             RewardNormalizer.fit(pool.y, method, self.reward_clip)
             if self.normalize
             else RewardNormalizer.identity()
         )
-        return wh.transform(pool.X), norm.transform(pool.y), wh, norm
+        return norm.transform(pool.y), norm
 
     def chose(self, method: str) -> None:
         """A ``"select"`` fit took the transform ``method`` (kept in ``current_transform``)."""

@@ -188,9 +188,12 @@ class LSAuto(Surrogate):
         for st in self.ladder(pool.dim, pool.max_size):
             path = None
             for method in methods:
-                Z, y, wh, norm = pre.apply(pool, mean, cov, st.whitening, method)
-                # one decomposition per map, whatever the rewards (RidgePath.with_rewards)
-                path = RidgePath(st.features(Z), y) if path is None else path.with_rewards(y)
+                if path is None:  # one whitening and decomposition per map, whatever the rewards
+                    Z, y, wh, norm = pre.apply(pool, mean, cov, st.whitening, method)
+                    path = RidgePath(st.features(Z), y)
+                else:
+                    y, norm = pre.normalised(pool, method)
+                    path = path.with_rewards(y)
                 for t in self.ridges:
                     mse, e = path.loo(n * t)
                     if mse < best[method][0]:  # strict: ties go to the simpler model, smaller ridge

@@ -78,8 +78,11 @@ class LS(Surrogate):
                       fmap: FeatureMap) -> Quadratic:
         """The ``"select"`` fit (class doc)."""
         pre, fits = self.preprocessing, {}
-        for method in SELECT_TRANSFORMS:
-            Z, y, wh, norm = pre.apply(pool, mean, cov, fmap.whitening, method)
+        first, *others = SELECT_TRANSFORMS
+        Z, y, wh, norm = pre.apply(pool, mean, cov, fmap.whitening, first)  # one whitening
+        fits[first] = (fmap.adapt(Z, y, wh, cov), Z, y, wh, norm)
+        for method in others:
+            y, norm = pre.normalised(pool, method)
             fits[method] = (fmap.adapt(Z, y, wh, cov), Z, y, wh, norm)
         adapted = {id(f[0]) for f in fits.values()}
         if len(adapted) == 1:  # the map does not depend on the rewards: one factorisation
