@@ -4,7 +4,7 @@ A worker that dies in a run (a segfault or ``os._exit`` in a plug-in, the kernel
 killer) breaks its whole :class:`~concurrent.futures.ProcessPoolExecutor`: every run in
 flight there gets ``BrokenProcessPool``, and which of them killed it is not said. The
 engine does not store that as their result. It reruns each of those runs from scratch in
-a process of its own (an *isolated* pool of one worker, with a record queue of its own);
+a process of its own (an *isolated* pool of one worker, with a record pipe of its own);
 a run whose isolated worker dies again is the culprit and fails, its error naming how
 the worker ended (``exited with code 7``, ``killed by SIGSEGV``), while the others
 finish with the numbers an undisturbed sweep gives (a run's numbers depend only on its
@@ -16,8 +16,9 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import multiprocessing as mp
+import multiprocessing.connection as mp_connection
 import os
-import queue as queue_module
+import select
 import signal
 import time
 from typing import Any
@@ -32,16 +33,18 @@ from suite.runner.engines.common import (
     cap_workers,
     failed_result,
 )
+from suite.runner.engines.record_pipe import RecordPipe
 from suite.runner.engines.signals import _die_with_parent
 from suite.runner.execute import RunResult, execute_run
 from suite.runner.spec import RunSpec
 
 _SINK: Any = None
 EXIT_CODE_WAIT_SECONDS = 5.0  # how long to wait for the pool's thread to reap a dead worker
+SHUTDOWN_SECONDS = 30.0  # how long idle workers may take to exit before they are killed
 
 
 def _init_worker(sink: Any, parent: int) -> None:
-    """In each worker: end with the driver, leave Ctrl-C to it, keep the record queue."""
+    """In each worker: end with the driver, leave Ctrl-C to it, keep the record pipe's writer."""
     global _SINK
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     _die_with_parent(parent)
@@ -64,29 +67,20 @@ def _death(code: int | None) -> str:
     return f"its worker process exited with code {code}"
 
 
-def _drain(q: Any, empty: type[Exception]) -> list[Batch]:
-    out: list[Batch] = []
-    while True:
-        try:
-            out.append(q.get_nowait())
-        except empty:
-            return out
-
-
 def _succeeded(future: cf.Future) -> bool:
     return future.done() and not future.cancelled() and future.exception() is None
 
 
 class _Pool:
-    """A process pool and the queue its workers stream records into (one queue per pool:
-    a worker killed while it writes to a queue may leave it unusable for the others)."""
+    """A process pool and the pipe its workers stream records into (one pipe per pool:
+    a worker killed while it writes holds the pipe's lock, and its pool is broken)."""
 
     def __init__(self, ctx: Any, workers: int) -> None:
-        self.queue = ctx.Queue()
+        self.pipe = RecordPipe(ctx)
         with _environment(SINGLE_THREAD_ENV):  # the workers start here, on demand
             self.executor = cf.ProcessPoolExecutor(
                 max_workers=workers, mp_context=ctx, initializer=_init_worker,
-                initargs=(self.queue, os.getpid()),
+                initargs=(self.pipe.writer, os.getpid()),
             )
 
     def submit(self, fn: Any, *args: Any) -> cf.Future:
@@ -111,10 +105,30 @@ class _Pool:
             except (OSError, ValueError):  # already gone
                 pass
 
-    def shutdown(self, wait: bool) -> None:
-        self.executor.shutdown(wait=wait, cancel_futures=True)
-        self.queue.close()
-        self.queue.cancel_join_thread()  # records of killed runs are not waited for
+    def shutdown(self, wait: bool, deadline: float = SHUTDOWN_SECONDS) -> str | None:
+        """Stop the pool; with ``wait``, drain its pipe until its workers have exited.
+
+        What is drained here belongs to runs already stored whole or abandoned. A worker
+        alive ``deadline`` seconds on is killed; the line returned says so (else None).
+        """
+        processes = self.processes()
+        self.executor.shutdown(wait=False, cancel_futures=True)
+        note = None
+        if wait:
+            end = time.monotonic() + deadline
+            alive = [p for p in processes if p.exitcode is None]
+            while alive and time.monotonic() < end:
+                self.pipe.drain()  # a worker blocked on a full pipe can finish its write
+                mp_connection.wait([p.sentinel for p in alive], timeout=0.05)
+                alive = [p for p in alive if p.exitcode is None]
+            if alive:
+                note = (f"{len(alive)} worker process(es) had not exited {deadline:g} s "
+                        "after the last run ended and were killed (every finished run is "
+                        "stored)")
+                self.kill()
+            self.executor.shutdown(wait=True)  # its thread ends once the workers have
+        self.pipe.close()
+        return note
 
 
 class LocalEngine:
@@ -136,6 +150,8 @@ class LocalEngine:
         self._futures: dict[cf.Future, tuple[int, RunSpec, _Pool]] = {}
         self._call: cf.Future | None = None
         self._notices: list[Batch] = []  # reruns decided outside poll()
+        self.dropped = 0  # record batches cut off by a worker's death (never waited for)
+        self.shutdown_notes: list[str] = []  # workers that had to be killed at the end
 
     def _shared(self) -> _Pool:
         if self._pool is None:
@@ -181,8 +197,34 @@ class LocalEngine:
         # (concurrent.futures.process._python_exit) may race it and print a traceback
         # after the one-line error
         if self._pool is not None:
-            self._pool.shutdown(wait=True)
+            self._retire(self._pool, wait=True)
             self._pool = None
+
+    def _retire(self, pool: _Pool, wait: bool) -> None:
+        note = pool.shutdown(wait=wait)
+        self.dropped += pool.pipe.dropped
+        if note is not None:
+            self.shutdown_notes.append(note)
+
+    def _pools(self) -> list[_Pool]:
+        return [p for p in (self._pool, *self._isolated) if p is not None]
+
+    def _wait(self, timeout: float) -> set[cf.Future]:
+        """The runs that ended within ``timeout``; returns early once a pipe has records,
+        so that a worker writing a large batch never waits long for the driver."""
+        end = time.monotonic() + timeout
+        while True:
+            done = {f for f in self._futures if f.done()}
+            left = end - time.monotonic()
+            if done or left <= 0:
+                return done
+            fds = [p.pipe.fileno() for p in self._pools()]
+            if not fds:
+                time.sleep(min(left, 0.05))
+                continue
+            readable, _, _ = select.select(fds, [], [], min(left, 0.05))
+            if readable:
+                return {f for f in self._futures if f.done()}
 
     def _rerun_alone(self, broken: _Pool) -> list[Batch]:
         """Rerun each run of the broken shared pool in a pool of its own; the notices."""
@@ -207,13 +249,8 @@ class LocalEngine:
 
     def poll(self, timeout: float) -> tuple[list[Batch], list[tuple[int, RunResult]]]:
         """Streamed batches and ended runs; a ``(token, None)`` batch: that run restarts."""
-        done: set[cf.Future] = set()
-        if self._futures:
-            done, _ = cf.wait(self._futures, timeout=timeout, return_when=cf.FIRST_COMPLETED)
-        else:
-            time.sleep(timeout)
-        pools = [p for p in (self._pool, *self._isolated) if p is not None]
-        batches = [b for p in pools for b in _drain(p.queue, queue_module.Empty)]
+        done = self._wait(timeout)
+        batches = [b for p in self._pools() for b in p.pipe.drain()]
         batches, self._notices = self._notices + batches, []
         results = []
         for future in done:
@@ -232,18 +269,18 @@ class LocalEngine:
             del self._futures[future]
             results.append((token, result))
             if pool in self._isolated:
-                pool.shutdown(wait=False)
                 self._isolated.remove(pool)
+                self._retire(pool, wait=True)  # its one worker is idle or dead: quick
         return batches, results
 
     def close(self) -> None:
         """Shut the pools down; with runs still in flight (an abort) kill the workers first."""
         abort = any(not f.done() for f in self._futures) or (
             self._call is not None and not self._call.done())
-        for pool in [p for p in (self._pool, *self._isolated) if p is not None]:
+        for pool in self._pools():
             if abort:
                 pool.kill()
-            pool.shutdown(wait=True)
+            self._retire(pool, wait=True)
         self._pool, self._isolated = None, []
         self._futures.clear()
         self._call = None
