@@ -18,7 +18,7 @@ from pathlib import Path
 
 from suite.report.leaderboard import compute_leaderboard
 from suite.report.significance import rank_sum_p, significant
-from suite.runner.archive import ARCHIVE_MANIFEST, ArchiveStore
+from suite.runner.reference import ARCHIVE_MANIFEST, ArchiveStore
 from suite.runner.store import ResultsStore
 
 

@@ -32,7 +32,7 @@ from pathlib import Path
 from more import OPTIMIZERS
 from suite.report.leaderboard import compute_leaderboard
 from suite.report.significance import rank_sum_p, significant
-from suite.runner.archive import ArchiveStore, reference_dir
+from suite.runner.reference import ArchiveStore, reference_dir
 from suite.runner.store import ResultsStore
 
 # the algorithms as published, kept whatever their numbers (docs/lab/removed-variants.md)

@@ -1,5 +1,5 @@
 """``reach archive DIR --out ARCHIVE [--protocol v1]``: add the finished protocol runs of a
-results folder to a reference archive (:mod:`suite.runner.archive`).
+results folder to a reference archive (:mod:`suite.runner.reference`).
 
 ::
 
@@ -23,8 +23,8 @@ import shlex
 import sys
 
 from suite.errors import ReachError
-from suite.runner.archive import build_archive
 from suite.runner.protocol import PROTOCOLS
+from suite.runner.reference import build_archive
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -2,7 +2,7 @@
 the leaderboard of a results folder, over every (instance, seed) pair or of one instance.
 
 With ``--reference v1`` the folder (runs of ``reach run v1``) is put on the same boards as
-the reference archive of protocol v1 (:mod:`suite.runner.archive`), the archive's
+the reference archive of protocol v1 (:mod:`suite.runner.reference`), the archive's
 optimisers marked ``[ref v1]``; a warning line on stderr says where the folder's versions,
 CPU or BLAS differ from the archive's. ``--page OUT`` also writes the merged board's
 report page (``OUT/index.html``, ``OUT/leaderboard.md``, ``OUT/plots/``: ECDFs, learning
@@ -26,8 +26,8 @@ from suite.report.leaderboard import (
 )
 from suite.report.page import write_report_page
 from suite.report.plots import write_plots
-from suite.runner.archive import open_reference
 from suite.runner.protocol import PROTOCOLS
+from suite.runner.reference import open_reference
 from suite.tasks.instances import check_instance
 
 

@@ -10,7 +10,7 @@
 Without PRESET and ``--config`` the ``quick`` preset is the base. A PROTOCOL (``v1``:
 :mod:`suite.runner.protocol`) runs the frozen benchmark: its boards, instances, seeds and
 budgets cannot be overridden; ``--optimizers`` chooses what runs (default: the reference
-roster of every built-in optimiser, :func:`suite.runner.archive.reference_roster`) and
+roster of every built-in optimiser, :func:`suite.runner.reference.reference_roster`) and
 ``--tasks`` a subset of its boards (a build that grows board by board); the manifest names the
 protocol, and ``reach leaderboard DIR --reference v1`` ranks the runs beside the archive.
 Otherwise ``--tasks``, ``--optimizers``, ``--seeds``, ``--instances`` and ``--budget``
@@ -39,7 +39,6 @@ from suite.errors import ReachError
 from suite.report.leaderboard import compact_range, write_leaderboard
 from suite.report.page import write_report_page
 from suite.report.plots import write_plots
-from suite.runner.archive import reference_roster, skip_reason
 from suite.runner.config import (
     OptimizerChoice,
     apply_overrides,
@@ -52,6 +51,7 @@ from suite.runner.engines import interrupt_on_sigterm
 from suite.runner.manifest import Manifest
 from suite.runner.presets import PRESETS, preset
 from suite.runner.protocol import PROTOCOLS, Protocol, get_protocol
+from suite.runner.reference import reference_roster, skip_reason
 from suite.runner.store import open_results
 from suite.runner.sweep import WARNING_MODES, WARNINGS_LOG, run_sweep
 
@@ -184,7 +184,7 @@ def _interrupted(exc: KeyboardInterrupt, out: Path) -> int:
 
 def _note_skipped_cells(protocol: Protocol, chosen: list[str], tasks: list[str] | None) -> None:
     """One note line per named built-in optimiser that runs on a board the reference build
-    leaves out (:data:`suite.runner.archive.SKIPPED`: hours to days per run there)."""
+    leaves out (:data:`suite.runner.reference.SKIPPED`: hours to days per run there)."""
     boards = protocol.chosen_boards(tasks)
     for name in chosen:
         left_out = [(b, why) for b in boards if (why := skip_reason(name, b.dim))]

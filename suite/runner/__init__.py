@@ -11,7 +11,7 @@ Modules, one job each: :mod:`~suite.runner.spec` (what a run is, its seeds),
 :mod:`~suite.runner.records` and :mod:`~suite.runner.store` (what is stored, SQLite),
 :mod:`~suite.runner.manifest` (what produced a folder, and what may join it),
 :mod:`~suite.runner.protocol` (the versioned benchmark protocols: v1),
-:mod:`~suite.runner.archive` (the reference archive of a protocol, merged onto boards),
+:mod:`~suite.runner.reference` (the reference archive of a protocol, merged onto boards),
 :mod:`~suite.runner.execute` (one run, in a worker), :mod:`~suite.runner.engines`
 (local processes, Ray), :mod:`~suite.runner.progress` (bars and lines),
 :mod:`~suite.runner.sweep` (the driver and only writer of the results file).

@@ -31,8 +31,9 @@ def _holder(fd: int) -> str:
 class FolderLock:
     """Exclusive lock of ``folder`` held from :meth:`acquire` (or ``with``) to :meth:`release`."""
 
-    def __init__(self, folder: str | Path) -> None:
+    def __init__(self, folder: str | Path, doing: str = "sweep") -> None:
         self.folder = Path(folder)
+        self.doing = doing  # what holds it, for the refusal: "another sweep (pid 12) ..."
         self.path = self.folder / LOCK_NAME
         self._fd: int | None = None
 
@@ -52,7 +53,7 @@ class FolderLock:
             pid = _holder(fd)
             os.close(fd)
             raise ReachError(
-                f"{self.folder}: another sweep (pid {pid}) is writing there; wait for "
+                f"{self.folder}: another {self.doing} (pid {pid}) is writing there; wait for "
                 "it or choose another folder"
             ) from None
         except OSError as exc:

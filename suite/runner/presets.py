@@ -19,7 +19,7 @@ full       every reaching task (10,000 episodes), rosenbrock-8, its noisy varian
            instances 11-20, seed 0; every built-in optimiser whose dependencies are
            installed, read from the registry (:data:`more.OPTIMIZERS`) when the preset is
            read (less the cells the reference build skips as too costly,
-           :data:`suite.runner.archive.SKIPPED`); days on 2 cores
+           :data:`suite.runner.reference.SKIPPED`); days on 2 cores
 scaling   how cost grows with the policy (issue 20): viapoint and hole of the arm family
            at d = 25, 50, 100, 200 (5x5, 10x5, 20x5, 20x10 links x basis functions) on
            held-out instances 11-15, seed 100; CMA-ES, BOBYQA and the structured
@@ -67,8 +67,8 @@ from more import OPTIMIZERS
 from more.registry import is_available
 from suite.errors import ReachError, unknown_name
 from suite.objectives import testfunctions
-from suite.runner.archive import skip_reason
 from suite.runner.config import SweepConfig, parse_config
+from suite.runner.reference import skip_reason
 from suite.tasks import TASKS
 
 BASELINES = ["more-rls", "more-ls", "more-blr-published", "cmaes", "random"]
@@ -102,7 +102,7 @@ def _scaling() -> str:
 
 def _builtins_at(dim: int) -> list[str]:
     """Every built-in optimiser of the registry (dependencies installed) that the reference
-    roster runs at ``dim`` (:func:`suite.runner.archive.skip_reason`)."""
+    roster runs at ``dim`` (:func:`suite.runner.reference.skip_reason`)."""
     return [n for n in OPTIMIZERS if is_available(n) and skip_reason(n, dim) is None]
 
 

@@ -5,7 +5,7 @@ A protocol is to this suite what COCO's suite definition is to COCO: whoever run
 the same problems with the same budgets, so that runs made on different days, by
 different people, stand on one board. ``reach run v1`` runs :data:`V1`; ``reach run v1
 --optimizers X`` runs only ``X`` on it; ``reach leaderboard DIR --reference v1`` puts the
-runs beside the reference archive of every built-in optimiser (:mod:`suite.runner.archive`).
+runs beside the reference archive of every built-in optimiser (:mod:`suite.runner.reference`).
 
 A protocol never changes: changing a board, a budget, the instances, the seeds or a
 ladder makes a new version (``v2``), and the old one stays readable. Two checks hold a

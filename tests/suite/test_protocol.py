@@ -8,9 +8,9 @@ import pytest
 
 from suite.cli import main
 from suite.objectives import ladder
-from suite.runner.archive import SKIPPED, reference_roster
 from suite.runner.presets import SCALING_SIZES
 from suite.runner.protocol import PROTOCOLS, TUNING_INSTANCES, V1
+from suite.runner.reference import SKIPPED, reference_roster
 from suite.runner.store import open_results
 
 

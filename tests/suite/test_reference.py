@@ -1,4 +1,4 @@
-"""The reference archive (suite/runner/archive.py): cells of the committed v1 archive rerun
+"""The reference archive (suite/runner/reference/): cells of the committed v1 archive rerun
 bit for bit on the machine that built it, a board merged from an archive equals the board
 of the same runs in one folder, the archive's bytes repeat, refusals are one line."""
 
@@ -15,8 +15,11 @@ from more import OPTIMIZERS
 from suite.cli import main
 from suite.errors import ReachError
 from suite.report.leaderboard import compute_leaderboard, manifest_lines
-from suite.runner import RunSpec, archive, run_sweep
-from suite.runner.archive import (
+from suite.runner import RunSpec, run_sweep
+from suite.runner import reference as archive
+from suite.runner.manifest import Manifest, machine, versions
+from suite.runner.protocol import PROTOCOLS, V1, Protocol, ProtocolBoard
+from suite.runner.reference import (
     ArchiveStore,
     build_archive,
     differences,
@@ -24,8 +27,6 @@ from suite.runner.archive import (
     reference_dir,
     reference_mark,
 )
-from suite.runner.manifest import Manifest, machine, versions
-from suite.runner.protocol import PROTOCOLS, V1, Protocol, ProtocolBoard
 from suite.runner.store import open_results
 
 # cheap cells of the committed archive (rosenbrock-8: microseconds per evaluation; a hole run
@@ -145,8 +146,9 @@ def test_an_optimiser_that_leaves_the_registry_leaves_the_archive(tmp_path, monk
     _protocol_sweep(["cmaes", "random"], tmp_path / "ref")
     build_archive(tmp_path / "ref", tmp_path / "archive", "t1")
     # a variant removed from the roster (a filtered copy: the registry's order stays as it is)
-    monkeypatch.setattr(archive, "OPTIMIZERS", {k: v for k, v in OPTIMIZERS.items()
-                                                if k != "random"})
+    fewer = {k: v for k, v in OPTIMIZERS.items() if k != "random"}
+    monkeypatch.setattr(archive.build, "OPTIMIZERS", fewer)
+    monkeypatch.setattr(archive.roster, "OPTIMIZERS", fewer)
     report = build_archive(tmp_path / "ref", tmp_path / "archive", "t1")
     assert (report.added, report.kept, report.dropped) == (0, 3, 3)
     assert report.rows == {"sphere-2": 2, "rosenbrock-3": 1}
@@ -199,7 +201,9 @@ def test_refusals_and_warnings_are_one_line(tmp_path, capsys):
         assert len(err.splitlines()) == 1 and expected in err, err
     folder = {"versions": {"numpy": "1.0", "python": "3"}, "machine": {"cpu": "A", "blas": "b"}}
     archive = {"versions": {"numpy": "2.0", "python": "4"}, "machine": {"cpu": "A", "blas": "c"}}
+    across = ("Numbers repeat bit for bit only on one machine; across machines, compare the "
+              "statistics (ranks and ratios of aRT), not single numbers.")
     assert differences(folder, archive) == [
-        "versions differ from the reference archive's: numpy 1.0 (reference 2.0)",
-        "blas differs from the reference archive's: b (reference c); numbers repeat bit for "
-        "bit only on one machine, the statistics across"]
+        f"The library versions differ from the reference archive's: numpy 1.0 (reference "
+        f"2.0). {across}",
+        f"The BLAS differs from the reference archive's: b (reference c). {across}"]

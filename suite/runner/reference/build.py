@@ -1,0 +1,186 @@
+"""Building an archive: :func:`build_archive` adds a results folder's protocol runs.
+
+The archive is written as one unit, under a lock (one writer at a time; a second
+``reach archive`` into it is refused naming the first's pid). Each board file and the
+manifest are written whole (:func:`suite.files.write_whole`), boards first; the manifest,
+written last, records each board's row count and SHA-256. A build killed between its
+boards and its manifest leaves boards that the manifest does not describe: readers refuse
+that archive in one line, and the next build repairs it (it reads whatever whole boards
+are there, checked row by row) and removes the temporaries that the killed build left.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Iterable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from more import OPTIMIZERS
+from suite.errors import ReachError, unknown_name
+from suite.files import make_folder, remove_stale_temporaries, write_whole
+from suite.runner.lock import FolderLock
+from suite.runner.manifest import git_commit, machine, versions
+from suite.runner.protocol import Protocol, get_protocol
+from suite.runner.records import RunRow
+from suite.runner.reference.codec import BOARD_SUFFIX, board_file, digest, encode_board
+from suite.runner.reference.merge import differences
+from suite.runner.reference.roster import is_protocol_cell, skip_reason
+from suite.runner.reference.store import ARCHIVE_MANIFEST, ArchiveStore, run_order
+from suite.runner.store import open_results
+
+
+@dataclass
+class ArchiveReport:
+    """What :func:`build_archive` did."""
+
+    path: Path
+    added: int = 0
+    kept: int = 0  # already archived
+    dropped: int = 0  # archived rows of optimisers no longer registered
+    replaced: int = 0  # archived rows of the ``replace`` optimisers, dropped
+    ignored: int = 0  # runs of the folder that are no protocol cell, or unfinished
+    rows: dict[str, int] | None = None
+    missing: list[dict[str, Any]] | None = None
+
+
+def missing_cells(protocol: Protocol, rows: Iterable[RunRow]) -> list[dict[str, Any]]:
+    """Every (board, built-in optimiser) cell with fewer runs than the protocol asks, with
+    the runs present and the reason."""
+    have: dict[tuple[str, str], int] = {}
+    for r in rows:
+        have[(r.key.task, r.key.optimizer)] = have.get((r.key.task, r.key.optimizer), 0) + 1
+    out = []
+    for b in protocol.boards:
+        expected = len(b.instances) * len(protocol.seeds)
+        for name in OPTIMIZERS:
+            present = have.get((b.task, name), 0)
+            if present < expected:
+                reason = skip_reason(name, b.dim) or "not built yet"
+                out.append({"task": b.task, "dim": b.dim, "optimizer": name,
+                            "runs": present, "expected": expected, "reason": reason})
+    return out
+
+
+def estimated_seconds(rows: Iterable[RunRow]) -> dict[str, float]:
+    """Wall seconds the archive's runs took, summed per optimiser (its stored time_total):
+    what a rerun of those baselines costs on one core of the machine that built it."""
+    out: dict[str, float] = {}
+    for r in rows:
+        out[r.key.optimizer] = out.get(r.key.optimizer, 0.0) + float(r.summary.time_total or 0)
+    return out
+
+
+def _folder_rows(runs_dir: str | Path, protocol: str) -> tuple[dict[str, Any], list[RunRow],
+                                                               int]:
+    """The folder's manifest, its finished runs and how many others it holds."""
+    with open_results(runs_dir) as store:
+        folder = store.manifest()
+        rows = store.runs(status="finished")
+        others = len(store.runs()) - len(rows)
+    ran = folder.get("protocol")
+    if ran != protocol:
+        raise ReachError(f"{runs_dir}: holds runs of "
+                         f"{f'protocol {ran!r}' if ran else 'no protocol'}, not of "
+                         f"{protocol!r} (run `reach run {protocol} --out {runs_dir}`)")
+    return folder, rows, others
+
+
+def build_archive(runs_dir: str | Path, archive_dir: str | Path, protocol: str = "v1",
+                  command: str = "", replace: Iterable[str] = ()) -> ArchiveReport:
+    """Add the finished protocol runs of the folder ``runs_dir`` to the archive in
+    ``archive_dir`` (created); rows already there are kept as they are, but those of an
+    optimiser that has left the registry are dropped (the archive ranks what the code has).
+
+    ``replace``: registered optimisers whose code or defaults changed; their archived rows
+    are all dropped and only the folder's runs of them are archived, so that the archive
+    keeps equal to the code (cells the folder lacks become missing, "not built yet").
+
+    Refused in one line: a folder of another protocol (or none), or one whose versions,
+    CPU model or BLAS kernels differ from the archive's; another build writing there."""
+    proto = get_protocol(protocol)
+    archive_dir = Path(archive_dir)
+    replace = set(replace)
+    for name in sorted(replace):
+        if name not in OPTIMIZERS:
+            raise unknown_name("optimiser in --replace", name, OPTIMIZERS)
+    folder, rows, ignored = _folder_rows(runs_dir, protocol)
+    make_folder(archive_dir, "--out")
+    with FolderLock(archive_dir, doing="archive build"):
+        remove_stale_temporaries(archive_dir)
+        return _build_locked(proto, folder, rows, ignored, archive_dir, runs_dir, command,
+                             replace)
+
+
+def _build_locked(proto: Protocol, folder: dict[str, Any], rows: list[RunRow], ignored: int,
+                  archive_dir: Path, runs_dir: str | Path, command: str,
+                  replace: set[str]) -> ArchiveReport:
+    exists = (archive_dir / ARCHIVE_MANIFEST).is_file()
+    # an interrupted build leaves boards its manifest does not describe: read them as they
+    # are (each row still checked) and write both anew
+    old = ArchiveStore(archive_dir, rebuild=True) if exists else None
+    info = old.manifest() if old else {}
+    if old:
+        problems = differences(folder, info)
+        if problems:
+            raise ReachError(f"{archive_dir}: cannot add the runs of {runs_dir}: "
+                             f"{problems[0]} Build a new archive in an empty folder.")
+    cells = [r for r in rows if is_protocol_cell(r.key, proto)]
+    ignored += len(rows) - len(cells)
+    old_rows = old.runs() if old else []
+    # a name that has left the registry leaves the archive: it ranks what the code has
+    registered = [r for r in old_rows if r.key.optimizer in OPTIMIZERS]
+    archived = {r.key: r for r in registered if r.key.optimizer not in replace}
+    report = ArchiveReport(archive_dir, ignored=ignored, dropped=len(old_rows) - len(registered),
+                           replaced=len(registered) - len(archived))
+    for r in cells:
+        if r.key in archived:
+            report.kept += 1
+        else:
+            archived[r.key] = r
+            report.added += 1
+    by_task: dict[str, list[RunRow]] = {}
+    for r in sorted(archived.values(), key=run_order):
+        by_task.setdefault(r.key.task, []).append(r)
+    digests = {}
+    for task, task_rows in by_task.items():
+        data = encode_board(task_rows)
+        digests[task] = digest(data)
+        write_whole(board_file(archive_dir, task), data, "--out")
+    for stale in archive_dir.glob(f"*{BOARD_SUFFIX}"):  # boards left without rows
+        if stale.name[: -len(BOARD_SUFFIX)] not in by_task:
+            stale.unlink()
+    all_rows = [r for rs in by_task.values() for r in rs]
+    report.rows = {b.task: len(by_task.get(b.task, [])) for b in proto.boards}
+    report.missing = missing_cells(proto, all_rows)
+    write_whole(archive_dir / ARCHIVE_MANIFEST,
+                _manifest_text(proto, folder, info, command, report, digests, all_rows),
+                "--out")
+    return report
+
+
+def _manifest_text(proto: Protocol, folder: dict[str, Any], info: dict[str, Any],
+                   command: str, report: ArchiveReport, digests: dict[str, str],
+                   rows: list[RunRow]) -> str:
+    sweeps = [{"command": s.get("command"), "commit": s.get("commit", "unknown")}
+              for s in folder.get("sweeps", [])]
+    build = {"command": command, "created": time.time(), "added": report.added,
+             "commit": git_commit(), "runs_folder_sweeps": sweeps}
+    made_at = [s["commit"] for s in sweeps if s["commit"] != "unknown"] or [build["commit"]]
+    seconds = estimated_seconds(rows)
+    manifest = {
+        "protocol": proto.as_dict(), "commit": made_at[-1],
+        "versions": info.get("versions") or folder.get("versions") or versions(),
+        "machine": info.get("machine") or folder.get("machine") or machine(),
+        "builds": [*info.get("builds", []), build],
+        "rebuild": [f"reach run {proto.name} --out results/{proto.name}-reference",
+                    f"reach archive results/{proto.name}-reference --out "
+                    f"suite/reference/{proto.name}"],
+        "rows": report.rows,
+        "sha256": dict(sorted(digests.items())),
+        "seconds_per_optimizer": {k: round(v, 3) for k, v in sorted(seconds.items())},
+        "missing": report.missing,
+    }
+    return json.dumps(manifest, indent=1, sort_keys=True) + "\n"
