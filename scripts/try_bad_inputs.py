@@ -716,6 +716,9 @@ CI runs the script (`.ci/run`): a case that is not `ok` fails the build.
 
 def main(argv: list[str]) -> int:
     argv = list(argv)
+    if any(a in ("-h", "--help") for a in argv[1:]):
+        print(__doc__.split("\n\n")[1])
+        return 0
     doc = None
     if "--write-doc" in argv:  # --write-doc PATH: also write the markdown page there
         i = argv.index("--write-doc")

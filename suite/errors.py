@@ -28,7 +28,8 @@ def unknown_name(kind: str, name: str, choices: Iterable[str]) -> ReachError:
     "unknown task 'viapont'; did you mean 'viapoint'? (known: hole, viapoint)"
     """
     choices = sorted(choices)
-    close = difflib.get_close_matches(name, choices, n=3, cutoff=0.5)
+    close = [c for c in choices if c.lower() == name.lower()] or difflib.get_close_matches(
+        name, choices, n=3, cutoff=0.5)
     hint = f"; did you mean {' or '.join(repr(c) for c in close)}?" if close else ""
     return ReachError(f"unknown {kind} {name!r}{hint} (known: {', '.join(choices)})")
 

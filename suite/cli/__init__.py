@@ -108,15 +108,38 @@ def _main(argv: list[str]) -> int:
             raise  # handled by main(): quiet
         print("reach: error: a pipe closed under the command (Broken pipe)", file=sys.stderr)
         return 2
-    except (ValueError, OSError, ImportError, RuntimeError) as exc:
-        message = str(exc)
-        if isinstance(exc, OSError) and exc.filename is not None:
-            message = f"{exc.filename}: {exc.strerror}"
-        print(f"reach: error: {message}", file=sys.stderr)
+    except OSError as exc:
+        print(f"reach: error: {_io_message(exc, locals().get('args'))}", file=sys.stderr)
+        return 2
+    except (ValueError, ImportError, RuntimeError) as exc:
+        print(f"reach: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("reach: interrupted", file=sys.stderr)
         return 130
+
+
+# sub-command -> (its output flag, the default output under DIR): an I/O error that
+# escapes a command is told as a failure to write there, in the words of its cause
+OUTPUTS: dict[str, tuple[str, str | None]] = {
+    "run": ("--out", None), "render": ("--out", "renders"), "export": ("--out", None),
+    "archive": ("--out", None), "leaderboard": ("--page", None),
+}
+
+
+def _io_message(exc: OSError, args: argparse.Namespace | None) -> str:
+    """One line for an I/O error: the path it concerns and the argument that named it."""
+    from suite.files import io_error
+
+    flag, under = OUTPUTS.get(getattr(args, "command", None) or "", (None, None))
+    given = getattr(args, flag.lstrip("-"), None) if flag else None
+    if given is None and under is not None and getattr(args, "dir", None):
+        given = os.path.join(args.dir, under)
+    if flag and given:
+        return str(io_error(flag, exc.filename or given, exc))
+    if exc.filename is not None:
+        return f"{exc.filename}: {exc.strerror}"
+    return str(exc)
 
 
 if __name__ == "__main__":

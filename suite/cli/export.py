@@ -17,6 +17,7 @@ import shutil
 from pathlib import Path
 
 from suite.errors import ReachError
+from suite.files import io_error
 from suite.report.export import FORMATS, export_csv, export_ioh
 from suite.runner.store import open_results
 
@@ -47,8 +48,7 @@ def run(args: argparse.Namespace) -> int:
             if paths:
                 _into_place(temp, target)
         except OSError as exc:
-            raise ReachError(f"--out {target}: cannot write there ({exc.strerror or exc})") \
-                from exc
+            raise io_error("--out", target, exc) from None
         finally:
             _remove(temp)
     paths = [target / p.relative_to(temp) if p != temp else target for p in paths]

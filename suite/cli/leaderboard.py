@@ -13,12 +13,13 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
 from suite.errors import ReachError
+from suite.files import make_folder, write_whole
 from suite.report.leaderboard import (
     FORMATS,
     LEADERBOARD_FILE,
+    compact_range,
     compute_leaderboard,
     format_leaderboard,
     format_markdown,
@@ -61,14 +62,18 @@ def run(args: argparse.Namespace) -> int:
         return 0
     merged, warnings = open_reference(args.dir, args.reference)
     with merged:
+        held = sorted({row.key.instance for row in merged.runs()})
+        if instance is not None and instance not in held:
+            raise ReachError(f"--instance {instance}: {args.dir} and the archive of "
+                             f"{args.reference} hold no run of instance {instance} (they hold "
+                             f"instances {compact_range(held)})")
         for line in warnings:
             print(f"reach: warning: {line}", file=sys.stderr)
         print(format_leaderboard(compute_leaderboard(merged, instance), args.format), end="")
         if args.page:
-            out = Path(args.page)
-            out.mkdir(parents=True, exist_ok=True)
-            (out / LEADERBOARD_FILE).write_text(format_markdown(compute_leaderboard(merged)),
-                                                encoding="utf-8")
+            out = make_folder(args.page, "--page")
+            write_whole(out / LEADERBOARD_FILE, format_markdown(compute_leaderboard(merged)),
+                        "--page")
             write_plots(merged, out / "plots")
             print(f"report page: {write_report_page(merged, out)}", file=sys.stderr)
     return 0

@@ -35,7 +35,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from suite.errors import ReachError
+from suite.errors import ReachError, unknown_name
 from suite.report.leaderboard import compact_range, write_leaderboard
 from suite.report.page import write_report_page
 from suite.report.plots import write_plots
@@ -194,6 +194,16 @@ def _note_skipped_cells(protocol: Protocol, chosen: list[str], tasks: list[str] 
                   f"leaves out: {left_out[0][1]}; --tasks chooses the boards", file=sys.stderr)
 
 
+def _unknown_preset(name: str) -> None:
+    """Refuse ``name``, naming the presets and protocols (and close matches of both)."""
+    try:
+        preset(name)  # its hint for a task given where a preset goes
+    except ReachError as exc:
+        hint = str(exc).partition("; to run the task")[2]
+        error = unknown_name("preset or protocol", name, [*PRESETS, *PROTOCOLS])
+        raise ReachError(f"{error}; to run the task{hint}" if hint else str(error)) from None
+
+
 def run(args: argparse.Namespace) -> int:
     """Plan, check and execute the sweep."""
     for flag, what in (("config", "a TOML file"), ("out", "a folder"),
@@ -216,11 +226,17 @@ def run(args: argparse.Namespace) -> int:
                                  "what runs, --tasks a subset of its boards")
         chosen = _names(args.optimizers, "--optimizers")
         tasks = _names(args.tasks)
+        if tasks == []:
+            raise ReachError(f"--tasks: expected board names of protocol {protocol.name} "
+                             f"({', '.join(b.task for b in protocol.boards)}), got "
+                             f"{' '.join(map(repr, args.tasks))}")
         config = protocol.config([OptimizerChoice(n, where="--optimizers") for n in chosen]
                                  if chosen else reference_roster(protocol),
                                  tasks=tasks if args.tasks is not None else None)
-        _note_skipped_cells(protocol, chosen, tasks)
+        _note_skipped_cells(protocol, chosen or [], tasks)
     else:
+        if args.preset is not None and args.preset not in PRESETS:
+            _unknown_preset(args.preset)
         config = load_config(args.config) if args.config else preset(
             args.preset or DEFAULT_PRESET)
         config = apply_overrides(

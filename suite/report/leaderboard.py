@@ -42,6 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from suite.errors import ReachError, unknown_name
+from suite.files import write_whole
 from suite.objectives import ladder
 from suite.objectives.targets import TargetLadder
 from suite.report.performance import (
@@ -448,11 +449,8 @@ def format_leaderboard(board: Leaderboard, fmt: str = "md") -> str:
 
 def write_leaderboard(store: ResultsStore, out_dir: str | Path) -> Path:
     """Write ``out_dir/leaderboard.md`` (atomically) and return its path."""
-    path = Path(out_dir) / LEADERBOARD_FILE
-    tmp = path.with_suffix(".md.tmp")
-    tmp.write_text(format_markdown(compute_leaderboard(store)), encoding="utf-8")
-    tmp.replace(path)
-    return path
+    return write_whole(Path(out_dir) / LEADERBOARD_FILE,
+                       format_markdown(compute_leaderboard(store)))
 
 
 def leaderboard_of(out_dir: str | Path, fmt: str = "md", instance: int | None = None,

@@ -12,6 +12,7 @@ from __future__ import annotations
 import html
 from pathlib import Path
 
+from suite.files import write_whole
 from suite.report.leaderboard import compute_leaderboard, format_html_fragment
 from suite.runner.store import ResultsStore
 
@@ -91,8 +92,4 @@ def report_html(store: ResultsStore, out_dir: str | Path) -> str:
 def write_report_page(store: ResultsStore, out_dir: str | Path) -> Path:
     """Write ``out_dir/index.html`` (atomically) and return its path."""
     out_dir = Path(out_dir)
-    path = out_dir / PAGE_FILE
-    tmp = path.with_suffix(".html.tmp")
-    tmp.write_text(report_html(store, out_dir), encoding="utf-8")
-    tmp.replace(path)
-    return path
+    return write_whole(out_dir / PAGE_FILE, report_html(store, out_dir))

@@ -93,3 +93,75 @@ def test_a_sweep_ends_when_a_worker_queued_more_than_the_pipe_holds(faults):
         pytest.fail("the sweep hung at shutdown with more than a pipe's worth queued")
     assert done.returncode == 0, done.stderr
     assert set(_statuses(out).values()) == {"finished"}
+
+
+# -- the roster build, as docs/protocol.md writes it -------------------------------------
+@pytest.mark.slow
+@pytest.mark.parametrize("tasks", [[], ["--tasks", "rosenbrock-8"]])
+def test_the_reference_roster_build_starts_and_stores_runs(tmp_path, tasks):
+    """``reach run v1 --out DIR`` (no --optimizers): a TypeError before issue 38. The build
+    takes days; it is stopped (SIGTERM twice: the first waits for the run in flight) once
+    its first run has started, and says so in one line."""
+    import os
+    import signal
+    import sys
+    import time
+
+    from test_reliability_30 import REPO
+
+    out = tmp_path / "roster"
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    proc = subprocess.Popen([sys.executable, "-m", "suite.cli", "run", "v1", *tasks,
+                             "--workers", "1", "--no-render", "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    try:
+        deadline = time.monotonic() + 300
+        while time.monotonic() < deadline and proc.poll() is None:
+            if (out / "results.sqlite").is_file() and _statuses(out):
+                break
+            time.sleep(1)
+        assert proc.poll() is None, proc.communicate()[1]
+        proc.send_signal(signal.SIGTERM)
+        time.sleep(2)
+        proc.send_signal(signal.SIGTERM)
+        _, err = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 143, err
+    assert "Traceback" not in err and "interrupted (SIGTERM)" in err, err
+
+
+# -- I/O errors name their path and argument ---------------------------------------------
+def test_io_errors_name_the_argument_and_the_cause(tmp_path):
+    import errno
+
+    from suite.files import io_error
+
+    a_file = tmp_path / "a_file"
+    a_file.write_text("x")
+    full = OSError(errno.ENOSPC, "No space left on device")
+    assert str(io_error("--out", tmp_path / "r", full)) == (
+        f"--out {tmp_path / 'r'}: no space left on the device of {tmp_path / 'r'}")
+    exists = OSError(errno.EEXIST, "File exists")
+    assert str(io_error("--page", a_file, exists)) == (
+        f"--page {a_file}: {a_file} is a file, not a folder")
+    under = OSError(errno.ENOTDIR, "Not a directory")
+    assert str(io_error("--out", a_file / "x.csv", under)) == (
+        f"--out {a_file / 'x.csv'}: {a_file} is a file, not a folder")
+
+
+def test_page_on_a_file_is_one_line_naming_page(tmp_path, capsys):
+    from test_archive_damage import _tiny_v1_folder
+
+    from suite.cli import main
+
+    folder, page = tmp_path / "mine", tmp_path / "page"
+    _tiny_v1_folder(folder)
+    page.write_text("not a folder")
+    assert main(["leaderboard", str(folder), "--reference", "v1", "--page", str(page)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1] == f"reach: error: --page {page}: {page} is a file, not a folder", err
+    assert main(["leaderboard", str(folder), "--reference", "v1", "--instance", "99"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert "--instance 99" in err[-1] and "instances 11-25" in err[-1], err
