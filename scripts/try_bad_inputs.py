@@ -334,6 +334,7 @@ class Case:
     timeout: float = 300.0
     check: str | None = None  # api: a line stdout must contain when want == 0
     absent: str | None = None  # a path that must not exist afterwards (a refused sweep's)
+    full: str | None = None  # a folder to copy into {FULL}/r of a full 4 MB tmpfs at {FULL}
 
 
 def result_folder(work: Path) -> Path:
@@ -586,10 +587,10 @@ def issue30_cases(f: dict[str, Path], work: Path) -> list[Case]:
              expect="--instance 99"),
         Case("export csv: --out under a file", "cli",
              ["export", good, "--format", "csv", "--out", str(f["file"] / "sub" / "it.csv")],
-             expect="--out WORK/a_file/sub/it.csv: cannot write there (Not a directory)"),
+             expect="--out WORK/a_file/sub/it.csv: WORK/a_file is a file, not a folder"),
         Case("export ioh: --out under a file", "cli",
              ["export", good, "--out", str(f["file"] / "sub" / "ioh")],
-             expect="cannot write there (Not a directory)"),
+             expect="is a file, not a folder"),
         Case("run: a worker dies (os._exit, SIGSEGV) beside cmaes runs, --workers 2", "api",
              code=textwrap.dedent("""\
                  import sqlite3, sys
@@ -617,6 +618,131 @@ def issue30_cases(f: dict[str, Path], work: Path) -> list[Case]:
     for label, code, expect in api:
         c.append(Case(label, "api", code=code, expect=expect, want=2 if expect else 0,
                       check=None if expect else "ran"))
+    return c
+
+
+FAULTS38 = """
+import os, struct
+import numpy as np
+import suite.runner.engines.local as local
+
+class _Opt:  # cut: dies after the length of a 1 MB record; flood: 20 MB at its end
+    def __init__(self, dim, how):
+        self.dim, self.how, self.asks = dim, how, 0
+        self.mean, self.cov = np.zeros(dim), np.eye(dim)
+    def ask(self):
+        self.asks += 1
+        if self.how == "cut" and self.asks == 4 and local._SINK is not None:
+            os.write(local._SINK._connection.fileno(), struct.pack("!q", 1 << 20) + b"x" * 9)
+            os._exit(7)
+        return np.full((4, self.dim), 3.0)
+    def tell(self, X, r):
+        if self.how == "flood" and self.asks == 5 and local._SINK is not None:
+            for _ in range(20000):
+                local._SINK.put((-1, [b"x" * 1000]))
+    def stop(self):
+        return "done" if self.asks >= 5 else None
+
+def cut(dim, mean, sigma, seed): return _Opt(dim, "cut")
+def flood(dim, mean, sigma, seed): return _Opt(dim, "flood")
+"""
+
+# the damage done to a copy of the v1 archive at {OUT} before it is read
+DAMAGE = {
+    "a truncated board": "b = d / 'viapoint.jsonl.gz'; b.write_bytes(b.read_bytes()[:-100])",
+    "a manifest that is a JSON list": "(d / 'manifest.json').write_text('[1]')",
+    "a 0-byte board": "(d / 'hole.jsonl.gz').write_bytes(b'')",
+    "a copied board file": "shutil.copy(d / 'hole.jsonl.gz', d / 'hole (copy).jsonl.gz')",
+    "no manifest": "(d / 'manifest.json').unlink()",
+    **{f"a row with {what} (digest updated)": f"edit(lambda r: r.update({{{change}}}))"
+       for what, change in (("seed 'many'", "'seed': 'many'"),
+                            ("an unknown task", "'task': 'viapoint-7'"),
+                            ("another budget", "'budget': 7"),
+                            ("an unregistered optimiser", "'optimizer': 'mine'"),
+                            ("episodes 1.5", "'episodes': 1.5"))},
+    "a duplicated row (digest updated)": "edit(None)",
+}
+DAMAGE_HEAD = """\
+import gzip, json, shutil
+from pathlib import Path
+from suite.runner.reference import ArchiveStore, reference_dir
+from suite.runner.reference.codec import digest
+d = Path("{OUT}")
+shutil.copytree(reference_dir("v1"), d, ignore=shutil.ignore_patterns(".lock"))
+def edit(change):
+    b = d / "viapoint.jsonl.gz"
+    lines = gzip.decompress(b.read_bytes()).decode().splitlines()
+    if change is None:
+        lines.append(lines[3])
+    else:
+        row = json.loads(lines[3]); change(row); lines[3] = json.dumps(row)
+    data = gzip.compress(("\\n".join(lines) + "\\n").encode(), mtime=0)
+    b.write_bytes(data)
+    m = json.loads((d / "manifest.json").read_text())
+    m["sha256"]["viapoint"], m["rows"]["viapoint"] = digest(data), len(lines)
+    (d / "manifest.json").write_text(json.dumps(m))
+"""
+
+
+def v1_folder(work: Path) -> Path:
+    """A folder of one v1 run (random on rosenbrock-8, instance 11, 20 episodes)."""
+    mine = work / "v1mine"
+    if not (mine / "results.sqlite").is_file():
+        subprocess.run([sys.executable, "-c", textwrap.dedent(f"""
+            from suite.runner import RunSpec, run_sweep
+            from suite.runner.manifest import Manifest
+            spec = [RunSpec("rosenbrock-8", "random", 0, 20, instance=11)]
+            run_sweep(spec, {str(mine)!r}, workers=1, progress=False,
+                      manifest=Manifest.of("v1", "", spec, protocol="v1"))""")],
+            check=True, capture_output=True, timeout=300)
+    return mine
+
+
+def issue38_cases(f: dict[str, Path], work: Path) -> list[Case]:
+    """Issue 38: sweeps that hung, damaged archives read silently or with a traceback, I/O
+    errors that did not name their path, unclear lines."""
+    (work / "faults38.py").write_text(FAULTS38)
+    good, mine = str(result_folder(work)), str(v1_folder(work))
+    sweep = ("report = run_sweep([RunSpec('sphere-2', o, 0, 400) for o in ({opts})], '{{OUT}}', "
+             "workers=2, progress=False)\nprint('ended', report.finished, len(report.failed))")
+    c = [
+        Case("run: a worker killed between a record's length and its body, --workers 2",
+             "api", code=sweep.format(opts="'cmaes', 'faults38:cut'"), want=0,
+             check="ended 1 1", timeout=120),
+        Case("run: 20 MB of records queued after the driver's last read, --workers 2", "api",
+             code=sweep.format(opts="'faults38:flood', 'random'"), want=0, check="ended 2 0",
+             timeout=120),
+        *[Case(f"archive: {what}", "api", code=DAMAGE_HEAD + damage +
+               "\nArchiveStore(d)", expect="jsonl.gz" if "manifest" not in what else
+               "manifest.json") for what, damage in DAMAGE.items()],
+        Case("leaderboard --reference v1 --instance 99", "cli",
+             ["leaderboard", mine, "--reference", "v1", "--instance", "99"],
+             expect="--instance 99"),
+        Case("leaderboard --reference v1 --page FILE (a regular file)", "cli",
+             ["leaderboard", mine, "--reference", "v1", "--page", str(f["file"])],
+             expect="is a file, not a folder"),
+        Case("leaderboard --reference v1 --page on a full disk", "cli",
+             ["leaderboard", mine, "--reference", "v1", "--page", "{FULL}/page"],
+             expect="--page", full=good),
+        Case("render DIR on a full disk", "cli", ["render", "{FULL}/r", "--no-video"],
+             expect="no space left", full=good),
+        Case("export --out FILE/x.csv", "cli",
+             ["export", good, "--format", "csv", "--out", str(f["file"] / "x.csv")],
+             expect="a_file is a file, not a folder"),
+        Case("archive: a second writer while the first holds the lock", "api", code=(
+            "from suite.runner.lock import FolderLock\n"
+            "from suite.runner.reference import build_archive\n"
+            "with FolderLock('{OUT}', doing='archive build'):\n"
+            f"    build_archive({mine!r}, '{{OUT}}', 'v1')"), expect="another archive build"),
+        Case("archive on a full disk", "cli", ["archive", mine, "--out", "{FULL}/a"],
+             expect="--out", full=good),
+        Case("run v1 --tasks ''", "cli", ["run", "v1", "--tasks", "", "--out", "{OUT}"],
+             expect="--tasks: expected board names", absent="{OUT}"),
+        Case("run v2 (names the protocols too)", "cli", ["run", "v2", "--out", "{OUT}"],
+             expect="v1", absent="{OUT}"),
+        Case("run V1 (did you mean)", "cli", ["run", "V1", "--out", "{OUT}"],
+             expect="did you mean 'v1'", absent="{OUT}"),
+    ]
     return c
 
 
@@ -654,6 +780,14 @@ def outcome(case: Case, work: Path, env: dict[str, str]) -> tuple[str, int | Non
             if os.getuid() == 0:  # root may write anywhere: drop that privilege
                 argv = ["setpriv", "--bounding-set", "-dac_override,-dac_read_search,-fowner",
                         *argv]
+    if case.full is not None:
+        full = work / f"full-{len(list(work.glob('full-*')))}"
+        full.mkdir()
+        argv = [a.replace("{FULL}", str(full)) for a in argv]
+        argv = ["unshare", "-m", "sh", "-c", 'd=$1; src=$2; shift 2; mount -t tmpfs -o '
+                'size=4m tmpfs "$d" && cp -r "$src" "$d/r" && rm -f "$d"/r/renders/*.png && '
+                '{ head -c 8M /dev/zero > "$d/fill" 2>/dev/null; true; } && exec "$@"', "sh",
+                str(full), case.full, *argv]
     try:
         res = subprocess.run(argv, capture_output=True, text=True, env=env, timeout=case.timeout,
                              cwd=None, preexec_fn=_preexec(case),
@@ -739,6 +873,7 @@ def main(argv: list[str]) -> int:
     all_cases = [Case(label, "cli", args, want=want) for label, args, want in cases(fixtures, work)]
     all_cases += issue23_cases(fixtures, work, http, silent)
     all_cases += issue30_cases(fixtures, work)
+    all_cases += issue38_cases(fixtures, work)
     rows, counts = [], Counter()
     for i, case in enumerate(all_cases, start=1):
         if only and not any(w in case.label for w in only):

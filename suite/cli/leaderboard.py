@@ -67,13 +67,17 @@ def run(args: argparse.Namespace) -> int:
             raise ReachError(f"--instance {instance}: {args.dir} and the archive of "
                              f"{args.reference} hold no run of instance {instance} (they hold "
                              f"instances {compact_range(held)})")
-        for line in warnings:
-            print(f"reach: warning: {line}", file=sys.stderr)
-        print(format_leaderboard(compute_leaderboard(merged, instance), args.format), end="")
-        if args.page:
+        text = format_leaderboard(compute_leaderboard(merged, instance), args.format)
+        page = None
+        if args.page:  # written before anything is printed: a refusal stays one line
             out = make_folder(args.page, "--page")
             write_whole(out / LEADERBOARD_FILE, format_markdown(compute_leaderboard(merged)),
                         "--page")
             write_plots(merged, out / "plots")
-            print(f"report page: {write_report_page(merged, out)}", file=sys.stderr)
+            page = write_report_page(merged, out, "--page")
+        for line in warnings:
+            print(f"reach: warning: {line}", file=sys.stderr)
+        print(text, end="")
+        if page is not None:
+            print(f"report page: {page}", file=sys.stderr)
     return 0

@@ -96,7 +96,7 @@ def run(args: argparse.Namespace) -> int:
             from suite.runner.store import open_results
 
             with open_results(args.dir) as store:
-                paths.append(write_report_page(store, args.dir))
+                paths.append(write_report_page(store, args.dir, "DIR"))
     for path in paths:
         print(path)
     return 0

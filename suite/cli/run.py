@@ -169,7 +169,7 @@ def render(out_dir: Path, videos: str) -> None:
 def write_outputs(out: Path) -> None:
     """The leaderboard and the plots of ``out``, each path on a line of stderr."""
     with open_results(out) as store:
-        print(f"leaderboard: {write_leaderboard(store, out)}", file=sys.stderr)
+        print(f"leaderboard: {write_leaderboard(store, out, '--out')}", file=sys.stderr)
         for path in write_plots(store, out / "plots"):
             print(f"plot: {path}", file=sys.stderr)
 
@@ -269,7 +269,7 @@ def run(args: argparse.Namespace) -> int:
         with interrupt_on_sigterm():
             report = run_sweep(specs, out, engine=args.engine, workers=args.workers or None,
                                address=args.address, manifest=manifest,
-                               on_run_stored=lambda store: write_leaderboard(store, out),
+                               on_run_stored=lambda store: write_leaderboard(store, out, "--out"),
                                origin=config.origin, task_origin=config.task_origin,
                                warnings=args.warnings)
             print(f"{report.planned} runs: {report.skipped} already finished, "
@@ -279,7 +279,7 @@ def run(args: argparse.Namespace) -> int:
             if not args.no_render and args.videos is not None:
                 render(out, args.videos)
             with open_results(out) as store:
-                print(f"report page: {write_report_page(store, out)}", file=sys.stderr)
+                print(f"report page: {write_report_page(store, out, '--out')}", file=sys.stderr)
     except KeyboardInterrupt as exc:
         return _interrupted(exc, out)
     return 1 if report.failed else 0

@@ -447,10 +447,11 @@ def format_leaderboard(board: Leaderboard, fmt: str = "md") -> str:
     return {"md": format_markdown, "html": format_html, "csv": format_csv}[fmt](board)
 
 
-def write_leaderboard(store: ResultsStore, out_dir: str | Path) -> Path:
-    """Write ``out_dir/leaderboard.md`` (atomically) and return its path."""
+def write_leaderboard(store: ResultsStore, out_dir: str | Path, argument: str = "") -> Path:
+    """Write ``out_dir/leaderboard.md`` (whole or not at all) and return its path; an I/O
+    error is one line naming ``argument`` (the flag that gave ``out_dir``)."""
     return write_whole(Path(out_dir) / LEADERBOARD_FILE,
-                       format_markdown(compute_leaderboard(store)))
+                       format_markdown(compute_leaderboard(store)), argument)
 
 
 def leaderboard_of(out_dir: str | Path, fmt: str = "md", instance: int | None = None,

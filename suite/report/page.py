@@ -89,7 +89,8 @@ def report_html(store: ResultsStore, out_dir: str | Path) -> str:
     return "\n".join(parts) + "\n"
 
 
-def write_report_page(store: ResultsStore, out_dir: str | Path) -> Path:
-    """Write ``out_dir/index.html`` (atomically) and return its path."""
+def write_report_page(store: ResultsStore, out_dir: str | Path, argument: str = "") -> Path:
+    """Write ``out_dir/index.html`` (whole or not at all) and return its path; an I/O error
+    is one line naming ``argument`` (the flag that gave ``out_dir``)."""
     out_dir = Path(out_dir)
-    return write_whole(out_dir / PAGE_FILE, report_html(store, out_dir))
+    return write_whole(out_dir / PAGE_FILE, report_html(store, out_dir), argument)
