@@ -100,6 +100,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--videos", choices=("best", "all", "none"), default="best",
                         help="videos rendered at the end: one MP4 of the best run per task "
                         "(default), MP4 and GIF of every optimiser, or none")
+    parser.add_argument("--rerun", nargs="+", metavar="NAME",
+                        help="optimisers whose code changed since their runs in --out were "
+                        "made: their runs there are replaced, every other run is kept")
     parser.add_argument("--warnings", choices=WARNING_MODES, default="log",
                         help="warnings raised in the runs: counted on each run's line, text "
                         f"in DIR/{WARNINGS_LOG} (log, default), or also printed (show)")
@@ -271,7 +274,8 @@ def run(args: argparse.Namespace) -> int:
                                address=args.address, manifest=manifest,
                                on_run_stored=lambda store: write_leaderboard(store, out, "--out"),
                                origin=config.origin, task_origin=config.task_origin,
-                               warnings=args.warnings)
+                               warnings=args.warnings,
+                               rerun=tuple(_names(args.rerun, "--rerun") or ()))
             print(f"{report.planned} runs: {report.skipped} already finished, "
                   f"{report.finished} finished now, {len(report.failed)} failed; results in "
                   f"{out / 'results.sqlite'}", file=sys.stderr)

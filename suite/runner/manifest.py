@@ -149,6 +149,8 @@ class Manifest:
     commit: str = field(default_factory=git_commit)
     ladders: dict[str, list[float]] = field(default_factory=dict)
     instances: dict[str, str] = field(default_factory=dict)  # "task/instance" -> fingerprint
+    code: dict[str, dict[str, str]] = field(default_factory=dict)  # optimiser -> its code's
+    # fingerprint (suite.runner.code)
 
     @classmethod
     def of(cls, config: str, description: str, specs: list[RunSpec],
@@ -260,6 +262,7 @@ def merge_manifests(stored: dict[str, Any], new: Manifest, where: str) -> dict[s
     return {**stored, "runs": sorted(runs.values(), key=_run_order),
             "ladders": {**stored.get("ladders", {}), **new.ladders},
             "instances": {**stored.get("instances", {}), **new.instances},
+            "code": {**stored.get("code", {}), **new.code},
             "protocol": stored.get("protocol"), "sweeps": [*history, new.sweep_entry()]}
 
 

@@ -353,6 +353,18 @@ class ResultsStore:
         return None if row is None else str(row[0])
 
     @_sqlite_errors
+    def delete_runs(self, optimizer: str) -> int:
+        """Delete every run of ``optimizer`` with its iterations and hits (``--rerun``: its
+        code changed); how many runs went."""
+        with self.transaction() as db:
+            ids = [r[0] for r in db.execute("SELECT id FROM runs WHERE optimizer=?",
+                                            (optimizer,))]
+            for table in ("iterations", "target_hits"):
+                db.executemany(f"DELETE FROM {table} WHERE run_id=?", [(i,) for i in ids])
+            db.execute("DELETE FROM runs WHERE optimizer=?", (optimizer,))
+        return len(ids)
+
+    @_sqlite_errors
     def finished_keys(self) -> set[RunKey]:
         """Keys of every finished run."""
         rows = self._db.execute(f"SELECT {', '.join(KEY_FIELDS)} FROM runs "

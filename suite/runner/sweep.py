@@ -37,6 +37,7 @@ from more.registry import optimizer_cost
 from suite.errors import ReachError
 from suite.objectives import check_name
 from suite.objectives.targets import is_reaching_task
+from suite.runner.code import changed_code, code_fingerprints
 from suite.runner.config import MAX_SEED, parse_budget
 from suite.runner.engines import Engine, LocalEngine, WorkerLost, WorkerTimeout, make_engine
 from suite.runner.execute import RunResult, probe_first_batches
@@ -192,6 +193,7 @@ def run_sweep(
     origin: Callable[[RunSpec], str] | None = None,
     warnings: str = "log",
     task_origin: Callable[[str], str] | None = None,
+    rerun: tuple[str, ...] = (),
 ) -> SweepReport:
     """Execute ``specs`` into ``out_dir/results.sqlite``, skipping finished runs.
 
@@ -209,6 +211,8 @@ def run_sweep(
         task_origin: where each task was given, for error messages (see :func:`check_runs`).
         warnings: ``log`` (counted on the progress line, text in ``DIR/warnings.log``) or
             ``show`` (also printed).
+        rerun: optimisers of the sweep whose runs in the folder are deleted and run again
+            (their code changed: :mod:`suite.runner.code`); the others' rows stay as they are.
     """
     if not specs:
         raise ReachError("the sweep has no runs (check --tasks, --optimizers and --seeds)")
@@ -233,13 +237,22 @@ def run_sweep(
         # workers) and a results file already there is read before the folder is made
         # and locked
         check_runs(specs, runner, origin=origin, task_origin=task_origin)
+        names = sorted({s.optimizer for s in specs})
+        for name in rerun:
+            if name not in names:
+                raise ReachError(f"--rerun: {name!r} is not an optimiser of this sweep (its "
+                                 f"optimisers: {', '.join(names)})")
         manifest = replace(manifest, instances={**manifest.instances,
-                                                **pending_fingerprints.result()})
+                                                **pending_fingerprints.result()},
+                           code=_fingerprints(runner, names))
         if results_path(out_dir).exists():
             open_results(out_dir).close()
         lock = lock_folder(out_dir)  # one writer per folder, held for the whole sweep
         store = open_results(out_dir, create=True)
         stored = store.manifest()
+        _refuse_changed_code(stored, manifest, store, rerun, out_dir)
+        for name in rerun:
+            store.delete_runs(name)
         merged = merge_manifests(stored, manifest, str(out_dir))  # refused: one line
         finished = store.finished_keys()
         todo = [s for s in specs if s.key not in finished]
@@ -263,6 +276,31 @@ def run_sweep(
             if lock is not None:
                 lock.release()
     return report
+
+
+def _fingerprints(engine: Engine, names: list[str]) -> dict[str, dict[str, str]]:
+    """The code fingerprints of ``names``, computed in a worker (plug-ins are imported)."""
+    try:
+        return engine.call(code_fingerprints, names, timeout=PROBE_SECONDS)
+    except (WorkerLost, WorkerTimeout) as exc:
+        raise ReachError(f"reading the optimisers' code for the folder's manifest: {exc}") \
+            from None
+
+
+def _refuse_changed_code(stored: dict, manifest: Manifest, store: ResultsStore,
+                         rerun: tuple[str, ...], out_dir: Path) -> None:
+    """One line if the folder holds runs of a name whose code changed since (not rerun)."""
+    old = stored.get("code", {})
+    for name in changed_code(old, manifest.code):
+        held = len(store.runs(optimizer=name))
+        if name in rerun or not held:
+            continue
+        raise ReachError(
+            f"{out_dir}: the code of optimiser {name!r} changed since its {held} runs here "
+            f"were made ({manifest.code[name]['what']}: sha256 {old[name]['sha256'][:12]} -> "
+            f"{manifest.code[name]['sha256'][:12]}); its old numbers would be served for the "
+            f"new code. Give --rerun {name} to replace its runs (the other optimisers' runs "
+            "stay as they are), or use another output folder")
 
 
 def _note_stalls(flying: dict[int, list], bars: Progress) -> None:
