@@ -17,4 +17,6 @@ if [ ! -x .venv/bin/python ]; then
   python3 -m venv .venv
 fi
 .venv/bin/python -m pip install -q --upgrade pip
-.venv/bin/python -m pip install -q -e ".[test]"
+# with the library versions of the reference archive (constraints-v1.txt): the numbers of
+# a sweep are then those the archive holds, on its machine
+.venv/bin/python -m pip install -q -c constraints-v1.txt -e ".[test]"

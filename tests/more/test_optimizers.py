@@ -7,12 +7,14 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from kernels import blas_kernels
 
 from more import OPTIMIZERS, make_optimizer
 from more.core import MORE
 from more.preprocessing import DEFAULT_CLIP, Preprocessing
 from more.registry import describe, is_available, keyword_options
 from more.restarts import Restarts
+from more.updates.ratio import RatioBound
 from more.updates.schedules import PathSchedule, default_gamma
 from suite.objectives.testfunctions import make_test_function
 from suite.runner.loop import iterate
@@ -40,7 +42,7 @@ def minimise(name, function, dim, mean, sigma, budget, seed=0, **options):
 
 def test_registry_names():
     assert set(OPTIMIZERS) == {
-        "more-rls", "more-ls", "more-blr-published", "more-kf",
+        "more-rls", "more-rls-tr", "more-ls", "more-blr-published", "more-kf",
         "cmaes", "lq-cmaes", "random", "bobyqa", "ngopt",
         "more-ls-block", "more-ls-auto",
         "more-rls-auto", "cas-more", "more-ls-lowrank", "more-rls-lowrank",
@@ -241,7 +243,7 @@ def test_options_of_the_right_type_pass():
 
 # --- one place per option (issue 21) ---------------------------------------------------
 
-ROSENBROCK_4_RUNS = {
+_SKYLAKEX = {
     'more-rls': (400, 269.72158776321186, 1.6936945756226733, 0.00019351650268095081),
     'more-ls': (400, 720.5997285423514, 3.704820470492592, 0.010812004872259957),
     'more-blr-published': (400, 44.67100691611215, 0.2971383679168999, 0.0003571165162076762),
@@ -251,14 +253,31 @@ ROSENBROCK_4_RUNS = {
     'bobyqa': (400, 1282.5182986456052, 3.9999999999999982, 0.0),
     'ngopt': (400, 609.816496452938, 2.442409788063731, 0.007790227749967693),
 }  # fmt: skip
+_HASWELL = {
+    'more-rls': (400, 269.7215878232065, 1.6936945764331761, 0.00019351650389986283),
+    'more-ls': (400, 720.5996232673147, 3.704819992959561, 0.01081201674610486),
+    'more-blr-published': (400, 44.671006910078795, 0.2971383679258986, 0.00035711651609786924),
+    'more-kf': (400, 486.5472696247852, 2.883156315480278, 0.0006026718124992924),
+    'cmaes': (400, 514.5100332267618, 2.2959121906095943, 0.006248805592457536),
+    'random': (400, 32.03650895592337, 0.0, 1.0),
+    'bobyqa': (400, 1282.5182986456052, 3.9999999999999982, 0.0),
+    'ngopt': (400, 565.7246528255565, 2.353866405852386, 0.014926582435178491),
+}  # fmt: skip
+ROSENBROCK_4_BY_KERNELS = {"SkylakeX": _SKYLAKEX, "Haswell": _HASWELL}
+ROSENBROCK_4_RUNS = ROSENBROCK_4_BY_KERNELS.get(blas_kernels(), {})
 """400 evaluations on Rosenbrock-4 from 0 (sigma 0.5, seed 3), recorded with the registry
-of before issue 21 (commit 7e84ec1): (evaluations, sum of every asked coordinate, sum of
-the final mean, trace of the final covariance).  The MORE variants ran with the reward
+of before issue 21 (commit 7e84ec1) on OpenBLAS's SkylakeX kernels, and at ada2520 on its
+Haswell kernels (AMD EPYC; the same code's numbers there, checked by the pinned iterations
+of tests/more/test_pinned_iterations.py): (evaluations, sum of every asked coordinate, sum
+of the final mean, trace of the final covariance). Other kernels have no record: the test
+is skipped there.  The MORE variants ran with the reward
 transform of then, ``"robust"`` (the default became ``"log"`` with issue 22)."""
 
 
-@pytest.mark.parametrize("name", sorted(set(AVAILABLE) & set(ROSENBROCK_4_RUNS)))
+@pytest.mark.parametrize("name", sorted(set(AVAILABLE) & set(_SKYLAKEX)))
 def test_registered_optimisers_repeat_the_runs_of_before_the_refactor(name):
+    if name not in ROSENBROCK_4_RUNS:
+        pytest.skip(f"no record on this machine's BLAS kernels ({blas_kernels()})")
     def rosen(X):
         return -np.sum(100.0 * (X[:, 1:] - X[:, :-1] ** 2) ** 2 + (1 - X[:, :-1]) ** 2, axis=1)
 
@@ -277,7 +296,7 @@ def test_registered_optimisers_repeat_the_runs_of_before_the_refactor(name):
 @pytest.mark.parametrize("name", [n for n in OPTIMIZERS if n.startswith("more-")])
 def test_more_variant_options_are_the_signatures_of_its_parts(name):
     """Options come from MORE, PathSchedule, Preprocessing, the surrogate (its estimator and
-    its map rule) and Restarts."""
+    its map rule), Restarts and, where the bound adapts, RatioBound."""
     opt = make_optimizer(name, dim=3, seed=0)
     assert isinstance(opt, Restarts) and isinstance(opt.search, MORE)
     rule = getattr(opt.surrogate, "maps", None)
@@ -285,7 +304,9 @@ def test_more_variant_options_are_the_signatures_of_its_parts(name):
              keyword_options(Preprocessing),
              keyword_options(type(opt.surrogate), ("preprocessing", "maps", "seed")),
              {} if rule is None else keyword_options(type(rule)),
-             keyword_options(Restarts, ("search",))]
+             keyword_options(Restarts, ("search",)),
+             keyword_options(RatioBound, ("inner",)) if isinstance(opt.update, RatioBound)
+             else {}]
     assert set(OPTIMIZERS[name].options) == set().union(*parts)
     # one default per option: what the signature says, unless the variant departs from it
     defaults = describe(name, 3)

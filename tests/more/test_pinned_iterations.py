@@ -16,7 +16,17 @@ the pure-numpy Rosenbrock below (``-f``: the optimisers maximise) from ``N(0, 0.
 seed 0, until its distribution has changed :data:`UPDATES` times (a pool-based surrogate
 waits for its pool to hold its features first) or :data:`MAX_ITERATIONS` iterations.
 
-Regenerate (only where a change of the numbers is intended, and say so in the commit)::
+The pins are of one machine's BLAS kernels (``tests/kernels.py``): the file above holds
+OpenBLAS's ``SkylakeX`` kernels' (Intel Xeon), ``pinned_iterations.Haswell.npz`` the
+``Haswell`` kernels' (AMD EPYC; written at ada2520 from the code of then, the last commit
+before issue 37, whose numbers issues 38-40 left unchanged, then ``more-rls-tr`` added).
+Each machine checks the file of its own kernels bit for bit; on kernels without a file
+the test is skipped, naming the command that writes one. Across kernels the runs differ
+in their last bits at first and, for a few names (more-rls-lowrank's rank choice), far
+more later: a tolerance would not make them comparable.
+
+Regenerate (only where a change of the numbers is intended, and say so in the commit; it
+writes the file of the machine it runs on)::
 
     .venv/bin/python tests/more/test_pinned_iterations.py
 
@@ -33,11 +43,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from kernels import blas_kernels
 
 from more import OPTIMIZERS, make_optimizer
 from more.registry import is_available
 
-DATA = Path(__file__).parent / "data" / "pinned_iterations.npz"
+FOLDER = Path(__file__).parent / "data"
+RECORDED = {"SkylakeX": FOLDER / "pinned_iterations.npz",
+            "Haswell": FOLDER / "pinned_iterations.Haswell.npz"}
+KERNELS = blas_kernels()
+DATA = RECORDED.get(KERNELS, FOLDER / f"pinned_iterations.{KERNELS}.npz")
 DIM, SIGMA, SEED = 10, 0.5, 0
 UPDATES = 3
 MAX_ITERATIONS = 40
@@ -72,12 +87,18 @@ def trajectory(name: str) -> dict[str, np.ndarray]:
     return {"asked": np.vstack(asked), "means": np.array(means), "covs": np.array(covs)}
 
 
-def _pinned() -> dict[str, np.ndarray]:
-    with np.load(DATA) as data:
+def _pinned(path: Path = DATA) -> dict[str, np.ndarray]:
+    if not path.exists():
+        return {}
+    with np.load(path) as data:
         return {k: data[k] for k in data.files}
 
 
-PINNED_NAMES = sorted({k.split("/")[0] for k in _pinned() if "/" in k}) if DATA.exists() else []
+def _names(path: Path) -> set[str]:
+    return {k.split("/")[0] for k in _pinned(path) if "/" in k}
+
+
+PINNED_NAMES = sorted(set().union(*(_names(p) for p in RECORDED.values())))
 
 
 @pytest.mark.parametrize("name", PINNED_NAMES)
@@ -86,7 +107,12 @@ def test_first_iterations_bit_for_bit(name):
         pytest.fail(f"{name} is pinned but no longer registered: regenerate the data")
     if not is_available(name):
         pytest.skip(f"{name}: optional dependency missing")
+    if not DATA.exists():
+        pytest.skip(f"no pins for this machine's BLAS kernels ({KERNELS}): "
+                    "`python tests/more/test_pinned_iterations.py` writes them")
     pinned = _pinned()
+    if f"{name}/means" not in pinned:
+        pytest.skip(f"{name} is pinned on other BLAS kernels only, not on {KERNELS}")
     got = trajectory(name)
     for key, value in got.items():
         want = pinned[f"{name}/{key}"]
@@ -100,22 +126,24 @@ def test_first_iterations_bit_for_bit(name):
 def test_every_registered_name_is_pinned():
     """A registered name without pinned iterations fails until the data is regenerated."""
     missing = sorted(set(OPTIMIZERS) - set(PINNED_NAMES))
-    assert not missing, f"not pinned (regenerate {DATA.name}): {missing}"
+    assert not missing, f"not pinned on any kernels (regenerate {DATA.name}): {missing}"
 
 
 def test_pinned_runs_move():
     """The pins hold updates, not only initial distributions: every pinned run's mean
     changed within the pinned iterations."""
-    pinned = _pinned()
-    for name in PINNED_NAMES:
-        if name == "random":  # random search keeps its initial distribution by design
-            continue
-        means = pinned[f"{name}/means"]
-        assert not np.array_equal(means[-1], np.zeros(DIM)), name
+    for path in RECORDED.values():
+        pinned = _pinned(path)
+        for name in _names(path):
+            if name == "random":  # random search keeps its initial distribution by design
+                continue
+            means = pinned[f"{name}/means"]
+            assert not np.array_equal(means[-1], np.zeros(DIM)), (path.name, name)
 
 
 def regenerate() -> None:
-    """Write :data:`DATA` from the current code (module doc)."""
+    """Write :data:`DATA`, the file of this machine's kernels, from the current code
+    (module doc)."""
     commit = subprocess.run(["git", "rev-parse", "HEAD"], capture_output=True, text=True,
                             cwd=Path(__file__).parent).stdout.strip()  # fmt: skip
     arrays: dict[str, np.ndarray] = {"commit": np.array(commit)}
@@ -126,7 +154,8 @@ def regenerate() -> None:
             arrays[f"{name}/{key}"] = value
     DATA.parent.mkdir(exist_ok=True)
     np.savez_compressed(DATA, **arrays)
-    print(f"wrote {DATA} ({DATA.stat().st_size} bytes, {len(OPTIMIZERS)} names, at {commit})")
+    print(f"wrote {DATA} ({DATA.stat().st_size} bytes, {len(OPTIMIZERS)} names, at {commit}, "
+          f"{KERNELS} kernels)")
 
 
 if __name__ == "__main__":

@@ -21,7 +21,8 @@ OFFERED = range(1, 16)  # the instances the docs measure and the main job draws 
 # returns of a fixed batch (rng 7, objective seed 3) on the code before instances existed
 # (commit 7e84ec1), as float.hex, recorded with OpenBLAS's SkylakeX kernels: instance 1 must
 # give them bit for bit there. Elsewhere the hole's start (a least-squares imitation, LAPACK)
-# may differ in its last bits, as every number does across CPUs (docs/results/main-job.md,
+# may differ in its last bits (3.0e-10 relative on Haswell kernels), as every number does
+# across CPUs (docs/results/main-job.md,
 # "What repeats").
 RECORDED_KERNELS = "SkylakeX"
 BEFORE_INSTANCES = {
@@ -44,8 +45,9 @@ def test_instance_1_gives_the_returns_of_the_task_before_instances_bit_for_bit(n
            if i.get("user_api") == "blas"):
         assert [float(v).hex() for v in got] == BEFORE_INSTANCES[name]
     else:
+        # measured on OpenBLAS's Haswell kernels (AMD EPYC): hole within 3.0e-10
         np.testing.assert_allclose(got, [float.fromhex(v) for v in BEFORE_INSTANCES[name]],
-                                   rtol=1e-10)
+                                   rtol=1e-9)
 
 
 def test_instance_1_holds_the_published_constants():

@@ -298,7 +298,8 @@ def test_export_under_a_file_names_out_not_its_temporary_file(two_instances, tmp
     code, err = _main(capsys, "export", str(two_instances), "--format", fmt, "--out",
                       str(target))
     assert code == 2 and len(err) == 1, err
-    assert err[0] == f"reach: error: --out {target}: cannot write there (Not a directory)"
+    assert err[0] == (f"reach: error: --out {target}: {tmp_path / 'file'} is a file, not a "
+                      "folder")
 
 
 def test_one_seed_range_for_the_api_and_the_cli():

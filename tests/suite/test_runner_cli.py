@@ -25,7 +25,7 @@ def one_line_error(capsys, argv: list[str]) -> str:
      ["unknown objective 'viapont'", "'viapoint'"]),
     (["run", "--tasks", "sphere-4", "--optimizers", "cmaez", "--budget", "100"],
      ["unknown optimiser 'cmaez'", "'cmaes'"]),
-    (["run", "quik"], ["unknown preset 'quik'", "'quick'"]),
+    (["run", "quik"], ["unknown preset or protocol 'quik'", "'quick'"]),
     (["run", "--tasks", "sphere-4", "--optimizers", "cmaes", "--budget", "3"],
      ["budget: 3 episodes is smaller than one iteration of cmaes on sphere-4"]),
     (["run", "--tasks", "sphere-4", "--budget", "lots"],

@@ -1,0 +1,15 @@
+"""The BLAS kernels of this machine: what bit-for-bit pins are keyed by.
+
+Numbers repeat bit for bit on one machine, not across CPUs (OpenBLAS picks kernels by CPU:
+``SkylakeX`` on the Intel Xeons the project's first pins were made on, ``Haswell`` on AMD
+EPYC); a pinned value is checked bit for bit on the kernels it was recorded with."""
+
+from __future__ import annotations
+
+from threadpoolctl import threadpool_info
+
+
+def blas_kernels() -> str:
+    """The kernel family of every loaded BLAS, e.g. ``SkylakeX`` (``+``-joined if several)."""
+    return "+".join(sorted({str(i.get("architecture")) for i in threadpool_info()
+                            if i.get("user_api") == "blas"}))
