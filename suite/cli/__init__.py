@@ -39,6 +39,32 @@ class OneLineParser(argparse.ArgumentParser):
         raise UserError(f"{self.prog}: error: {message}")
 
 
+def version_line() -> str:
+    """``reach 0.1.0 (commit abc123)``: the installed distribution's version, and the commit
+    of the checkout it runs from (``-dirty`` with local changes; none when installed from a
+    wheel or an sdist, where no checkout is around)."""
+    from importlib import metadata
+    from pathlib import Path
+
+    try:
+        version = metadata.version("reach-bench")
+    except metadata.PackageNotFoundError:
+        version = "unknown (not installed)"
+    from suite.runner.manifest import git_commit
+
+    commit = git_commit(Path(__file__).resolve().parent)
+    where = "not a git checkout" if commit == "unknown" else f"commit {commit}"
+    return f"reach {version} ({where})"
+
+
+class _Version(argparse.Action):
+    """``--version``: the line is made only when asked for (it asks git)."""
+
+    def __call__(self, parser, namespace, values, option_string=None) -> None:
+        print(version_line())
+        parser.exit()
+
+
 def build_parser(command: str | None = None) -> OneLineParser:
     """The parser; only the module of ``command`` (the one being run) is imported.
 
@@ -49,6 +75,8 @@ def build_parser(command: str | None = None) -> OneLineParser:
         prog="reach",
         description="Benchmark suite for episodic policy search on a simulated 5-link arm.",
     )
+    parser.add_argument("--version", action=_Version, nargs=0,
+                        help="the suite's version and the commit it runs from")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=OneLineParser)
     for name, (module_name, help_text) in COMMANDS.items():
         sp = sub.add_parser(name, help=help_text, description=help_text)

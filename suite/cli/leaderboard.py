@@ -19,6 +19,7 @@ from suite.files import make_folder, write_whole
 from suite.report.leaderboard import (
     FORMATS,
     LEADERBOARD_FILE,
+    check_selection,
     compact_range,
     compute_leaderboard,
     format_leaderboard,
@@ -42,6 +43,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--reference", choices=tuple(PROTOCOLS), metavar="PROTOCOL",
                         help="rank the folder's runs of this protocol beside its reference "
                         f"archive ({', '.join(PROTOCOLS)})")
+    parser.add_argument("--tasks", nargs="+", metavar="TASK",
+                        help="only these tasks' boards (the corrections and the pooled ranking "
+                        "then cover the boards shown): e.g. the boards you ran")
+    parser.add_argument("--versus", metavar="NAME",
+                        help="every optimiser's rank-sum p against NAME on each board, "
+                        "Holm-corrected, beside 'vs next' (e.g. --versus cmaes)")
     parser.add_argument("--page", metavar="OUT",
                         help="with --reference: write the merged report page and plots to OUT")
 
@@ -57,8 +64,12 @@ def run(args: argparse.Namespace) -> int:
         instance = check_instance(instance, "--instance")
     if args.page is not None and args.reference is None:
         raise ReachError("--page: only with --reference (a folder's own page is DIR/index.html)")
+    tasks = None if args.tasks is None else [t for v in args.tasks for t in v.split(",") if t]
+    if tasks == []:
+        raise ReachError("--tasks: expected task names, got an empty string")
     if args.reference is None:
-        print(leaderboard_of(args.dir, args.format, instance, where="--instance"), end="")
+        print(leaderboard_of(args.dir, args.format, instance, where="--instance",
+                             tasks=tasks, versus=args.versus), end="")
         return 0
     merged, warnings = open_reference(args.dir, args.reference)
     with merged:
@@ -67,12 +78,15 @@ def run(args: argparse.Namespace) -> int:
             raise ReachError(f"--instance {instance}: {args.dir} and the archive of "
                              f"{args.reference} hold no run of instance {instance} (they hold "
                              f"instances {compact_range(held)})")
-        text = format_leaderboard(compute_leaderboard(merged, instance), args.format)
+        check_selection(merged, f"{args.dir} and the archive of {args.reference}", tasks,
+                        args.versus)
+        text = format_leaderboard(compute_leaderboard(merged, instance, tasks, args.versus),
+                                  args.format)
         page = None
         if args.page:  # written before anything is printed: a refusal stays one line
             out = make_folder(args.page, "--page")
-            write_whole(out / LEADERBOARD_FILE, format_markdown(compute_leaderboard(merged)),
-                        "--page")
+            write_whole(out / LEADERBOARD_FILE, format_markdown(
+                compute_leaderboard(merged, tasks=tasks, versus=args.versus)), "--page")
             write_plots(merged, out / "plots")
             page = write_report_page(merged, out, "--page")
         for line in warnings:

@@ -54,7 +54,7 @@ from suite.report.performance import (
     stragglers,
 )
 from suite.report.pooled import FAILURE_PENALTY, BoardResult, PooledEntry, pooled_ranking
-from suite.report.significance import ALPHA, Outcome, rank_sum_p, significant
+from suite.report.significance import ALPHA, Outcome, holm, rank_sum_p, significant
 from suite.runner.records import RunRow, options_label
 from suite.runner.store import ResultsStore, open_results
 
@@ -80,6 +80,7 @@ class Entry:
     cpu_per_episode: float = math.nan  # seconds: median over runs of the optimiser's CPU
     seconds_to_headline: float = math.inf  # aRT in wall seconds at the headline target
     p_next: float | None = None  # corrected p of the rank-sum test against the next entry
+    p_versus: float | None = None  # Holm-corrected p against the named baseline (--versus)
 
     @property
     def label(self) -> str:
@@ -122,6 +123,7 @@ class Leaderboard:
     note: str = ""
     pooled: list[PooledEntry] = field(default_factory=list)
     pooled_left_out: list[str] = field(default_factory=list)
+    versus: str | None = None  # the baseline each entry is tested against (--versus)
 
 
 def compact_range(values: tuple[int, ...] | list[int]) -> str:
@@ -179,16 +181,46 @@ def mark_significance(entries: list[Entry], comparisons: int) -> list[Entry]:
             if i + 1 < len(entries) else e for i, e in enumerate(entries)]
 
 
+def same_optimizer(label: str, name: str) -> bool:
+    """Whether a board's ``label`` is the optimiser ``name`` (an archive's row carries its
+    mark, ``cmaes [ref v1]``)."""
+    return label == name or label.split(" [ref ")[0] == name
+
+
+def with_versus(boards: list[Board], versus: str) -> list[Board]:
+    """``boards`` with every entry's ``p_versus``: the rank-sum p against ``versus`` on the
+    same board, Holm-corrected over every such comparison of every board (None for
+    ``versus`` itself and on boards it did not run)."""
+    pairs = []
+    for b, board in enumerate(boards):
+        base = next((e for e in board.entries if same_optimizer(e.label, versus)), None)
+        for i, e in enumerate(board.entries):
+            if base is not None and e is not base:
+                pairs.append((b, i, rank_sum_p(e.outcomes, base.outcomes)))
+    adjusted = holm([p for _, _, p in pairs])
+    out = [replace(board, entries=list(board.entries)) for board in boards]
+    for (b, i, _), p in zip(pairs, adjusted, strict=True):
+        out[b].entries[i] = replace(out[b].entries[i], p_versus=p)
+    return out
+
+
 def compute_leaderboard(store: ResultsStore,
-                        instance: int | Collection[int] | None = None) -> Leaderboard:
+                        instance: int | Collection[int] | None = None,
+                        tasks: Collection[str] | None = None,
+                        versus: str | None = None) -> Leaderboard:
     """The leaderboard of every board in ``store``; with ``instance`` (one or several), of
-    the runs on those instances only."""
+    the runs on those instances only; with ``tasks``, of those tasks' boards only (the
+    corrections and the pooled ranking then cover the boards shown); with ``versus``, every
+    entry's rank-sum p against that optimiser on its board, Holm-corrected over all those
+    comparisons (:func:`with_versus`)."""
     groups: dict[tuple, dict[tuple, list[RunRow]]] = {}
     left_out = 0
     wanted = None if instance is None else (
         {int(instance)} if isinstance(instance, int) else {int(k) for k in instance})
     for row in store.runs():
         if wanted is not None and row.key.instance not in wanted:
+            continue
+        if tasks is not None and row.key.task not in tasks:
             continue
         if not row.finished or row.summary.best_return is None:
             left_out += 1
@@ -205,12 +237,14 @@ def compute_leaderboard(store: ResultsStore,
         boards.append(Board(task, json.loads(objective_options), budget, lad, ranked,
                             tuple(sorted({r.key.instance for r in runs})),
                             tuple(sorted({r.key.seed for r in runs}))))
+    if versus is not None:
+        boards = with_versus(boards, versus)
     note = f"{left_out} runs failed or unfinished, left out" if left_out else ""
     pooled, pooled_left_out = pooled_ranking([
         BoardResult(b.name, b.budget, e.label, e.art[b.ladder.headline_index],
                     e.hits[b.ladder.headline_index], e.runs)
         for b in boards for e in b.entries])
-    return Leaderboard(boards, store.manifest(), note, pooled, pooled_left_out)
+    return Leaderboard(boards, store.manifest(), note, pooled, pooled_left_out, versus)
 
 
 # -- formatting ----------------------------------------------------------------------------
@@ -249,8 +283,9 @@ def _seconds(seconds: float) -> str:
     return "inf" if math.isinf(seconds) else f"{seconds:.3g}"
 
 
-def ranking_rows(board: Board) -> tuple[list[str], list[list[str]]]:
-    """Header and cells of a board's ranking table."""
+def ranking_rows(board: Board, versus: str | None = None
+                 ) -> tuple[list[str], list[list[str]]]:
+    """Header and cells of a board's ranking table (with a column of ``versus``'s p)."""
     lad, h = board.ladder, board.ladder.headline_index
     head = lad.label(lad.headline)
     header = ["rank", "optimizer", "runs", f"success ({head})", f"aRT ({head})",
@@ -263,6 +298,10 @@ def ranking_rows(board: Board) -> tuple[list[str], list[list[str]]]:
              f"{_err(e.best_error[2], lad)}]", f"{e.best_return[0]:.4g}",
              _ms(e.cpu_per_episode), _seconds(e.seconds_to_headline)]
             for e in board.entries]
+    if versus is not None:  # the column after "vs next"
+        header.insert(7, f"vs {versus} (p, Holm)")
+        for e, row in zip(board.entries, rows, strict=True):
+            row.insert(7, "baseline" if same_optimizer(e.label, versus) else _p(e.p_versus))
     return header, rows
 
 
@@ -281,10 +320,14 @@ def pooled_rows(board: Leaderboard) -> tuple[list[str], list[list[str]]]:
     return header, rows
 
 
-def _significance_note(n_boards: int) -> str:
-    return (f"vs next: two-sided rank-sum test on the runtimes to the headline target against "
+def _significance_note(n_boards: int, versus: str | None = None) -> str:
+    text = (f"vs next: two-sided rank-sum test on the runtimes to the headline target against "
             f"the next rank (runs that missed it rank last, by best error), Bonferroni-corrected "
             f"over the {n_boards} boards; * p < {ALPHA:g}, else not significant.")
+    if versus is not None:
+        text += (f" vs {versus}: the same test against {versus} on this board, Holm-corrected "
+                 f"over every optimiser's comparison with it on the {n_boards} boards.")
+    return text
 
 
 def _pooled_note(board: Leaderboard) -> str:
@@ -361,8 +404,8 @@ def format_markdown(board: Leaderboard) -> str:
                   f"Target: {lad.describe()}. Ranked by aRT at {lad.label(lad.headline)} "
                   "(episodes spent over all runs / successes; interval: bootstrap of "
                   "simulated restarts); ties broken at the hardest target anyone reached.", ""]
-        lines += _md_table(*ranking_rows(b)) + [""]
-        lines += [_significance_note(len(board.boards)), ""]
+        lines += _md_table(*ranking_rows(b, board.versus)) + [""]
+        lines += [_significance_note(len(board.boards), board.versus), ""]
         lines += [f"Target ladder ({lad.measure}): aRT (runs that reached it)", ""]
         lines += _md_table(*ladder_rows(b)) + [""]
     if len(board.boards) > 1 and board.pooled:
@@ -387,7 +430,7 @@ def format_html_fragment(board: Leaderboard) -> str:
         lad = b.ladder
         out.append(f"<h2>{html.escape(b.title)}</h2><p>Target: {html.escape(lad.describe())}"
                    f"; ranked by aRT at {html.escape(lad.label(lad.headline))}.</p>")
-        out.append(_html_table(*ranking_rows(b)))
+        out.append(_html_table(*ranking_rows(b, board.versus)))
         out.append(f"<p>{html.escape(_significance_note(len(board.boards)))}</p>")
         out.append(f"<p>Target ladder ({html.escape(lad.measure)}): aRT (runs that reached "
                    "it)</p>")
@@ -454,10 +497,29 @@ def write_leaderboard(store: ResultsStore, out_dir: str | Path, argument: str = 
                        format_markdown(compute_leaderboard(store)), argument)
 
 
+def check_selection(store: ResultsStore, where: str, tasks: Collection[str] | None = None,
+                    versus: str | None = None) -> None:
+    """Refuse ``--tasks`` naming a task ``store`` has no runs of, and a ``--versus``
+    optimiser that ran on none of the boards shown, naming what it holds."""
+    rows = store.runs()
+    held = sorted({r.key.task for r in rows})
+    for task in tasks or ():
+        if task not in held:
+            raise unknown_name(f"task in --tasks (no runs of it in {where})", task, held)
+    if versus is not None:
+        names = sorted({r.key.optimizer.split(" [ref ")[0] for r in rows
+                        if tasks is None or r.key.task in tasks})
+        if versus not in names:
+            raise unknown_name(f"optimiser in --versus (no runs of it on these boards of "
+                               f"{where})", versus, names)
+
+
 def leaderboard_of(out_dir: str | Path, fmt: str = "md", instance: int | None = None,
-                   where: str = "instance") -> str:
+                   where: str = "instance", tasks: Collection[str] | None = None,
+                   versus: str | None = None) -> str:
     """The leaderboard text of results folder ``out_dir`` (of one ``instance`` if given; an
-    instance the folder holds no run of is refused, naming ``where`` and those it holds)."""
+    instance the folder holds no run of is refused, naming ``where`` and those it holds;
+    ``tasks`` and ``versus`` as :func:`compute_leaderboard` takes them)."""
     if fmt not in FORMATS:
         raise unknown_name("format", str(fmt), FORMATS)
     with open_results(out_dir) as store:
@@ -467,4 +529,5 @@ def leaderboard_of(out_dir: str | Path, fmt: str = "md", instance: int | None = 
                 holds = f"instances {compact_range(held)}" if held else "no runs yet"
                 raise ReachError(f"{where} {instance}: {out_dir} has no runs of instance "
                                  f"{instance} (it holds {holds})")
-        return format_leaderboard(compute_leaderboard(store, instance), fmt)
+        check_selection(store, str(out_dir), tasks, versus)
+        return format_leaderboard(compute_leaderboard(store, instance, tasks, versus), fmt)

@@ -70,3 +70,25 @@ def significant(p: float) -> bool:
 
 
 __all__ = ["ALPHA", "Outcome", "order_scores", "rank_sum_p", "significant"]
+
+
+def rank_sum_p_raw(a: Sequence[Outcome], b: Sequence[Outcome]) -> float:
+    """The uncorrected two-sided p of the rank-sum test (for a correction over many pairs)."""
+    return rank_sum_p(a, b, 1)
+
+
+def holm(ps: Sequence[float]) -> list[float]:
+    """Holm's step-down adjustment of ``ps`` (Holm 1979), in their order: the i-th smallest
+    p becomes ``max over j <= i of min(1, (m - j + 1) p_(j))``; it controls the family-wise
+    error at ALPHA like Bonferroni, and rejects at least as much.
+
+    >>> holm([0.01, 0.04, 0.03])
+    [0.03, 0.06, 0.06]
+    """
+    order = sorted(range(len(ps)), key=lambda i: ps[i])
+    out = [1.0] * len(ps)
+    running = 0.0
+    for rank, i in enumerate(order):
+        running = max(running, min(1.0, (len(ps) - rank) * float(ps[i])))
+        out[i] = running
+    return out
