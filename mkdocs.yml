@@ -91,3 +91,4 @@ nav:
       - lab/early-phase.md
       - lab/blr-published.md
       - lab/warp-rule.md
+      - lab/step-control.md

@@ -842,7 +842,9 @@ must not exist afterwards (a refused sweep leaves no folder). Outcomes: `hang` (
 running at its deadline, killed), `crash` (a signal, or an exit code other than 0, 1, 2,
 130, 143), `traceback`, `silent` (exit 0 where a refusal was due, a wrong answer, or a
 path left behind), `unclear` (refused, but not in one line, with another exit code, or
-without the word), `ok`. Cases 1-98 are issue 11's, 99-173 issue 23's, 174 on issue 30's.
+without the word), `ok`. Cases 1-98 are issue 11's, 99-173 issue 23's, 174-195 issue 30's,
+196 on issue 38's (sweeps that hung, damaged archives, full disks: a 4 MB tmpfs in a mount
+namespace of its own, as root).
 CI runs the script (`.ci/run`): a case that is not `ok` fails the build.
 
 """

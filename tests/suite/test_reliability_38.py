@@ -165,3 +165,36 @@ def test_page_on_a_file_is_one_line_naming_page(tmp_path, capsys):
     assert main(["leaderboard", str(folder), "--reference", "v1", "--instance", "99"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert "--instance 99" in err[-1] and "instances 11-25" in err[-1], err
+
+
+# -- the v1 sweep of the issue, with a plug-in that dies on its fourth ask() -------------
+@pytest.mark.slow
+def test_the_v1_sweep_with_a_dying_plugin_ends_and_the_others_equal_an_undisturbed_one(
+        tmp_path):
+    from test_reliability_30 import CRASHER, _numbers_of
+
+    (tmp_path / "crash30.py").write_text(CRASHER)
+    sweep = ["run", "v1", "--tasks", "rosenbrock-8", "--optimizers", "random",
+             "crash30:exit4", "--workers", "2", "--no-render"]
+    try:
+        done = reach(*sweep, "--out", str(tmp_path / "disturbed"), path=tmp_path,
+                     timeout=600)
+        clean = reach(*sweep[:5], "random", *sweep[7:], "--out", str(tmp_path / "clean"),
+                      path=tmp_path, timeout=600)
+    except subprocess.TimeoutExpired:
+        pytest.fail("the v1 sweep with a dying plug-in did not end")
+    assert done.returncode == 1 and "Traceback" not in done.stderr, done.stderr
+    assert clean.returncode == 0, clean.stderr
+    statuses = _statuses_all(tmp_path / "disturbed")
+    assert {s for o, s in statuses if o == "crash30:exit4"} == {"failed"}
+    assert {s for o, s in statuses if o == "random"} == {"finished"}
+    assert _numbers_of(tmp_path / "disturbed", "random") == _numbers_of(tmp_path / "clean",
+                                                                        "random")
+
+
+def _statuses_all(out) -> list[tuple[str, str]]:
+    db = sqlite3.connect(f"file:{out / 'results.sqlite'}?mode=ro", uri=True)
+    try:
+        return list(db.execute("SELECT optimizer, status FROM runs"))
+    finally:
+        db.close()
