@@ -34,6 +34,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="the archive folder (created; e.g. suite/reference/v1)")
     parser.add_argument("--protocol", choices=tuple(PROTOCOLS), default="v1",
                         help="the protocol the folder ran (default v1)")
+    parser.add_argument("--allow-dirty", action="store_true",
+                        help="build the repository's own archive from a checkout with "
+                        "uncommitted changes (refused otherwise; the manifest records it)")
     parser.add_argument("--replace", nargs="+", metavar="NAME", default=[],
                         help="optimisers whose code or defaults changed: their archived rows "
                              "are dropped and only this folder's runs of them archived")
@@ -45,7 +48,7 @@ def run(args: argparse.Namespace) -> int:
         raise ReachError("--out: expected a folder, got an empty string")
     command = shlex.join(["reach", *(args.argv or [])])
     report = build_archive(args.dir, args.out, args.protocol, command=command,
-                           replace=args.replace)
+                           replace=args.replace, allow_dirty=args.allow_dirty)
     print(f"{report.path}: {report.added} runs added, {report.kept} already archived, "
           f"{report.ignored} not protocol cells or unfinished, left out"
           + (f", {report.dropped} of optimisers no longer registered dropped"

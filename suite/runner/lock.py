@@ -15,6 +15,7 @@ from pathlib import Path
 from types import TracebackType
 
 from suite.errors import ReachError
+from suite.files import io_error
 
 LOCK_NAME = ".lock"
 
@@ -61,8 +62,13 @@ class FolderLock:
             raise ReachError(
                 f"{self.folder}: cannot lock {self.path} ({exc.strerror or exc})"
             ) from exc
-        os.ftruncate(fd, 0)
-        os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        try:
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
+        except OSError as exc:  # no room for the pid (a full disk): nothing can be written
+            os.close(fd)
+            raise ReachError(f"{self.folder}: cannot write its lock file: "
+                             f"{io_error('', self.path, exc)}") from exc
         self._fd = fd
         return self
 

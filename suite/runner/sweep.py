@@ -247,8 +247,17 @@ def run_sweep(
                            code=_fingerprints(runner, names))
         if results_path(out_dir).exists():
             open_results(out_dir).close()
-        lock = lock_folder(out_dir)  # one writer per folder, held for the whole sweep
-        store = open_results(out_dir, create=True)
+        made = not out_dir.exists()
+        try:
+            lock = lock_folder(out_dir)  # one writer per folder, held for the whole sweep
+            store = open_results(out_dir, create=True)
+        except BaseException:
+            if made:  # a sweep that could not even start (a full disk) leaves no folder
+                if lock is not None:
+                    lock.release()
+                    lock = None
+                _remove_new_folder(out_dir)
+            raise
         stored = store.manifest()
         _refuse_changed_code(stored, manifest, store, rerun, out_dir)
         for name in rerun:
@@ -276,6 +285,17 @@ def run_sweep(
             if lock is not None:
                 lock.release()
     return report
+
+
+def _remove_new_folder(out_dir: Path) -> None:
+    """Remove the folder this sweep made, holding only its lock and temporaries."""
+    for entry in list(out_dir.iterdir()) if out_dir.is_dir() else []:
+        if entry.name == ".lock" or entry.name.endswith(".tmp"):
+            entry.unlink(missing_ok=True)
+    try:
+        out_dir.rmdir()
+    except OSError:  # something else is in it: leave it
+        pass
 
 
 def _fingerprints(engine: Engine, names: list[str]) -> dict[str, dict[str, str]]:

@@ -194,3 +194,20 @@ def test_a_second_writer_is_refused_while_the_first_holds_the_archive(tmp_path, 
         with pytest.raises(ReachError, match=r"another archive build \(pid \d+\)"):
             build_archive(tmp_path / "ref", tmp_path / "archive", "t1")
     assert build_archive(tmp_path / "ref", tmp_path / "archive", "t1").added == 3
+
+
+def test_the_repositorys_archive_is_refused_from_a_dirty_checkout(tmp_path, monkeypatch):
+    from suite.runner.reference import build
+
+    monkeypatch.setitem(PROTOCOLS, "t1", TINY)
+    _protocol_sweep(["random"], tmp_path / "ref")
+    monkeypatch.setattr(build, "REFERENCE_ROOT", tmp_path / "reference")
+    monkeypatch.setattr(build, "git_commit", lambda: "abc-dirty")
+    ours = tmp_path / "reference" / "t1"
+    with pytest.raises(ReachError, match="uncommitted changes.*--allow-dirty"):
+        build_archive(tmp_path / "ref", ours, "t1")
+    assert not ours.exists()
+    build_archive(tmp_path / "ref", tmp_path / "elsewhere", "t1")  # any other folder: built
+    build_archive(tmp_path / "ref", ours, "t1", allow_dirty=True)
+    entry = json.loads((ours / "manifest.json").read_text())["builds"][-1]
+    assert entry["built_with_uncommitted_changes"] is True

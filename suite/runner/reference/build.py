@@ -27,7 +27,7 @@ from suite.runner.protocol import Protocol, get_protocol
 from suite.runner.records import RunRow
 from suite.runner.reference.codec import BOARD_SUFFIX, board_file, digest, encode_board
 from suite.runner.reference.merge import differences
-from suite.runner.reference.roster import is_protocol_cell, skip_reason
+from suite.runner.reference.roster import REFERENCE_ROOT, is_protocol_cell, skip_reason
 from suite.runner.reference.store import ARCHIVE_MANIFEST, ArchiveStore, run_order
 from suite.runner.store import open_results
 
@@ -88,8 +88,21 @@ def _folder_rows(runs_dir: str | Path, protocol: str) -> tuple[dict[str, Any], l
     return folder, rows, others
 
 
+def _refuse_dirty(archive_dir: Path, allow_dirty: bool) -> bool:
+    """The repository's own archive is built from committed code: a checkout with local
+    changes is refused unless ``allow_dirty`` (then recorded). Whether the tree is dirty."""
+    dirty = git_commit().endswith("-dirty")
+    ours = archive_dir.resolve().is_relative_to(REFERENCE_ROOT.resolve())
+    if dirty and ours and not allow_dirty:
+        raise ReachError(f"--out {archive_dir}: the repository's archive is built from "
+                         "committed code, and this checkout has uncommitted changes; commit "
+                         "them first (or give --allow-dirty, which the manifest records)")
+    return dirty
+
+
 def build_archive(runs_dir: str | Path, archive_dir: str | Path, protocol: str = "v1",
-                  command: str = "", replace: Iterable[str] = ()) -> ArchiveReport:
+                  command: str = "", replace: Iterable[str] = (),
+                  allow_dirty: bool = False) -> ArchiveReport:
     """Add the finished protocol runs of the folder ``runs_dir`` to the archive in
     ``archive_dir`` (created); rows already there are kept as they are, but those of an
     optimiser that has left the registry are dropped (the archive ranks what the code has).
@@ -99,7 +112,9 @@ def build_archive(runs_dir: str | Path, archive_dir: str | Path, protocol: str =
     keeps equal to the code (cells the folder lacks become missing, "not built yet").
 
     Refused in one line: a folder of another protocol (or none), or one whose versions,
-    CPU model or BLAS kernels differ from the archive's; another build writing there."""
+    CPU model or BLAS kernels differ from the archive's; another build writing there; the
+    repository's own archive (``suite/reference/``) from a checkout with uncommitted
+    changes, unless ``allow_dirty`` (recorded in the build's entry)."""
     proto = get_protocol(protocol)
     archive_dir = Path(archive_dir)
     replace = set(replace)
@@ -107,15 +122,16 @@ def build_archive(runs_dir: str | Path, archive_dir: str | Path, protocol: str =
         if name not in OPTIMIZERS:
             raise unknown_name("optimiser in --replace", name, OPTIMIZERS)
     folder, rows, ignored = _folder_rows(runs_dir, protocol)
+    dirty = _refuse_dirty(archive_dir, allow_dirty)
     make_folder(archive_dir, "--out")
     with FolderLock(archive_dir, doing="archive build"):
         remove_stale_temporaries(archive_dir)
-        return _build_locked(proto, folder, rows, ignored, archive_dir, runs_dir, command,
-                             replace)
+        return _build_locked(proto, folder, rows, ignored, archive_dir, runs_dir,
+                             {"command": command, "dirty": dirty}, replace)
 
 
 def _build_locked(proto: Protocol, folder: dict[str, Any], rows: list[RunRow], ignored: int,
-                  archive_dir: Path, runs_dir: str | Path, command: str,
+                  archive_dir: Path, runs_dir: str | Path, build: dict[str, Any],
                   replace: set[str]) -> ArchiveReport:
     exists = (archive_dir / ARCHIVE_MANIFEST).is_file()
     # an interrupted build leaves boards its manifest does not describe: read them as they
@@ -156,18 +172,19 @@ def _build_locked(proto: Protocol, folder: dict[str, Any], rows: list[RunRow], i
     report.rows = {b.task: len(by_task.get(b.task, [])) for b in proto.boards}
     report.missing = missing_cells(proto, all_rows)
     write_whole(archive_dir / ARCHIVE_MANIFEST,
-                _manifest_text(proto, folder, info, command, report, digests, all_rows),
+                _manifest_text(proto, folder, info, build, report, digests, all_rows),
                 "--out")
     return report
 
 
 def _manifest_text(proto: Protocol, folder: dict[str, Any], info: dict[str, Any],
-                   command: str, report: ArchiveReport, digests: dict[str, str],
+                   this: dict[str, Any], report: ArchiveReport, digests: dict[str, str],
                    rows: list[RunRow]) -> str:
     sweeps = [{"command": s.get("command"), "commit": s.get("commit", "unknown")}
               for s in folder.get("sweeps", [])]
-    build = {"command": command, "created": time.time(), "added": report.added,
-             "commit": git_commit(), "runs_folder_sweeps": sweeps}
+    build = {"command": this["command"], "created": time.time(), "added": report.added,
+             "commit": git_commit(), "runs_folder_sweeps": sweeps,
+             **({"built_with_uncommitted_changes": True} if this["dirty"] else {})}
     made_at = [s["commit"] for s in sweeps if s["commit"] != "unknown"] or [build["commit"]]
     seconds = estimated_seconds(rows)
     manifest = {
