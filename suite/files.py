@@ -31,8 +31,10 @@ def _blocking_file(path: Path) -> Path | None:
     return None
 
 
-def io_error(argument: str, path: str | Path, exc: OSError) -> ReachError:
-    """One line for ``exc``, raised while writing ``path`` (given as ``argument``)."""
+def io_error(argument: str, path: str | Path, exc: OSError,
+             given: str | Path | None = None) -> ReachError:
+    """One line for ``exc``, raised while writing ``path``; ``argument`` is the flag whose
+    value ``given`` (default ``path``) led there."""
     path = Path(path)
     code = exc.errno
     if code == errno.ENOSPC or code == errno.EDQUOT:
@@ -48,7 +50,7 @@ def io_error(argument: str, path: str | Path, exc: OSError) -> ReachError:
         why = f"no permission to write {path}"
     else:
         why = f"cannot write {path} ({exc.strerror or exc})"
-    return ReachError(f"{argument} {path}: {why}" if argument else why)
+    return ReachError(f"{argument} {given or path}: {why}" if argument else why)
 
 
 def make_folder(path: str | Path, argument: str) -> Path:
@@ -101,3 +103,15 @@ def _alive(pid: int) -> bool:
     except OSError:
         return True
     return True
+
+
+def remove_new_folder(folder: Path) -> None:
+    """Remove ``folder``, made by a command that then failed, if it holds nothing but a
+    lock file and temporaries (a refused command leaves no folder behind)."""
+    for entry in list(folder.iterdir()) if folder.is_dir() else []:
+        if entry.name == ".lock" or entry.name.endswith(TEMP_SUFFIX):
+            entry.unlink(missing_ok=True)
+    try:
+        folder.rmdir()
+    except OSError:  # something else is in it: leave it
+        pass

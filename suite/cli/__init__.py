@@ -164,7 +164,7 @@ def _io_message(exc: OSError, args: argparse.Namespace | None) -> str:
     if given is None and under is not None and getattr(args, "dir", None):
         given = os.path.join(args.dir, under)
     if flag and given:
-        return str(io_error(flag, exc.filename or given, exc))
+        return str(io_error(flag, exc.filename or given, exc, given))
     if exc.filename is not None:
         return f"{exc.filename}: {exc.strerror}"
     return str(exc)

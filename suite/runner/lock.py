@@ -15,7 +15,6 @@ from pathlib import Path
 from types import TracebackType
 
 from suite.errors import ReachError
-from suite.files import io_error
 
 LOCK_NAME = ".lock"
 
@@ -67,8 +66,8 @@ class FolderLock:
             os.pwrite(fd, f"{os.getpid()}\n".encode(), 0)
         except OSError as exc:  # no room for the pid (a full disk): nothing can be written
             os.close(fd)
-            raise ReachError(f"{self.folder}: cannot write its lock file: "
-                             f"{io_error('', self.path, exc)}") from exc
+            exc.filename = str(self.path)  # the CLI names the flag that gave the folder
+            raise
         self._fd = fd
         return self
 

@@ -35,6 +35,7 @@ from typing import Any, TextIO
 
 from more.registry import optimizer_cost
 from suite.errors import ReachError
+from suite.files import remove_new_folder
 from suite.objectives import check_name
 from suite.objectives.targets import is_reaching_task
 from suite.runner.code import changed_code, code_fingerprints
@@ -256,7 +257,7 @@ def run_sweep(
                 if lock is not None:
                     lock.release()
                     lock = None
-                _remove_new_folder(out_dir)
+                remove_new_folder(out_dir)
             raise
         stored = store.manifest()
         _refuse_changed_code(stored, manifest, store, rerun, out_dir)
@@ -285,17 +286,6 @@ def run_sweep(
             if lock is not None:
                 lock.release()
     return report
-
-
-def _remove_new_folder(out_dir: Path) -> None:
-    """Remove the folder this sweep made, holding only its lock and temporaries."""
-    for entry in list(out_dir.iterdir()) if out_dir.is_dir() else []:
-        if entry.name == ".lock" or entry.name.endswith(".tmp"):
-            entry.unlink(missing_ok=True)
-    try:
-        out_dir.rmdir()
-    except OSError:  # something else is in it: leave it
-        pass
 
 
 def _fingerprints(engine: Engine, names: list[str]) -> dict[str, dict[str, str]]:

@@ -20,7 +20,12 @@ from typing import Any
 
 from more import OPTIMIZERS
 from suite.errors import ReachError, unknown_name
-from suite.files import make_folder, remove_stale_temporaries, write_whole
+from suite.files import (
+    make_folder,
+    remove_new_folder,
+    remove_stale_temporaries,
+    write_whole,
+)
 from suite.runner.lock import FolderLock
 from suite.runner.manifest import git_commit, machine, versions
 from suite.runner.protocol import Protocol, get_protocol
@@ -123,11 +128,17 @@ def build_archive(runs_dir: str | Path, archive_dir: str | Path, protocol: str =
             raise unknown_name("optimiser in --replace", name, OPTIMIZERS)
     folder, rows, ignored = _folder_rows(runs_dir, protocol)
     dirty = _refuse_dirty(archive_dir, allow_dirty)
-    make_folder(archive_dir, "--out")
-    with FolderLock(archive_dir, doing="archive build"):
-        remove_stale_temporaries(archive_dir)
-        return _build_locked(proto, folder, rows, ignored, archive_dir, runs_dir,
-                             {"command": command, "dirty": dirty}, replace)
+    made = not archive_dir.exists()
+    try:
+        make_folder(archive_dir, "--out")
+        with FolderLock(archive_dir, doing="archive build"):
+            remove_stale_temporaries(archive_dir)
+            return _build_locked(proto, folder, rows, ignored, archive_dir, runs_dir,
+                                 {"command": command, "dirty": dirty}, replace)
+    except BaseException:
+        if made:  # a build that wrote nothing leaves no folder
+            remove_new_folder(archive_dir)
+        raise
 
 
 def _build_locked(proto: Protocol, folder: dict[str, Any], rows: list[RunRow], ignored: int,
