@@ -746,6 +746,10 @@ def issue38_cases(f: dict[str, Path], work: Path) -> list[Case]:
              expect="v1", absent="{OUT}"),
         Case("run V1 (did you mean)", "cli", ["run", "V1", "--out", "{OUT}"],
              expect="did you mean 'v1'", absent="{OUT}"),
+        Case("run --engine ray --address auto without a cluster (no Ray warning)", "cli",
+             ["run", "--tasks", "sphere-2", "--optimizers", "random", "--seeds", "0",
+              "--budget", "50", "--no-render", "--engine", "ray", "--address", "auto",
+              "--out", "{OUT}"], expect="address auto", absent="{OUT}", timeout=120),
     ]
     return c
 

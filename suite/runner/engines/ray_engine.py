@@ -175,9 +175,10 @@ class RayEngine:
                 kwargs["num_cpus"] = workers
             before = _children(os.getpid())
             try:
-                if address:
+                if address and _address_endpoint(address) is not None:
                     _init_within(ray, kwargs, address, init_timeout)
-                else:
+                else:  # no address, or auto/local: in this thread (Ray's SIGTERM handler
+                    # is set only from the main thread, and warns otherwise)
                     ray.init(**kwargs)
             except ReachError:
                 raise
