@@ -55,7 +55,6 @@ from more.preprocessing import Whitening
 from more.sampling import default_samples
 from more.surrogate import Surrogate
 from more.updates import Update, UpdateFailed
-from more.updates.ratio import return_scale
 
 MAX_FAILURES = 30
 """Failed updates in a row after which :meth:`MORE.stop` gives up (``"failed: ..."``)."""
@@ -168,8 +167,6 @@ class MORE:
             self.best_return, self.best_x = float(returns[i]), X[i].copy()
         self.iteration += 1
         info: dict[str, Any] = {"iteration": self.iteration, "updated": False}
-        if self.evaluate_mean and np.array_equal(X[0], self._mean):
-            info["mean_return"] = float(returns[0])  # the current mean's (ask())
         self.last_update_info = info
         self._best_history.append(float(returns[i]))
         self._last_returns = returns
@@ -190,8 +187,6 @@ class MORE:
             self._fail(info, "surrogate has non-finite coefficients")
             return
         self.last_model = model
-        if getattr(self.update, "measures_steps", False):  # a ratio bound (updates.ratio)
-            info["return_scale"] = return_scale(model(self.pool.X), self.pool.y)
         self._update(model, info)
 
     def _fail(self, info: dict[str, Any], reason: str) -> None:

@@ -45,7 +45,6 @@ from more.registry.options import Optimizer, OptimizerSpec, _composed, _Part, pl
 from more.restarts import Restarts
 from more.sampling import default_samples
 from more.updates.joint import JointUpdate
-from more.updates.ratio import RatioBound
 from more.updates.schedules import PathSchedule
 from more.updates.split import SplitUpdate
 
@@ -53,7 +52,6 @@ from more.updates.split import SplitUpdate
 def more_variant(
     name: str, description: str, surrogate: type, maps: type[MapRule] | None = None,
     defaults: Callable[[int], dict[str, Any]] | None = None, *, split: bool = False,
-    ratio: bool = False,
 ) -> OptimizerSpec:
     """MORE with a ``surrogate`` (an estimator) on the feature maps of ``maps`` (a map rule,
     or None: the estimator's own), the path schedule and IPOP restarts (module doc).
@@ -64,9 +62,6 @@ def more_variant(
 
     The surrogate gets a :class:`~more.preprocessing.Preprocessing` first; where it takes
     a ``seed`` (BLR's projections) it gets its own generator, derived from the one seed.
-    ``ratio``: the KL bound adapts by realised / predicted improvement
-    (:class:`~more.updates.ratio.RatioBound` around the update rule, its options).
-
     ``defaults``: this variant's departures from the signatures, plus the restart growth of
     every MORE variant (:data:`MORE_RESTART_GROWTH`).
     """
@@ -75,7 +70,6 @@ def more_variant(
     model = _Part(surrogate, ("preprocessing", "maps"))
     rule = None if maps is None else _Part(maps)
     restarts = _Part(Restarts, ("search",))
-    bound = _Part(RatioBound, ("inner",)) if ratio else None
     own_seed = "seed" in inspect.signature(surrogate).parameters
 
     def build(dim: int, mean: Any, sigma: float, seed: Any, **opts: Any) -> Optimizer:
@@ -86,8 +80,6 @@ def more_variant(
         on = () if rule is None else (rule.factory(**rule.take(opts)),)  # the map rule
         update = (SplitUpdate(**schedule.take(opts)) if split
                   else JointUpdate(PathSchedule(**schedule.take(opts))))
-        if bound is not None:
-            update = RatioBound(update, **bound.take(opts))
         search = MORE(
             dim, mean, sigma, seed, surrogate=surrogate(Preprocessing(**pre.take(opts)), *on,
                                                         **sur),
@@ -98,8 +90,7 @@ def more_variant(
     def variant_defaults(d: int) -> dict[str, Any]:
         return {"restart_growth": MORE_RESTART_GROWTH, **(defaults(d) if defaults else {})}
 
-    parts = (core, schedule, pre, model, *(() if rule is None else (rule,)), restarts,
-             *(() if bound is None else (bound,)))
+    parts = (core, schedule, pre, model, *(() if rule is None else (rule,)), restarts)
     return _composed(name, description, parts, build, variant_defaults, cost=MORE_COST)
 
 
@@ -214,9 +205,6 @@ OPTIMIZERS: dict[str, OptimizerSpec] = {
     for spec in (
         more_variant("more-rls", "MORE with the recursive least-squares (Kalman) surrogate, "
                      "thesis Alg. 2", RLS, Full, _rls),
-        more_variant("more-rls-tr", "more-rls with a KL bound that adapts as a trust region's "
-                     "radius: by the ratio of realised to predicted improvement of the mean",
-                     RLS, Full, _rls, ratio=True),
         more_variant("more-ls", "MORE with a ridge-regression surrogate on the sample pool",
                      LS, Full, _ls),
         more_variant("more-blr-published", "original MORE with the surrogate as published "

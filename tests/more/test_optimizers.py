@@ -14,7 +14,6 @@ from more.core import MORE
 from more.preprocessing import DEFAULT_CLIP, Preprocessing
 from more.registry import describe, is_available, keyword_options
 from more.restarts import Restarts
-from more.updates.ratio import RatioBound
 from more.updates.schedules import PathSchedule, default_gamma
 from suite.objectives.testfunctions import make_test_function
 from suite.runner.loop import iterate
@@ -42,7 +41,7 @@ def minimise(name, function, dim, mean, sigma, budget, seed=0, **options):
 
 def test_registry_names():
     assert set(OPTIMIZERS) == {
-        "more-rls", "more-rls-tr", "more-ls", "more-blr-published", "more-kf",
+        "more-rls", "more-ls", "more-blr-published", "more-kf",
         "cmaes", "lq-cmaes", "random", "bobyqa", "ngopt",
         "more-ls-block", "more-ls-auto",
         "more-rls-auto", "cas-more", "more-ls-lowrank", "more-rls-lowrank",
@@ -296,7 +295,7 @@ def test_registered_optimisers_repeat_the_runs_of_before_the_refactor(name):
 @pytest.mark.parametrize("name", [n for n in OPTIMIZERS if n.startswith("more-")])
 def test_more_variant_options_are_the_signatures_of_its_parts(name):
     """Options come from MORE, PathSchedule, Preprocessing, the surrogate (its estimator and
-    its map rule), Restarts and, where the bound adapts, RatioBound."""
+    its map rule) and Restarts."""
     opt = make_optimizer(name, dim=3, seed=0)
     assert isinstance(opt, Restarts) and isinstance(opt.search, MORE)
     rule = getattr(opt.surrogate, "maps", None)
@@ -304,9 +303,7 @@ def test_more_variant_options_are_the_signatures_of_its_parts(name):
              keyword_options(Preprocessing),
              keyword_options(type(opt.surrogate), ("preprocessing", "maps", "seed")),
              {} if rule is None else keyword_options(type(rule)),
-             keyword_options(Restarts, ("search",)),
-             keyword_options(RatioBound, ("inner",)) if isinstance(opt.update, RatioBound)
-             else {}]
+             keyword_options(Restarts, ("search",))]
     assert set(OPTIMIZERS[name].options) == set().union(*parts)
     # one default per option: what the signature says, unless the variant departs from it
     defaults = describe(name, 3)

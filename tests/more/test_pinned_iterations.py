@@ -19,7 +19,7 @@ waits for its pool to hold its features first) or :data:`MAX_ITERATIONS` iterati
 The pins are of one machine's BLAS kernels (``tests/kernels.py``): the file above holds
 OpenBLAS's ``SkylakeX`` kernels' (Intel Xeon), ``pinned_iterations.Haswell.npz`` the
 ``Haswell`` kernels' (AMD EPYC; written at ada2520 from the code of then, the last commit
-before issue 37, whose numbers issues 38-40 left unchanged, then ``more-rls-tr`` added).
+before issue 37, whose numbers issues 38-40 left unchanged).
 Each machine checks the file of its own kernels bit for bit; on kernels without a file
 the test is skipped, naming the command that writes one. Across kernels the runs differ
 in their last bits at first and, for a few names (more-rls-lowrank's rank choice), far

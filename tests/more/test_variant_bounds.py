@@ -1,5 +1,4 @@
-"""Every registered MORE variant keeps KL <= its bound (epsilon, or the adapted bound of a
-ratio rule) and H >= beta on random quadratics."""
+"""Every registered MORE variant keeps KL <= epsilon and H >= beta on random quadratics."""
 
 import numpy as np
 import pytest
@@ -35,8 +34,7 @@ def test_every_update_respects_the_bounds(name, trial):
     updates = 0
     for _ in range(25):
         old_mean, old_cov = opt.mean, opt.cov
-        rule = getattr(opt.update, "inner", opt.update)  # a ratio bound wraps the update
-        beta = rule.schedule.bound(gaussian_entropy(old_cov))  # what this update must keep
+        beta = opt.update.schedule.bound(gaussian_entropy(old_cov))  # what this update must keep
         X = opt.ask()
         opt.tell(X, f(X))
         info = opt.last_update_info
@@ -45,8 +43,7 @@ def test_every_update_respects_the_bounds(name, trial):
             continue
         updates += 1
         kl = gaussian_kl(opt.mean, opt.cov, old_mean, old_cov)
-        bound = info.get("kl_bound", opt.epsilon)  # the adapted one, where it adapts
-        assert kl <= bound * (1 + 1e-3), (name, kl, info)
+        assert kl <= opt.epsilon * (1 + 1e-3), (name, kl, info)
         assert info["beta"] == pytest.approx(beta)
         assert gaussian_entropy(opt.cov) >= beta - 1e-6, (name, info)
         assert np.all(np.isfinite(opt.mean)) and np.all(np.linalg.eigvalsh(opt.cov) > 0)

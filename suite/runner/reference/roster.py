@@ -20,7 +20,7 @@ _FULL_QUADRATIC = ("a full quadratic surrogate of D = 1 + d + d(d+1)/2 = 5,151 f
 # are ignored (the roster is read from it)
 SKIPPED: dict[str, tuple[tuple[int, ...], str]] = {
     **{name: ((100,), _FULL_QUADRATIC) for name in (
-        "more-rls", "more-rls-tr", "more-ls", "more-blr-published", "more-kf")},
+        "more-rls", "more-ls", "more-blr-published", "more-kf")},
     "lq-cmaes": ((100,), "its linear-quadratic surrogate grows to a full quadratic model "
                  "with the data: 10-17 ms of CPU per episode at d = 25 already "
                  "(docs/results/heldout-structured.md), not measured at d = 100"),
