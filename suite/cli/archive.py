@@ -14,6 +14,13 @@ are listed as missing (the archive always equals what the code does)::
 
     reach run v1 --optimizers more-rls --out results/v1-more-rls
     reach archive results/v1-more-rls --out suite/reference/v1 --replace more-rls
+
+Anyone's v1 runs, of any optimiser and from any machine, make a *contributed* archive
+(``--contributed NAME``; its rows are marked ``[NAME]`` on a merged board), which others
+load with ``reach leaderboard DIR --reference v1 --reference ARCHIVE``::
+
+    reach run v1 --optimizers my_es.py:MyES --out results/my-es
+    reach archive results/my-es --out archives/my-es --contributed alice
 """
 
 from __future__ import annotations
@@ -37,6 +44,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--allow-dirty", action="store_true",
                         help="build the repository's own archive from a checkout with "
                         "uncommitted changes (refused otherwise; the manifest records it)")
+    parser.add_argument("--contributed", metavar="NAME",
+                        help="write a contributed archive named NAME (any optimiser, any "
+                        "machine; its rows are marked [NAME] where it is merged)")
     parser.add_argument("--replace", nargs="+", metavar="NAME", default=[],
                         help="optimisers whose code or defaults changed: their archived rows "
                              "are dropped and only this folder's runs of them archived")
@@ -48,7 +58,8 @@ def run(args: argparse.Namespace) -> int:
         raise ReachError("--out: expected a folder, got an empty string")
     command = shlex.join(["reach", *(args.argv or [])])
     report = build_archive(args.dir, args.out, args.protocol, command=command,
-                           replace=args.replace, allow_dirty=args.allow_dirty)
+                           replace=args.replace, allow_dirty=args.allow_dirty,
+                           contributor_name=args.contributed)
     print(f"{report.path}: {report.added} runs added, {report.kept} already archived, "
           f"{report.ignored} not protocol cells or unfinished, left out"
           + (f", {report.dropped} of optimisers no longer registered dropped"

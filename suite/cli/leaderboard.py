@@ -1,11 +1,14 @@
-"""``reach leaderboard DIR [--format md|html|csv] [--instance K] [--reference v1 [--page OUT]]``:
-the leaderboard of a results folder, over every (instance, seed) pair or of one instance.
+"""``reach leaderboard DIR [--format md|html|csv] [--instance K] [--reference v1|ARCHIVE ...
+[--page OUT]]``: the leaderboard of a results folder, over every (instance, seed) pair or of
+one instance.
 
 With ``--reference v1`` the folder (runs of ``reach run v1``) is put on the same boards as
 the reference archive of protocol v1 (:mod:`suite.runner.reference`), the archive's
-optimisers marked ``[ref v1]``; a warning line on stderr says where the folder's versions,
-CPU or BLAS differ from the archive's. ``--page OUT`` also writes the merged board's
-report page (``OUT/index.html``, ``OUT/leaderboard.md``, ``OUT/plots/``: ECDFs, learning
+optimisers marked ``[ref v1]``; ``--reference ARCHIVE`` (repeatable) adds an archive folder,
+such as a contributed one (its rows marked ``[NAME]``). A warning line on stderr says where
+the folder's versions, CPU or BLAS differ from an archive's, and whether its physics is the
+protocol's (:mod:`suite.runner.physics`). ``--page OUT`` also writes the merged board's report
+page (``OUT/index.html``, ``OUT/leaderboard.md``, ``OUT/plots/``: ECDFs, learning
 curves of the folder's runs, the scaling figure) into ``OUT``.
 """
 
@@ -40,9 +43,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="markdown (default), html or csv (full precision)")
     parser.add_argument("--instance", metavar="K",
                         help="only the runs of problem instance K (default: all, pooled)")
-    parser.add_argument("--reference", choices=tuple(PROTOCOLS), metavar="PROTOCOL",
-                        help="rank the folder's runs of this protocol beside its reference "
-                        f"archive ({', '.join(PROTOCOLS)})")
+    parser.add_argument("--reference", action="append", metavar="PROTOCOL|ARCHIVE",
+                        help="rank the folder's protocol runs beside the reference archive "
+                        f"of the protocol ({', '.join(PROTOCOLS)}) or an archive folder (a "
+                        "contributed one); give it again to merge several")
     parser.add_argument("--tasks", nargs="+", metavar="TASK",
                         help="only these tasks' boards (the corrections and the pooled ranking "
                         "then cover the boards shown): e.g. the boards you ran")
@@ -72,25 +76,27 @@ def run(args: argparse.Namespace) -> int:
                              tasks=tasks, versus=args.versus), end="")
         return 0
     merged, warnings = open_reference(args.dir, args.reference)
+    where = f"{args.dir} and the archives of --reference {' '.join(args.reference)}"
     with merged:
         held = sorted({row.key.instance for row in merged.runs()})
         if instance is not None and instance not in held:
-            raise ReachError(f"--instance {instance}: {args.dir} and the archive of "
-                             f"{args.reference} hold no run of instance {instance} (they hold "
-                             f"instances {compact_range(held)})")
-        check_selection(merged, f"{args.dir} and the archive of {args.reference}", tasks,
-                        args.versus)
-        text = format_leaderboard(compute_leaderboard(merged, instance, tasks, args.versus),
-                                  args.format)
+            raise ReachError(f"--instance {instance}: {where} hold no run of instance "
+                             f"{instance} (they hold instances {compact_range(held)})")
+        check_selection(merged, where, tasks, args.versus)
+        board = compute_leaderboard(merged, instance, tasks, args.versus)
+        text = format_leaderboard(board, args.format)
         page = None
         if args.page:  # written before anything is printed: a refusal stays one line
             out = make_folder(args.page, "--page")
-            write_whole(out / LEADERBOARD_FILE, format_markdown(
-                compute_leaderboard(merged, tasks=tasks, versus=args.versus)), "--page")
-            write_plots(merged, out / "plots")
-            page = write_report_page(merged, out, "--page")
+            whole = board if instance is None else compute_leaderboard(
+                merged, tasks=tasks, versus=args.versus)  # the page covers every instance
+            write_whole(out / LEADERBOARD_FILE, format_markdown(whole), "--page")
+            write_plots(merged, out / "plots", tasks, whole.yours)
+            page = write_report_page(merged, out, "--page", whole)
         for line in warnings:
             print(f"reach: warning: {line}", file=sys.stderr)
+        for line in merged.notes:
+            print(f"reach: note: {line}", file=sys.stderr)
         print(text, end="")
         if page is not None:
             print(f"report page: {page}", file=sys.stderr)

@@ -125,6 +125,15 @@ class Leaderboard:
     pooled_left_out: list[str] = field(default_factory=list)
     versus: str | None = None  # the baseline each entry is tested against (--versus)
 
+    @property
+    def yours(self) -> frozenset[str]:
+        """On a board merged with archives: the labels of the folder's own optimisers (those
+        without an archive's mark), which the reports mark; empty elsewhere."""
+        if not self.manifest.get("references"):
+            return frozenset()
+        return frozenset(e.label for b in self.boards for e in b.entries
+                         if without_source(e.label) == e.label)
+
 
 def compact_range(values: tuple[int, ...] | list[int]) -> str:
     """``(0, 1, 2, 5)`` -> ``"0-2,5"``."""
@@ -181,10 +190,16 @@ def mark_significance(entries: list[Entry], comparisons: int) -> list[Entry]:
             if i + 1 < len(entries) else e for i, e in enumerate(entries)]
 
 
+def without_source(label: str) -> str:
+    """A label without the mark of the archive it came from: ``cmaes [ref v1]`` and
+    ``cmaes [alice]`` -> ``cmaes``."""
+    return label.split(" [", 1)[0]
+
+
 def same_optimizer(label: str, name: str) -> bool:
     """Whether a board's ``label`` is the optimiser ``name`` (an archive's row carries its
     mark, ``cmaes [ref v1]``)."""
-    return label == name or label.split(" [ref ")[0] == name
+    return label == name or without_source(label) == name
 
 
 def with_versus(boards: list[Board], versus: str) -> list[Board]:
@@ -283,16 +298,22 @@ def _seconds(seconds: float) -> str:
     return "inf" if math.isinf(seconds) else f"{seconds:.3g}"
 
 
-def ranking_rows(board: Board, versus: str | None = None
-                 ) -> tuple[list[str], list[list[str]]]:
-    """Header and cells of a board's ranking table (with a column of ``versus``'s p)."""
+def _marked(label: str, yours: Collection[str], mark: tuple[str, str]) -> str:
+    return f"{mark[0]}{label}{mark[1]}" if label in yours else label
+
+
+def ranking_rows(board: Board, versus: str | None = None, yours: Collection[str] = (),
+                 mark: tuple[str, str] = ("**", "**")) -> tuple[list[str], list[list[str]]]:
+    """Header and cells of a board's ranking table (with a column of ``versus``'s p; the
+    labels of ``yours`` between ``mark``)."""
     lad, h = board.ladder, board.ladder.headline_index
     head = lad.label(lad.headline)
     header = ["rank", "optimizer", "runs", f"success ({head})", f"aRT ({head})",
               f"{CONFIDENCE:.0%} CI of aRT", "vs next (p)", f"beyond {STRAGGLER_FACTOR:g}x median",
               "best error median [IQR]", "best return median", "optimizer CPU ms/episode",
               f"wall s to {head} (aRT)"]
-    rows = [[str(e.rank), e.label, str(e.runs), f"{e.hits[h]}/{e.runs}", _num(e.art[h]),
+    rows = [[str(e.rank), _marked(e.label, yours, mark), str(e.runs), f"{e.hits[h]}/{e.runs}",
+             _num(e.art[h]),
              _interval(e.art_interval), _p(e.p_next), str(e.stragglers),
              f"{_err(e.best_error[0], lad)} [{_err(e.best_error[1], lad)}, "
              f"{_err(e.best_error[2], lad)}]", f"{e.best_return[0]:.4g}",
@@ -305,14 +326,16 @@ def ranking_rows(board: Board, versus: str | None = None
     return header, rows
 
 
-def pooled_rows(board: Leaderboard) -> tuple[list[str], list[list[str]]]:
-    """Header and cells of the pooled ranking across the boards."""
+def pooled_rows(board: Leaderboard, mark: tuple[str, str] = ("**", "**")
+                ) -> tuple[list[str], list[list[str]]]:
+    """Header and cells of the pooled ranking across the boards (your optimisers' labels
+    between ``mark``)."""
     names = [b.name for b in board.boards if b.name not in board.pooled_left_out]
     header = ["rank", "optimizer", "score (geometric mean of aRT / best)", "boards solved",
               *(f"{n}" for n in names)]
     rows = []
     for e in board.pooled:
-        cells = [str(e.rank) if e.rank else "-", e.label,
+        cells = [str(e.rank) if e.rank else "-", _marked(e.label, board.yours, mark),
                  f"{e.score:.3g}" if math.isfinite(e.score) else "not ranked",
                  f"{e.boards_solved}/{len(names)}"]
         cells += [f"{e.ratios[n]:.3g}" if n in e.ratios else "not run" for n in names]
@@ -381,14 +404,15 @@ def manifest_lines(manifest: dict) -> list[str]:
                      f"{host.get('cores')} cores), BLAS {host.get('blas')}; numbers repeat bit "
                      "for bit on one machine, not across CPUs")
     lines.append(f"created: {created} UTC")
-    ref = manifest.get("reference")
-    if ref:
+    for ref in manifest.get("references", []):
         host = ref.get("machine", {})
-        lines.append(f"reference: rows marked {ref['mark']} are {ref['runs']} runs of the "
-                     f"protocol {ref['protocol']} archive ({ref['path']}; commit "
-                     f"{ref.get('commit')}, {host.get('cpu')}, BLAS {host.get('blas')}; "
-                     f"{ref['missing']} cells missing, listed in its manifest.json); they "
-                     "have no learning curves (the archive keeps no iterations)")
+        kind = (f"the archive contributed as {ref['contributed']!r}" if ref.get("contributed")
+                else f"the protocol {ref['protocol']} archive")
+        lines.append(f"reference: rows marked {ref['mark']} are {ref['runs']} runs of {kind} "
+                     f"({ref['path']}; commit {ref.get('commit')}, {host.get('cpu')}, BLAS "
+                     f"{host.get('blas')}; {ref['missing']} cells missing, listed in its "
+                     "manifest.json); they have no learning curves (an archive keeps no "
+                     "iterations)")
     return lines
 
 
@@ -396,6 +420,8 @@ def format_markdown(board: Leaderboard) -> str:
     """The leaderboard as the markdown of ``leaderboard.md`` (boards, ladders, pooled)."""
     lines = ["# Leaderboard", ""]
     lines += [f"- {line}" for line in manifest_lines(board.manifest)] + [""]
+    lines += [f"> **Warning.** {text}\n" for text in board.manifest.get("warnings", [])]
+    lines += [f"> **Note.** {text}\n" for text in board.manifest.get("notes", [])]
     if not board.boards:
         lines.append("No finished runs yet.")
     for b in board.boards:
@@ -404,7 +430,7 @@ def format_markdown(board: Leaderboard) -> str:
                   f"Target: {lad.describe()}. Ranked by aRT at {lad.label(lad.headline)} "
                   "(episodes spent over all runs / successes; interval: bootstrap of "
                   "simulated restarts); ties broken at the hardest target anyone reached.", ""]
-        lines += _md_table(*ranking_rows(b, board.versus)) + [""]
+        lines += _md_table(*ranking_rows(b, board.versus, board.yours)) + [""]
         lines += [_significance_note(len(board.boards), board.versus), ""]
         lines += [f"Target ladder ({lad.measure}): aRT (runs that reached it)", ""]
         lines += _md_table(*ladder_rows(b)) + [""]
@@ -416,9 +442,16 @@ def format_markdown(board: Leaderboard) -> str:
     return "\n".join(lines)
 
 
+YOURS_MARK = ("\x00", "")  # a label of yours in the HTML tables: its row is marked
+
+
 def _html_table(header: list[str], rows: list[list[str]]) -> str:
+    """A table; a row whose cell starts with YOURS_MARK[0] gets ``class='yours'``."""
     out = ["<table>", "<tr>" + "".join(f"<th>{html.escape(c)}</th>" for c in header) + "</tr>"]
-    out += ["<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in r) + "</tr>" for r in rows]
+    for r in rows:
+        yours = any(c.startswith(YOURS_MARK[0]) for c in r)
+        cells = "".join(f"<td>{html.escape(c.removeprefix(YOURS_MARK[0]))}</td>" for c in r)
+        out.append(f"<tr class='yours'>{cells}</tr>" if yours else f"<tr>{cells}</tr>")
     return "\n".join(out + ["</table>"])
 
 
@@ -426,19 +459,24 @@ def format_html_fragment(board: Leaderboard) -> str:
     """The boards as HTML (no page around them), for the report page."""
     out = ["<ul>" + "".join(f"<li>{html.escape(x)}</li>"
                             for x in manifest_lines(board.manifest)) + "</ul>"]
+    out += [f"<p class='warning'><strong>Warning.</strong> {html.escape(text)}</p>"
+            for text in board.manifest.get("warnings", [])]
+    out += [f"<p class='note'><strong>Note.</strong> {html.escape(text)}</p>"
+            for text in board.manifest.get("notes", [])]
     for b in board.boards:
         lad = b.ladder
         out.append(f"<h2>{html.escape(b.title)}</h2><p>Target: {html.escape(lad.describe())}"
                    f"; ranked by aRT at {html.escape(lad.label(lad.headline))}.</p>")
-        out.append(_html_table(*ranking_rows(b, board.versus)))
-        out.append(f"<p>{html.escape(_significance_note(len(board.boards)))}</p>")
-        out.append(f"<p>Target ladder ({html.escape(lad.measure)}): aRT (runs that reached "
-                   "it)</p>")
-        out.append(_html_table(*ladder_rows(b, bold=("", " (headline)"))))
+        out.append(_html_table(*ranking_rows(b, board.versus, board.yours, YOURS_MARK)))
+        out.append(f"<p class='small'>"
+                   f"{html.escape(_significance_note(len(board.boards), board.versus))}</p>")
+        out.append(f"<details><summary>Target ladder ({html.escape(lad.measure)}): aRT (runs "
+                   "that reached it)</summary>")
+        out.append(_html_table(*ladder_rows(b, bold=("", " (headline)"))) + "</details>")
     if len(board.boards) > 1 and board.pooled:
         out.append(f"<h2>Pooled ranking across the boards</h2><p>"
                    f"{html.escape(_pooled_note(board))}</p>")
-        out.append(_html_table(*pooled_rows(board)))
+        out.append(_html_table(*pooled_rows(board, YOURS_MARK)))
     if board.note:
         out.append(f"<p><em>{html.escape(board.note)}</em></p>")
     return "\n".join(out)
@@ -507,7 +545,7 @@ def check_selection(store: ResultsStore, where: str, tasks: Collection[str] | No
         if task not in held:
             raise unknown_name(f"task in --tasks (no runs of it in {where})", task, held)
     if versus is not None:
-        names = sorted({r.key.optimizer.split(" [ref ")[0] for r in rows
+        names = sorted({without_source(r.key.optimizer) for r in rows
                         if tasks is None or r.key.task in tasks})
         if versus not in names:
             raise unknown_name(f"optimiser in --versus (no runs of it on these boards of "

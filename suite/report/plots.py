@@ -17,6 +17,13 @@
   against d (median over its runs), so that the cost in time stands beside the cost in
   episodes. Sizes where an optimiser never reached a target have no point.
 
+On a board merged with an archive (``reach leaderboard DIR --reference v1 --page OUT``)
+the folder's own optimisers (``yours``: the labels without an archive's mark) are drawn
+with thick lines and named first in every legend. Every optimiser keeps one colour and
+line style in all figures (:func:`line_styles`: 20 colours, then dashed and dotted), and
+legends stand outside the axes, so that 25 optimisers stay readable. A board whose runs
+keep no iterations (an archive's rows) gets no learning curve rather than an empty one.
+
 Every figure is written to a temporary name and renamed when complete
 (:func:`renders.output.writing`).
 """
@@ -24,6 +31,7 @@ Every figure is written to a temporary name and renamed when complete
 from __future__ import annotations
 
 import re
+from collections.abc import Collection
 from pathlib import Path
 
 import matplotlib
@@ -40,6 +48,36 @@ from suite.runner.records import RunRow  # noqa: E402
 from suite.runner.store import ResultsStore  # noqa: E402
 
 GRID_POINTS = 200
+PALETTE = "tab20"  # 20 distinguishable colours; then the line styles change
+LINE_STYLES = ("-", "--", ":", "-.")
+THICK, THIN = 2.6, 1.1  # line widths of your optimisers and of the others
+
+
+def line_styles(labels: list[str], yours: Collection[str] = ()) -> dict[str, dict]:
+    """One matplotlib style per optimiser label (colour, line style, width, z-order), in
+    legend order: ``yours`` first, thick; the same label gets the same style in every
+    figure of one report."""
+    mine = sorted(lab for lab in labels if lab in yours)
+    others = sorted(lab for lab in labels if lab not in yours)
+    strong = ("black", *plt.get_cmap("tab10").colors)  # yours: black first, then dark colours
+    light = plt.get_cmap(PALETTE).colors
+    styles = {lab: {"color": strong[i % len(strong)], "ls": "-", "lw": THICK, "zorder": 3}
+              for i, lab in enumerate(mine)}
+    styles |= {lab: {"color": light[i % len(light)],
+                     "ls": LINE_STYLES[(i // len(light)) % len(LINE_STYLES)], "lw": THIN,
+                     "zorder": 2} for i, lab in enumerate(others)}
+    return styles
+
+
+def _legend_outside(ax, styles: dict[str, dict], fontsize: float = 7) -> None:
+    """The axes' legend to their right, in ``styles``' order (yours first)."""
+    handles, labels = ax.get_legend_handles_labels()
+    order = {lab: i for i, lab in enumerate(styles)}
+    pairs = sorted(zip(labels, handles, strict=True),
+                   key=lambda p: order.get(p[0].split(" (")[0], len(order)))
+    if pairs:
+        ax.legend([h for _, h in pairs], [lab for lab, _ in pairs], fontsize=fontsize,
+                  loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
 
 
 def step_on_grid(episodes: np.ndarray, values: np.ndarray, grid: np.ndarray) -> np.ndarray:
@@ -48,10 +86,14 @@ def step_on_grid(episodes: np.ndarray, values: np.ndarray, grid: np.ndarray) -> 
     return np.where(idx >= 0, values[np.clip(idx, 0, None)], np.nan)
 
 
-def _boards(store: ResultsStore) -> dict[tuple, dict[str, list[RunRow]]]:
-    """Finished runs by ``(task, objective options, budget)`` and optimiser label."""
+def _boards(store: ResultsStore, tasks: Collection[str] | None = None
+            ) -> dict[tuple, dict[str, list[RunRow]]]:
+    """Finished runs by ``(task, objective options, budget)`` and optimiser label (of
+    ``tasks`` only, if given)."""
     out: dict[tuple, dict[str, list[RunRow]]] = {}
     for row in store.runs(status="finished"):
+        if tasks is not None and row.key.task not in tasks:
+            continue
         out.setdefault(row.key.board, {}).setdefault(row.key.optimizer_label, []).append(row)
     return out
 
@@ -63,12 +105,16 @@ def _board_name(key: tuple, keys: list[tuple]) -> str:
     return safe_name(name if len(same_task) == 1 else f"{name}_budget{budget}")
 
 
-def learning_curve(store: ResultsStore, key: tuple, groups: dict[str, list[RunRow]]):
-    """The learning-curve figure of one board (returned open; the caller saves it)."""
+def learning_curve(store: ResultsStore, key: tuple, groups: dict[str, list[RunRow]],
+                   styles: dict[str, dict] | None = None):
+    """The learning-curve figure of one board (returned open; the caller saves it), or
+    None when none of its runs kept iterations (an archive's rows only)."""
     task, objective_options, budget = key
     lad = ladder(task)
+    styles = styles or line_styles(list(groups))
     grid = np.unique(np.geomspace(1, budget, GRID_POINTS).round())
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, ax = plt.subplots(figsize=(8.5, 4.5))
+    drawn = 0
     for label, rows in sorted(groups.items()):
         curves = []
         for r in rows:
@@ -86,8 +132,13 @@ def learning_curve(store: ResultsStore, key: tuple, groups: dict[str, list[RunRo
             if not ok.any():
                 continue
             q1, med, q3 = np.nanpercentile(curves[:, ok], [25, 50, 75], axis=0)
-        (line,) = ax.plot(grid[ok], med, label=f"{label} ({len(rows)} runs)")
+        (line,) = ax.plot(grid[ok], med, label=f"{label} ({len(rows)} runs)", **styles[label])
         ax.fill_between(grid[ok], q1, q3, color=line.get_color(), alpha=0.2, lw=0)
+        drawn += 1
+    if not drawn:
+        plt.close(fig)
+        return None
+    without = len(groups) - drawn  # an archive's optimisers: summaries only
     ax.axhline(lad.headline, color="0.3", ls="--", lw=0.8,
                label=f"headline target {lad.label(lad.headline)}")
     ax.set_xscale("log")
@@ -96,9 +147,11 @@ def learning_curve(store: ResultsStore, key: tuple, groups: dict[str, list[RunRo
     ax.set_ylabel(f"{lad.measure}{unit}, best so far\n(median and IQR over instances x seeds)")
     ax.set_xlabel("episodes")
     opts = "" if objective_options == "{}" else f" {objective_options}"
-    ax.set_title(f"{task}{opts}, budget {budget:,}", fontsize=9)
+    kept = (f"; {without} optimisers without iterations (an archive's rows) are in the ECDF"
+            if without else "")
+    ax.set_title(f"{task}{opts}, budget {budget:,}{kept}", fontsize=9)
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7)
+    _legend_outside(ax, styles)
     fig.tight_layout()
     return fig
 
@@ -120,8 +173,10 @@ def _hits(rows: list[RunRow], task: str) -> list[list[int | None]]:
     return [[r.summary.hits.get(t) for t in targets] for r in rows]
 
 
-def ecdf_figure(boards: dict[tuple, dict[str, list[RunRow]]]):
-    """The runtime-distribution figure: one panel per board and one pooled over all."""
+def ecdf_figure(boards: dict[tuple, dict[str, list[RunRow]]],
+                styles: dict[str, dict] | None = None):
+    """The runtime-distribution figure: one panel per board and one pooled over all, one
+    legend for all panels (to their right)."""
     keys = sorted(boards)
     panels = [*keys, None]
     cols = min(len(panels), 3)
@@ -129,8 +184,9 @@ def ecdf_figure(boards: dict[tuple, dict[str, list[RunRow]]]):
     fig, axes = plt.subplots(nrows, cols, figsize=(4.6 * cols, 3.6 * nrows), squeeze=False)
     budget = max(k[2] for k in keys)
     xs = np.unique(np.geomspace(1, budget, GRID_POINTS * 2).round())
-    labels = sorted({lab for g in boards.values() for lab in g})
-    colours = {lab: f"C{i % 10}" for i, lab in enumerate(labels)}
+    styles = styles or line_styles(sorted({lab for g in boards.values() for lab in g}))
+    labels = [lab for lab in styles if any(lab in g for g in boards.values())]
+    handles = {}
     for ax, key in zip(axes.flat, panels, strict=False):
         for lab in labels:
             if key is None:
@@ -138,8 +194,8 @@ def ecdf_figure(boards: dict[tuple, dict[str, list[RunRow]]]):
             else:
                 hits = _hits(boards[key].get(lab, []), key[0])
             if hits:
-                ax.step(xs, runtime_fractions(hits, xs), where="post", label=lab,
-                        color=colours[lab])
+                (handles[lab],) = ax.step(xs, runtime_fractions(hits, xs), where="post",
+                                          label=lab, **styles[lab])
         ax.set_xscale("log")
         ax.set_ylim(-0.02, 1.02)
         ax.set_title("all tasks, pooled" if key is None else
@@ -147,11 +203,13 @@ def ecdf_figure(boards: dict[tuple, dict[str, list[RunRow]]]):
         ax.set_xlabel("episodes")
         ax.set_ylabel("fraction of (run, target) pairs")
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=6)
     for ax in list(axes.flat)[len(panels):]:
         ax.set_visible(False)
     fig.suptitle("Runtime distribution over the target ladders (COCO ECDF)")
     fig.tight_layout()
+    named = [lab for lab in labels if lab in handles]
+    fig.legend([handles[lab] for lab in named], named, loc="upper left", fontsize=8,
+               bbox_to_anchor=(1.0, 0.97), borderaxespad=0.0)
     return fig
 
 
@@ -162,11 +220,15 @@ def family_of(task: str) -> str:
     return arm if arm != task else re.sub(r"-\d+(-noisy)?$", r"\1", task)
 
 
-def scaling_points(store: ResultsStore) -> dict[str, dict[str, list[tuple]]]:
+def scaling_points(store: ResultsStore, tasks: Collection[str] | None = None
+                   ) -> dict[str, dict[str, list[tuple]]]:
     """Per family and optimiser label: ``(d, aRT headline, aRT first target, CPU s/episode,
-    task)`` for every board of the family; only families with two or more dimensions."""
+    task)`` for every board of the family (of ``tasks`` only, if given); only families with
+    two or more dimensions."""
     dims: dict[str, int] = {}
     for row in store.runs(status="finished"):
+        if tasks is not None and row.key.task not in tasks:
+            continue
         if row.summary.dim:
             dims.setdefault(row.key.task, int(row.summary.dim))
     sizes: dict[str, set[int]] = {}
@@ -175,7 +237,7 @@ def scaling_points(store: ResultsStore) -> dict[str, dict[str, list[tuple]]]:
     if all(len(v) < 2 for v in sizes.values()):
         return {}  # no family spans two dimensions: spare the leaderboard's bootstrap
     out: dict[str, dict[str, list[tuple]]] = {}
-    for board in compute_leaderboard(store).boards:
+    for board in compute_leaderboard(store, tasks=tasks).boards:
         if board.task not in dims:
             continue
         h = board.ladder.headline_index
@@ -186,67 +248,78 @@ def scaling_points(store: ResultsStore) -> dict[str, dict[str, list[tuple]]]:
             if len({p[0] for pts in v.values() for p in pts}) >= 2}
 
 
-def scaling_figure(points: dict[str, dict[str, list[tuple]]]):
-    """COCO's scaling figure and the CPU time per episode beside it (module doc)."""
+def scaling_figure(points: dict[str, dict[str, list[tuple]]],
+                   styles: dict[str, dict] | None = None):
+    """COCO's scaling figure and the CPU time per episode beside it (module doc): aRT / d
+    at the headline target, one line per optimiser in its style; one legend per family,
+    to the right of its two panels."""
     families = sorted(points)
-    fig, axes = plt.subplots(len(families), 2, figsize=(11, 4.2 * len(families)),
+    fig, axes = plt.subplots(len(families), 2, figsize=(12, 4.2 * len(families)),
                              squeeze=False)
-    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-    labels = sorted({label for f in families for label in points[f]})
+    styles = styles or line_styles(sorted({label for f in families for label in points[f]}))
     for row, family in zip(axes, families, strict=True):
         lad = ladder(next(iter(points[family].values()))[0][4])  # the family shares a ladder
-        for i, label in enumerate(labels):
+        handles = {}
+        for label, style in styles.items():
             pts = sorted(points[family].get(label, []))
             if not pts:
                 continue
-            colour = colours[i % len(colours)]
             d = np.array([p[0] for p in pts], dtype=float)
-            for k, style, target in ((1, "-", lad.headline), (2, "--", lad.targets[0])):
-                y = np.array([p[k] for p in pts], dtype=float) / d
-                ok = np.isfinite(y)
-                if ok.any():
-                    row[0].plot(d[ok], y[ok], style, marker="o", color=colour,
-                                label=f"{label} ({lad.label(target)})")
+            y = np.array([p[1] for p in pts], dtype=float) / d
+            ok = np.isfinite(y)
+            if ok.any():
+                (handles[label],) = row[0].plot(d[ok], y[ok], marker="o", ms=4, **style)
             cpu = np.array([p[3] for p in pts], dtype=float) * 1e3
             ok = np.isfinite(cpu) & (cpu > 0)
             if ok.any():
-                row[1].plot(d[ok], cpu[ok], marker="o", color=colour, label=label)
+                (line,) = row[1].plot(d[ok], cpu[ok], marker="o", ms=4, **style)
+                handles.setdefault(label, line)
         row[0].set(xscale="log", yscale="log", xlabel="dimension d",
                    ylabel="aRT / d (episodes per parameter)",
-                   title=f"{family}: aRT / d (solid {lad.label(lad.headline)}, dashed "
-                   f"{lad.label(lad.targets[0])})")
+                   title=f"{family}: aRT / d to {lad.label(lad.headline)} (no point: never "
+                   "reached)")
         row[1].set(xscale="log", yscale="log", xlabel="dimension d",
                    ylabel="optimiser CPU ms per episode", title=f"{family}: the optimiser's cost")
         for ax in row:
             ax.grid(True, which="both", alpha=0.3)
-        row[0].legend(fontsize=7)
-        row[1].legend(fontsize=7)
+        row[1].legend(list(handles.values()), list(handles), fontsize=7, loc="upper left",
+                      bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
     fig.tight_layout()
     return fig
 
 
 def _save(fig, path: Path) -> Path:
-    with writing(path) as tmp:
-        fig.savefig(tmp, dpi=110, format="png")
+    with writing(path) as tmp:  # "tight": the legends outside the axes are kept
+        fig.savefig(tmp, dpi=110, format="png", bbox_inches="tight")
     plt.close(fig)
     return path
 
 
-def write_plots(store: ResultsStore, plot_dir: str | Path) -> list[Path]:
-    """Write one learning curve per board, the ECDF and, where a family spans several
-    dimensions, the scaling figure; return their paths."""
-    boards = _boards(store)
+def write_plots(store: ResultsStore, plot_dir: str | Path,
+                tasks: Collection[str] | None = None,
+                yours: Collection[str] = ()) -> list[Path]:
+    """Write one learning curve per board with iterations, the ECDF and, where a family
+    spans several dimensions, the scaling figure (of ``tasks``' boards only, if given; the
+    labels ``yours`` drawn thick and named first); return their paths. Plots of an earlier
+    call that this one does not write are removed, so that the folder shows no stale
+    board."""
+    boards = _boards(store, tasks)
+    plot_dir = Path(plot_dir)
     if not boards:
         return []
-    plot_dir = Path(plot_dir)
     plot_dir.mkdir(parents=True, exist_ok=True)
+    styles = line_styles(sorted({lab for g in boards.values() for lab in g}), yours)
     paths: list[Path] = []
     keys = sorted(boards)
     for key in keys:
-        fig = learning_curve(store, key, boards[key])
-        paths.append(_save(fig, plot_dir / f"{_board_name(key, keys)}.png"))
-    paths.append(_save(ecdf_figure(boards), plot_dir / "ecdf.png"))
-    points = scaling_points(store)
+        fig = learning_curve(store, key, boards[key], styles)
+        if fig is not None:
+            paths.append(_save(fig, plot_dir / f"{_board_name(key, keys)}.png"))
+    paths.append(_save(ecdf_figure(boards, styles), plot_dir / "ecdf.png"))
+    points = scaling_points(store, tasks)
     if points:
-        paths.append(_save(scaling_figure(points), plot_dir / "scaling.png"))
+        paths.append(_save(scaling_figure(points, styles), plot_dir / "scaling.png"))
+    for old in plot_dir.glob("*.png"):
+        if old not in paths:
+            old.unlink()
     return paths

@@ -151,6 +151,8 @@ class Manifest:
     instances: dict[str, str] = field(default_factory=dict)  # "task/instance" -> fingerprint
     code: dict[str, dict[str, str]] = field(default_factory=dict)  # optimiser -> its code's
     # fingerprint (suite.runner.code)
+    physics: dict[str, str] = field(default_factory=dict)  # reaching task -> the fingerprint
+    # of its fixed episode (suite.runner.physics)
 
     @classmethod
     def of(cls, config: str, description: str, specs: list[RunSpec],
@@ -249,7 +251,8 @@ def check_compatible(stored: dict[str, Any], new: Manifest, where: str) -> None:
 
 def merge_manifests(stored: dict[str, Any], new: Manifest, where: str) -> dict[str, Any]:
     """The folder's manifest once ``new`` has joined it (refused as :func:`check_compatible`
-    says): the first sweep's fields, the union of runs, ladders and instances, and the
+    says): the first sweep's fields, the union of runs, ladders, instances, code and physics
+    fingerprints, and the
     history ``sweeps`` with ``new`` appended."""
     if not stored:
         return {**new.as_dict(), "sweeps": [new.sweep_entry()]}
@@ -263,6 +266,8 @@ def merge_manifests(stored: dict[str, Any], new: Manifest, where: str) -> dict[s
             "ladders": {**stored.get("ladders", {}), **new.ladders},
             "instances": {**stored.get("instances", {}), **new.instances},
             "code": {**stored.get("code", {}), **new.code},
+            # the first sweep's physics stays: the folder's runs were made with it
+            "physics": {**new.physics, **stored.get("physics", {})},
             "protocol": stored.get("protocol"), "sweeps": [*history, new.sweep_entry()]}
 
 

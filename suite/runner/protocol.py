@@ -36,7 +36,10 @@ Version 1 (:data:`V1`):
   keeps the protocol a plain product of instances and seeds, as every other sweep is;
 * ladders: the suite's (``suite/objectives/targets.py``): reaching tasks 30 cm to 1 mm with
   the headline target at 1 cm; test functions 10 to 1e-8 (ten targets) with the headline at 1e-8;
-* objective options: none (each task as the suite defines it).
+* objective options: none (each task as the suite defines it);
+* physics: each reaching board's physics fingerprint (:mod:`suite.runner.physics`: one
+  fixed episode's states, hashed), recorded with the pinned library versions; ``reach
+  leaderboard DIR --reference v1`` compares a folder's with them.
 """
 
 from __future__ import annotations
@@ -61,6 +64,9 @@ class ProtocolBoard:
         instances: the reporting instances.
         ladder: the targets, easiest first (must equal the task's ladder in code).
         headline: the target that ranks the board.
+        physics: the fingerprint of the task's fixed episode
+            (:func:`suite.runner.physics.physics_fingerprint`) with the protocol's library
+            versions; None for a test function.
     """
 
     task: str
@@ -69,6 +75,7 @@ class ProtocolBoard:
     instances: tuple[int, ...]
     ladder: tuple[float, ...]
     headline: float
+    physics: str | None = field(default=None, compare=False)
 
 
 @dataclass(frozen=True)
@@ -88,6 +95,11 @@ class Protocol:
     boards: tuple[ProtocolBoard, ...]
     seeds: tuple[int, ...] = (0,)
     objective_options: dict[str, Any] = field(default_factory=dict, hash=False)
+    physics_recorded_with: str = ""  # the versions and machine of the boards' ``physics``
+
+    def physics(self) -> dict[str, str]:
+        """``{task: physics fingerprint}`` of the boards that have one."""
+        return {b.task: b.physics for b in self.boards if b.physics is not None}
 
     def board(self, task: str) -> ProtocolBoard:
         """The board of ``task`` (ReachError naming close matches if none)."""
@@ -139,15 +151,17 @@ V1 = Protocol(
     description="protocol v1: viapoint, viapoint-noisy, hole at d = 25 (instances 11-25), the "
                 "arm family at d = 50 and 100 (11-15), rosenbrock-8 (11-25); seed 0",
     boards=(
-        ProtocolBoard("viapoint", 25, 10000, _D25, _REACHING, 0.01),
-        ProtocolBoard("viapoint-noisy", 25, 10000, _D25, _REACHING, 0.01),
-        ProtocolBoard("hole", 25, 4000, _D25, _REACHING, 0.01),
-        ProtocolBoard("viapoint-10x5", 50, 20000, _D50, _REACHING, 0.01),
-        ProtocolBoard("hole-10x5", 50, 4000, _D50, _REACHING, 0.01),
-        ProtocolBoard("viapoint-20x5", 100, 50000, _D100, _REACHING, 0.01),
-        ProtocolBoard("hole-20x5", 100, 4000, _D100, _REACHING, 0.01),
+        ProtocolBoard("viapoint", 25, 10000, _D25, _REACHING, 0.01, "27a9c0cecdb58786"),
+        ProtocolBoard("viapoint-noisy", 25, 10000, _D25, _REACHING, 0.01, "a9c9651160481ab8"),
+        ProtocolBoard("hole", 25, 4000, _D25, _REACHING, 0.01, "b4e6bcd1818e75d6"),
+        ProtocolBoard("viapoint-10x5", 50, 20000, _D50, _REACHING, 0.01, "4f4fa23f21fe8b20"),
+        ProtocolBoard("hole-10x5", 50, 4000, _D50, _REACHING, 0.01, "4664e6cbbd6a609d"),
+        ProtocolBoard("viapoint-20x5", 100, 50000, _D100, _REACHING, 0.01, "89e699ab3cfdb514"),
+        ProtocolBoard("hole-20x5", 100, 4000, _D100, _REACHING, 0.01, "74e9f2fd17b2ae09"),
         ProtocolBoard("rosenbrock-8", 8, 10000, _D25, _FUNCTION, 1e-8),
     ),
+    physics_recorded_with="mujoco 4.1.0 and dm-control 1.0.53 (constraints-v1.txt), numpy "
+                          "2.4.6, on an AMD EPYC (x86_64)",
 )
 
 PROTOCOLS: dict[str, Protocol] = {"v1": V1}

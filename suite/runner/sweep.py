@@ -44,6 +44,7 @@ from suite.runner.engines import Engine, LocalEngine, WorkerLost, WorkerTimeout,
 from suite.runner.execute import RunResult, probe_first_batches
 from suite.runner.lock import lock_folder
 from suite.runner.manifest import Manifest, instance_fingerprints, merge_manifests, versions
+from suite.runner.physics import physics_fingerprints
 from suite.runner.progress import Progress
 from suite.runner.records import RunKey
 from suite.runner.spec import RunSpec
@@ -230,10 +231,12 @@ def run_sweep(
     runner = make_engine(engine, workers, address)
     store = lock = None
     # the instances' fingerprints (inverse kinematics, seconds for a sweep of many
-    # instances) are computed here while the budget check waits on a worker
+    # instances) and the tasks' physics fingerprints (one episode each) are computed here
+    # while the budget check waits on a worker
     fingerprints = ThreadPoolExecutor(1, thread_name_prefix="fingerprints")
     try:
         pending_fingerprints = fingerprints.submit(instance_fingerprints, specs)
+        pending_physics = fingerprints.submit(physics_fingerprints, [s.task for s in specs])
         # a refused sweep leaves nothing behind: the runs are checked (in the engine's
         # workers) and a results file already there is read before the folder is made
         # and locked
@@ -245,6 +248,7 @@ def run_sweep(
                                  f"optimisers: {', '.join(names)})")
         manifest = replace(manifest, instances={**manifest.instances,
                                                 **pending_fingerprints.result()},
+                           physics={**manifest.physics, **pending_physics.result()},
                            code=_fingerprints(runner, names))
         if results_path(out_dir).exists():
             open_results(out_dir).close()

@@ -115,7 +115,7 @@ def test_a_board_merged_from_the_archive_equals_the_board_of_one_folder(tmp_path
     _protocol_sweep(["more-ls-block"], user)
     _protocol_sweep(["more-ls-block"], one)  # the same runs added to the reference's folder
     mark = reference_mark("t1")
-    merged, warnings = open_reference(user, "t1", tmp_path / "archive")
+    merged, warnings = open_reference(user, [tmp_path / "archive"])
     with merged, open_results(one) as store:
         assert warnings == []  # one machine, one set of versions
         board = compute_leaderboard(merged)
@@ -204,6 +204,6 @@ def test_refusals_and_warnings_are_one_line(tmp_path, capsys):
     across = ("Numbers repeat bit for bit only on one machine; across machines, compare the "
               "statistics (ranks and ratios of aRT), not single numbers.")
     assert differences(folder, archive) == [
-        f"The library versions differ from the reference archive's: numpy 1.0 (reference "
+        f"The library versions differ from the reference archive's: numpy 1.0 (archive "
         f"2.0). {across}",
-        f"The BLAS differs from the reference archive's: b (reference c). {across}"]
+        f"The BLAS differs from the reference archive's: b (archive c). {across}"]

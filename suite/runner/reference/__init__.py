@@ -26,13 +26,18 @@ versions or on another CPU model or BLAS is refused in one line (numbers repeat 
 bit only on one machine).
 
 :class:`ArchiveStore` (:mod:`.store`) reads an archive as a read-only results store,
-checked as a whole on opening, and :class:`ReferenceStore` puts a folder's runs and the
-archive's on one store, the archive's optimisers marked ``[ref v1]``, for every report
-(``reach leaderboard DIR --reference v1``; :mod:`.merge`).
+checked as a whole on opening, and :class:`ReferenceStore` puts a folder's runs and those
+of one or more archives on one store, each archive's optimisers marked with its source
+(``[ref v1]``, or ``[NAME]`` for a contributed archive), for every report (``reach
+leaderboard DIR --reference v1 [--reference ARCHIVE]``; :mod:`.merge`).
+
+A *contributed* archive (``reach archive DIR --out ARCHIVE --contributed NAME``) holds
+anyone's protocol runs from any machine, each build's machine and versions recorded
+(:mod:`.build`).
 """
 
 from suite.runner.reference.build import ArchiveReport, build_archive, missing_cells
-from suite.runner.reference.merge import differences, open_reference
+from suite.runner.reference.merge import archive_of, differences, open_reference
 from suite.runner.reference.roster import (
     SKIPPED,
     is_protocol_cell,
@@ -44,9 +49,11 @@ from suite.runner.reference.store import (
     ARCHIVE_MANIFEST,
     ArchiveStore,
     ReferenceStore,
+    contributor,
     reference_mark,
 )
 
 __all__ = ["ARCHIVE_MANIFEST", "SKIPPED", "ArchiveReport", "ArchiveStore", "ReferenceStore",
-           "build_archive", "differences", "is_protocol_cell", "missing_cells", "open_reference",
+           "archive_of", "build_archive", "contributor", "differences", "is_protocol_cell",
+           "missing_cells", "open_reference",
            "reference_dir", "reference_mark", "reference_roster", "skip_reason"]

@@ -7,11 +7,25 @@ written last, records each board's row count and SHA-256. A build killed between
 boards and its manifest leaves boards that the manifest does not describe: readers refuse
 that archive in one line, and the next build repairs it (it reads whatever whole boards
 are there, checked row by row) and removes the temporaries that the killed build left.
+
+Two kinds of archive:
+
+- **the repository's** (``suite/reference/<protocol>/``, :func:`reference_dir`): every
+  registered optimiser with its defaults, from one machine and one set of library
+  versions (a folder made elsewhere is refused: numbers repeat bit for bit only on one
+  machine), built from committed code;
+- **contributed** (``contributor="NAME"``, ``reach archive --contributed NAME``): anyone's
+  protocol runs, of any optimiser (a plug-in too) with any options, from any machine. Each
+  build's CPU, BLAS and library versions are recorded in its entry of the manifest, and
+  only a folder of another protocol, or one whose instances are other problems than the
+  code's (their fingerprints differ), is refused. ``reach leaderboard DIR --reference v1
+  --reference ARCHIVE`` merges it, its rows marked ``[NAME]``.
 """
 
 from __future__ import annotations
 
 import json
+import re
 import time
 from collections.abc import Iterable
 from dataclasses import dataclass
@@ -27,13 +41,19 @@ from suite.files import (
     write_whole,
 )
 from suite.runner.lock import FolderLock
-from suite.runner.manifest import git_commit, machine, versions
+from suite.runner.manifest import git_commit, instance_fingerprint, machine, versions
 from suite.runner.protocol import Protocol, get_protocol
 from suite.runner.records import RunRow
 from suite.runner.reference.codec import BOARD_SUFFIX, board_file, digest, encode_board
 from suite.runner.reference.merge import differences
 from suite.runner.reference.roster import REFERENCE_ROOT, is_protocol_cell, skip_reason
-from suite.runner.reference.store import ARCHIVE_MANIFEST, ArchiveStore, run_order
+from suite.runner.reference.store import (
+    ARCHIVE_MANIFEST,
+    CONTRIBUTED,
+    ArchiveStore,
+    contributor,
+    run_order,
+)
 from suite.runner.store import open_results
 
 
@@ -51,16 +71,19 @@ class ArchiveReport:
     missing: list[dict[str, Any]] | None = None
 
 
-def missing_cells(protocol: Protocol, rows: Iterable[RunRow]) -> list[dict[str, Any]]:
-    """Every (board, built-in optimiser) cell with fewer runs than the protocol asks, with
-    the runs present and the reason."""
+def missing_cells(protocol: Protocol, rows: Iterable[RunRow], built_in: bool = True
+                  ) -> list[dict[str, Any]]:
+    """Every (board, optimiser) cell with fewer runs than the protocol asks, with the runs
+    present and the reason; the optimisers are the registry's (``built_in``) or those the
+    rows hold (a contributed archive)."""
     have: dict[tuple[str, str], int] = {}
     for r in rows:
         have[(r.key.task, r.key.optimizer)] = have.get((r.key.task, r.key.optimizer), 0) + 1
+    names = list(OPTIMIZERS) if built_in else sorted({name for _, name in have})
     out = []
     for b in protocol.boards:
         expected = len(b.instances) * len(protocol.seeds)
-        for name in OPTIMIZERS:
+        for name in names:
             present = have.get((b.task, name), 0)
             if present < expected:
                 reason = skip_reason(name, b.dim) or "not built yet"
@@ -105,9 +128,32 @@ def _refuse_dirty(archive_dir: Path, allow_dirty: bool) -> bool:
     return dirty
 
 
+CONTRIBUTOR_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,39}")
+
+
+def check_contributor(name: str, archive_dir: Path) -> None:
+    """A contributed archive's name marks its rows (``[NAME]``): 1-40 letters, digits,
+    ``.``, ``_`` or ``-``, not ``ref ...``; and it is never the repository's own folder."""
+    if not CONTRIBUTOR_NAME.fullmatch(name) or name.lower().startswith("ref"):
+        raise ReachError(f"--contributed: expected a name of 1-40 letters, digits, '.', '_' or "
+                         f"'-' (not starting with 'ref'), got {name!r}")
+    if archive_dir.resolve().is_relative_to(REFERENCE_ROOT.resolve()):
+        raise ReachError(f"--out {archive_dir}: the repository's archives are not contributed "
+                         "ones; write a contributed archive into a folder of your own")
+
+
+def changed_instances_here(folder: dict[str, Any]) -> list[str]:
+    """The ``task/instance`` keys of a folder's manifest whose fingerprint differs from what
+    this code's instance generator gives (another problem under the same name)."""
+    return [key for key, fingerprint in sorted(folder.get("instances", {}).items())
+            if instance_fingerprint(key.rsplit("/", 1)[0], int(key.rsplit("/", 1)[1]))
+            != fingerprint]
+
+
 def build_archive(runs_dir: str | Path, archive_dir: str | Path, protocol: str = "v1",
                   command: str = "", replace: Iterable[str] = (),
-                  allow_dirty: bool = False) -> ArchiveReport:
+                  allow_dirty: bool = False, contributor_name: str | None = None
+                  ) -> ArchiveReport:
     """Add the finished protocol runs of the folder ``runs_dir`` to the archive in
     ``archive_dir`` (created); rows already there are kept as they are, but those of an
     optimiser that has left the registry are dropped (the archive ranks what the code has).
@@ -119,22 +165,34 @@ def build_archive(runs_dir: str | Path, archive_dir: str | Path, protocol: str =
     Refused in one line: a folder of another protocol (or none), or one whose versions,
     CPU model or BLAS kernels differ from the archive's; another build writing there; the
     repository's own archive (``suite/reference/``) from a checkout with uncommitted
-    changes, unless ``allow_dirty`` (recorded in the build's entry)."""
+    changes, unless ``allow_dirty`` (recorded in the build's entry).
+
+    ``contributor_name``: write (or grow) a contributed archive of that name instead (the
+    module doc): any optimiser, any machine; refused only for another protocol or a
+    changed instance."""
     proto = get_protocol(protocol)
     archive_dir = Path(archive_dir)
     replace = set(replace)
+    if contributor_name is not None:
+        check_contributor(contributor_name, archive_dir)
     for name in sorted(replace):
-        if name not in OPTIMIZERS:
+        if name not in OPTIMIZERS and contributor_name is None:
             raise unknown_name("optimiser in --replace", name, OPTIMIZERS)
     folder, rows, ignored = _folder_rows(runs_dir, protocol)
-    dirty = _refuse_dirty(archive_dir, allow_dirty)
+    if contributor_name is not None and (changed := changed_instances_here(folder)):
+        raise ReachError(f"{runs_dir}: instance {changed[0]} is another problem than this "
+                         "code's (its fingerprint differs); its runs cannot join an archive "
+                         f"of protocol {protocol}")
+    dirty = _refuse_dirty(archive_dir, allow_dirty) if contributor_name is None else (
+        git_commit().endswith("-dirty"))
     made = not archive_dir.exists()
     try:
         make_folder(archive_dir, "--out")
         with FolderLock(archive_dir, doing="archive build"):
             remove_stale_temporaries(archive_dir)
             return _build_locked(proto, folder, rows, ignored, archive_dir, runs_dir,
-                                 {"command": command, "dirty": dirty}, replace)
+                                 {"command": command, "dirty": dirty,
+                                  "contributor": contributor_name}, replace)
     except BaseException:
         if made:  # a build that wrote nothing leaves no folder
             remove_new_folder(archive_dir)
@@ -149,16 +207,26 @@ def _build_locked(proto: Protocol, folder: dict[str, Any], rows: list[RunRow], i
     # are (each row still checked) and write both anew
     old = ArchiveStore(archive_dir, rebuild=True) if exists else None
     info = old.manifest() if old else {}
-    if old:
+    name = build["contributor"]
+    built_in = name is None
+    if old and contributor(info) != name:
+        kind = (f"the contributed archive {contributor(info)!r}" if contributor(info)
+                else "an archive of registered optimisers")
+        raise ReachError(f"--out {archive_dir}: holds {kind}; "
+                         + (f"give --contributed {contributor(info)} to add to it"
+                            if contributor(info) else "it takes no --contributed runs")
+                         + ", or build into an empty folder")
+    if old and built_in:
         problems = differences(folder, info)
         if problems:
             raise ReachError(f"{archive_dir}: cannot add the runs of {runs_dir}: "
                              f"{problems[0]} Build a new archive in an empty folder.")
-    cells = [r for r in rows if is_protocol_cell(r.key, proto)]
+    cells = [r for r in rows if is_protocol_cell(r.key, proto, built_in)]
     ignored += len(rows) - len(cells)
     old_rows = old.runs() if old else []
-    # a name that has left the registry leaves the archive: it ranks what the code has
-    registered = [r for r in old_rows if r.key.optimizer in OPTIMIZERS]
+    # a name that has left the registry leaves the repository's archive: it ranks what the
+    # code has (a contributed archive keeps its plug-ins)
+    registered = [r for r in old_rows if not built_in or r.key.optimizer in OPTIMIZERS]
     archived = {r.key: r for r in registered if r.key.optimizer not in replace}
     report = ArchiveReport(archive_dir, ignored=ignored, dropped=len(old_rows) - len(registered),
                            replaced=len(registered) - len(archived))
@@ -181,7 +249,7 @@ def _build_locked(proto: Protocol, folder: dict[str, Any], rows: list[RunRow], i
             stale.unlink()
     all_rows = [r for rs in by_task.values() for r in rs]
     report.rows = {b.task: len(by_task.get(b.task, [])) for b in proto.boards}
-    report.missing = missing_cells(proto, all_rows)
+    report.missing = missing_cells(proto, all_rows, built_in)
     write_whole(archive_dir / ARCHIVE_MANIFEST,
                 _manifest_text(proto, folder, info, build, report, digests, all_rows),
                 "--out")
@@ -196,6 +264,10 @@ def _manifest_text(proto: Protocol, folder: dict[str, Any], info: dict[str, Any]
     build = {"command": this["command"], "created": time.time(), "added": report.added,
              "commit": git_commit(), "runs_folder_sweeps": sweeps,
              **({"built_with_uncommitted_changes": True} if this["dirty"] else {})}
+    if this["contributor"] is not None:  # runs from anywhere: each build says where
+        build |= {"machine": folder.get("machine") or machine(),
+                  "versions": folder.get("versions") or versions(),
+                  "physics": folder.get("physics", {})}
     made_at = [s["commit"] for s in sweeps if s["commit"] != "unknown"] or [build["commit"]]
     seconds = estimated_seconds(rows)
     manifest = {
@@ -211,4 +283,17 @@ def _manifest_text(proto: Protocol, folder: dict[str, Any], info: dict[str, Any]
         "seconds_per_optimizer": {k: round(v, 3) for k, v in sorted(seconds.items())},
         "missing": report.missing,
     }
+    if this["contributor"] is not None:
+        manifest["source"] = {"kind": CONTRIBUTED, "name": this["contributor"]}
+        manifest["instances"] = {**info.get("instances", {}), **{
+            k: v for k, v in folder.get("instances", {}).items()
+            if k.rsplit("/", 1)[0] in rows_tasks(rows)}}
+        manifest["physics"] = {**folder.get("physics", {}), **info.get("physics", {})}
+        manifest["rebuild"] = [f"reach archive RUNS_FOLDER --out ARCHIVE --contributed "
+                               f"{this['contributor']}"]
     return json.dumps(manifest, indent=1, sort_keys=True) + "\n"
+
+
+def rows_tasks(rows: list[RunRow]) -> set[str]:
+    """The tasks that ``rows`` ran."""
+    return {r.key.task for r in rows}

@@ -54,9 +54,12 @@ def reference_roster(protocol: Protocol) -> dict[str, list[OptimizerChoice]]:
                      if skip_reason(name, b.dim) is None] for b in protocol.boards}
 
 
-def cell_problem(key: RunKey, protocol: Protocol) -> tuple[str, str] | None:
+def cell_problem(key: RunKey, protocol: Protocol, built_in: bool = True
+                 ) -> tuple[str, str] | None:
     """``(field, why)`` where ``key`` is no cell of ``protocol`` (board, budget, instance,
-    seed, objective options, a built-in optimiser with its default options); None if it is."""
+    seed, objective options and, with ``built_in``, a registered optimiser with its default
+    options: the repository's archive; a contributed one holds any optimiser with any
+    options); None if it is."""
     board = next((b for b in protocol.boards if b.task == key.task), None)
     if board is None:
         return "task", f"{key.task!r} is no board of protocol {protocol.name}"
@@ -68,6 +71,8 @@ def cell_problem(key: RunKey, protocol: Protocol) -> tuple[str, str] | None:
         return "seed", f"{key.seed} is no seed of protocol {protocol.name}"
     if key.objective_options != canonical_options(protocol.objective_options):
         return "objective_options", f"{key.objective_options}, not the protocol's"
+    if not built_in:
+        return None
     if key.optimizer not in OPTIMIZERS:
         return "optimizer", f"{key.optimizer!r} is not a registered optimiser"
     if key.options != canonical_options({}):
@@ -75,7 +80,8 @@ def cell_problem(key: RunKey, protocol: Protocol) -> tuple[str, str] | None:
     return None
 
 
-def is_protocol_cell(key: RunKey, protocol: Protocol) -> bool:
+def is_protocol_cell(key: RunKey, protocol: Protocol, built_in: bool = True) -> bool:
     """Whether ``key`` is a run of ``protocol`` (board, budget, instance, seed, objective
-    options) by a built-in optimiser with its default options: what the archive keeps."""
-    return cell_problem(key, protocol) is None
+    options), with ``built_in`` by a registered optimiser with its default options: what an
+    archive keeps (:func:`cell_problem`)."""
+    return cell_problem(key, protocol, built_in) is None

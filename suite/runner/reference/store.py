@@ -9,7 +9,8 @@ An archive is checked as a whole when it is opened, and any damage is one
   missing, or one whose bytes or row count disagree (a copied, emptied or truncated file,
   a build killed between its boards and its manifest) is refused;
 - every row is a cell of the protocol (a known board, its budget, a reporting instance, a
-  protocol seed, a registered optimiser with its default options) and of its own file;
+  protocol seed and, in the repository's archive, a registered optimiser with its default
+  options; a contributed archive holds any optimiser) and of its own file;
 - no cell is held twice.
 """
 
@@ -28,6 +29,16 @@ from suite.runner.reference.roster import REFERENCE_ROOT, cell_problem
 from suite.runner.store import KEY_FIELDS, ResultsStore
 
 ARCHIVE_MANIFEST = "manifest.json"
+CONTRIBUTED = "contributed"  # the manifest's source.kind of an archive made by anyone
+
+
+def contributor(manifest: dict[str, Any]) -> str | None:
+    """The name of a contributed archive (its manifest's ``source``); None for the
+    repository's own (whose manifest has no ``source``)."""
+    source = manifest.get("source")
+    if isinstance(source, dict) and source.get("kind") == CONTRIBUTED:
+        return str(source.get("name"))
+    return None
 
 
 def run_order(row: RunRow) -> tuple:
@@ -79,6 +90,7 @@ def read_rows(directory: Path, manifest: dict[str, Any], rebuild: bool = False
                 raise ReachError(f"{where}: lists board {task!r}, whose file is missing")
     rows: list[RunRow] = []
     seen: dict[tuple, str] = {}
+    built_in = contributor(manifest) is None
     for task, f in files.items():
         data, board_rows = read_board(f)
         if check_digests and digest(data) != manifest["sha256"][task]:
@@ -89,7 +101,7 @@ def read_rows(directory: Path, manifest: dict[str, Any], rebuild: bool = False
             raise ReachError(f"{f}: {len(board_rows)} rows, where {where} records "
                              f"{manifest['rows'].get(task)}")
         for n, row in enumerate(board_rows, start=1):
-            problem = cell_problem(row.key, protocol)
+            problem = cell_problem(row.key, protocol, built_in)
             if problem is not None and not (rebuild and problem[0] == "optimizer"):
                 raise ReachError(f"{f}: row {n}: field {problem[0]!r}: {problem[1]}")
             cell = run_order(row)
@@ -115,6 +127,17 @@ class ArchiveStore:
 
     def manifest(self) -> dict[str, Any]:
         return dict(self._manifest)
+
+    @property
+    def protocol(self) -> str:
+        return str(self._manifest["protocol"]["name"])
+
+    @property
+    def mark(self) -> str:
+        """The suffix of this archive's optimisers on a merged board: ``" [ref v1]"`` for
+        the repository's archive of v1, ``" [NAME]"`` for a contributed archive."""
+        name = contributor(self._manifest)
+        return reference_mark(self.protocol) if name is None else f" [{name}]"
 
     def runs(self, task: str | None = None, optimizer: str | None = None,
              status: str | None = None, instance: int | None = None) -> list[RunRow]:
@@ -144,26 +167,43 @@ def shown_path(path: Path) -> str:
         return str(path)
 
 
+def _reference_entry(archive: ArchiveStore, runs: int) -> dict[str, Any]:
+    info = archive.manifest()
+    return {"protocol": archive.protocol, "path": shown_path(archive.path),
+            "mark": archive.mark.strip(), "contributed": contributor(info), "runs": runs,
+            "commit": info.get("commit"), "machine": info.get("machine", {}),
+            "versions": info.get("versions", {}), "missing": len(info.get("missing", []))}
+
+
 def reference_mark(protocol: str) -> str:
     """The suffix of the archive's optimisers on a merged board: ``" [ref v1]"``."""
     return f" [ref {protocol}]"
 
 
 class ReferenceStore:
-    """A results folder's runs and a reference archive's on one read-only store, the
-    archive's optimiser names marked (:func:`reference_mark`); the folder's manifest, with
-    a ``reference`` entry saying what was merged. Every report reads it as a store."""
+    """A results folder's runs and those of one or more archives on one read-only store,
+    each archive's optimiser names marked with its source (:attr:`ArchiveStore.mark`:
+    ``cmaes [ref v1]``, ``my-es [alice]``); the folder's manifest, with a ``references``
+    entry saying what was merged, ``warnings`` and ``notes``: the sentences on machines,
+    versions and physics that every report shows. Every report reads it as a store."""
 
-    def __init__(self, store: ResultsStore, archive: ArchiveStore, protocol: str) -> None:
-        self.store, self.archive, self.path = store, archive, store.path
-        mark = reference_mark(protocol)
-        self._reference = [replace(r, key=replace(r.key, optimizer=r.key.optimizer + mark))
-                           for r in archive.runs(status="finished")]
-        info = archive.manifest()
-        self._manifest = {**store.manifest(), "reference": {
-            "protocol": protocol, "path": shown_path(archive.path), "mark": mark.strip(),
-            "runs": len(self._reference), "commit": info.get("commit"),
-            "machine": info.get("machine", {}), "missing": len(info.get("missing", []))}}
+    def __init__(self, store: ResultsStore, archives: list[ArchiveStore],
+                 warnings: list[str] = (), notes: list[str] = ()) -> None:
+        self.store, self.archives, self.path = store, archives, store.path
+        self.notes = list(notes)
+        marks = [a.mark for a in archives]
+        for mark in marks:
+            if marks.count(mark) > 1:
+                raise ReachError(f"--reference: two archives mark their rows{mark}; give each "
+                                 "archive once (contributed archives need distinct names)")
+        rows = [(a, r) for a in archives for r in a.runs(status="finished")]
+        # negative ids (no iterations), unique over the archives
+        self._reference = [replace(r, id=-(i + 1),
+                                   key=replace(r.key, optimizer=r.key.optimizer + a.mark))
+                           for i, (a, r) in enumerate(rows)]
+        self._manifest = {**store.manifest(), "references": [
+            _reference_entry(a, len(a.runs(status="finished"))) for a in archives],
+            "warnings": list(warnings), "notes": self.notes}
 
     def manifest(self) -> dict[str, Any]:
         return dict(self._manifest)
