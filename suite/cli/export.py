@@ -1,10 +1,12 @@
-"""``reach export DIR --format ioh|csv [--out PATH]``: a results folder for other analysers.
+"""``reach export DIR --format ioh|csv|coco [--out PATH]``: a results folder for other analysers.
 
 * ``ioh`` (default ``DIR/ioh/``): the IOHprofiler format, for IOHanalyzer and
   ``iohinspector`` (:func:`suite.report.export.export_ioh`);
+* ``coco`` (default ``DIR/coco/``): COCO's data format, for ``cocopp``
+  (``python -m cocopp DIR/coco/<algorithm> ...``; :func:`suite.report.coco.export_coco`);
 * ``csv`` (default ``DIR/iterations.csv``): one row per iteration of every finished run.
 
-Either is written under a temporary name beside ``--out`` and renamed into place when
+Each is written under a temporary name beside ``--out`` and renamed into place when
 complete, so an interrupted export never leaves a half-written file or folder under the
 final name (a previous export there is replaced only then).
 """
@@ -18,17 +20,21 @@ from pathlib import Path
 
 from suite.errors import ReachError
 from suite.files import io_error
+from suite.report.coco import export_coco
 from suite.report.export import FORMATS, export_csv, export_ioh
 from suite.runner.store import open_results
+
+DEFAULTS = {"ioh": "ioh", "csv": "iterations.csv", "coco": "coco"}  # under DIR
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``reach export``."""
     parser.add_argument("dir", metavar="DIR", help="a results folder of `reach run --out`")
     parser.add_argument("--format", choices=FORMATS, default="ioh",
-                        help="ioh (IOHprofiler folders, default) or csv (one row per iteration)")
+                        help="ioh (IOHprofiler folders, default), csv (one row per iteration) "
+                             "or coco (COCO's folders, for cocopp)")
     parser.add_argument("--out", metavar="PATH",
-                        help="where to write (default DIR/ioh or DIR/iterations.csv)")
+                        help="where to write (default DIR/ioh, DIR/iterations.csv or DIR/coco)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -36,13 +42,15 @@ def run(args: argparse.Namespace) -> int:
     if args.out is not None and not args.out.strip():  # "" would mean the default
         raise ReachError("--out: expected a path, got an empty string")
     out_dir = Path(args.dir)
-    default = out_dir / ("ioh" if args.format == "ioh" else "iterations.csv")
+    default = out_dir / DEFAULTS[args.format]
     target = Path(args.out) if args.out else default
     temp = target.with_name(f".{target.name}.{os.getpid()}.tmp")
     with open_results(out_dir) as store:
         try:
             if args.format == "ioh":
                 paths = export_ioh(store, temp)
+            elif args.format == "coco":
+                paths = export_coco(store, temp)
             else:
                 paths = [export_csv(store, temp)]
             if paths:
