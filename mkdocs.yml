@@ -57,6 +57,7 @@ nav:
       - Add your own optimiser: howto/own-optimizer.md
       - Export the results: howto/export.md
       - Place your optimiser on the v1 board: howto/v1-board.md
+      - Publish your runs as an archive: howto/contribute-archive.md
   - The optimisers: optimizers.md
   - Instances: instances.md
   - Bad inputs: bad-inputs.md

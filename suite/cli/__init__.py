@@ -22,9 +22,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "run": ("suite.cli.run", "run a sweep of task x optimiser x seed"),
     "leaderboard": ("suite.cli.leaderboard", "print the leaderboard of a results folder"),
     "render": ("suite.cli.render", "render best episodes or a weight vector off-screen"),
-    "export": ("suite.cli.export", "export a results folder (IOHprofiler, CSV)"),
+    "export": ("suite.cli.export", "export a results folder (IOHprofiler, COCO, CSV)"),
     "archive": ("suite.cli.archive", "add a protocol folder's runs to a reference archive"),
     "bench": ("suite.cli.bench", "speed and sample-efficiency benchmarks"),
+    "docs": ("suite.cli.docs", "list the documentation's pages, or print one"),
 }
 
 

@@ -35,6 +35,7 @@ import sys
 import tempfile
 from pathlib import Path
 
+from suite.docs_pages import cite
 from suite.errors import ReachError, unknown_name
 from suite.report.leaderboard import compact_range, write_leaderboard
 from suite.report.page import write_report_page
@@ -78,7 +79,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``reach run``."""
     parser.add_argument("preset", nargs="?", metavar="PRESET",
                         help=f"a preset sweep: {', '.join(PRESETS)} (default {DEFAULT_PRESET}), "
-                        f"or a benchmark protocol: {', '.join(PROTOCOLS)} (docs/protocol.md)")
+                        f"or a benchmark protocol: {', '.join(PROTOCOLS)} ({cite('protocol')})")
     parser.add_argument("--config", metavar="FILE.toml", help="a sweep configuration file")
     parser.add_argument("--tasks", nargs="+", metavar="TASK",
                         help="tasks / test functions (space or comma separated)")
@@ -88,7 +89,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seeds", metavar="SEEDS", help="seeds: '0-9', '0,1,2', '0-4,7'")
     parser.add_argument("--instances", metavar="INSTANCES",
                         help="problem instances of every task: '1-15', '1,3' (1: the task as "
-                        "published; docs/instances.md)")
+                        f"published; {cite('instances')})")
     parser.add_argument("--budget", metavar="EPISODES", help="episodes per run (all tasks)")
     parser.add_argument("--engine", choices=("local", "ray"), default="local",
                         help="local processes (default) or Ray tasks")
@@ -225,8 +226,8 @@ def run(args: argparse.Namespace) -> int:
         for flag in ("seeds", "instances", "budget"):
             if getattr(args, flag) is not None:
                 raise ReachError(f"--{flag}: protocol {protocol.name} fixes its instances, "
-                                 "seeds and budgets (docs/protocol.md); --optimizers chooses "
-                                 "what runs, --tasks a subset of its boards")
+                                 f"seeds and budgets ({cite('protocol')}); --optimizers "
+                                 "chooses what runs, --tasks a subset of its boards")
         chosen = _names(args.optimizers, "--optimizers")
         tasks = _names(args.tasks)
         if tasks == []:

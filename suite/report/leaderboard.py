@@ -41,6 +41,7 @@ from pathlib import Path
 
 import numpy as np
 
+from suite.docs_pages import cite
 from suite.errors import ReachError, unknown_name
 from suite.files import write_whole
 from suite.objectives import ladder
@@ -391,7 +392,7 @@ def manifest_lines(manifest: dict) -> list[str]:
     lines = [f"configuration: {manifest.get('config')} ({len(manifest.get('runs', []))} runs)"
              + (f" - {manifest['description']}" if manifest.get("description") else "")]
     if manifest.get("protocol"):
-        lines.append(f"protocol: {manifest['protocol']} (docs/protocol.md)")
+        lines.append(f"protocol: {manifest['protocol']} ({cite('protocol')})")
     if manifest.get("command"):
         lines.append(f"command: `{manifest['command']}`")
     sweeps = manifest.get("sweeps", [])

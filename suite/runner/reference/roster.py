@@ -7,6 +7,7 @@ from pathlib import Path
 
 from more import OPTIMIZERS
 from more.registry import is_available
+from suite.docs_pages import cite
 from suite.runner.config import OptimizerChoice
 from suite.runner.protocol import Protocol
 from suite.runner.records import RunKey, canonical_options
@@ -14,7 +15,7 @@ from suite.runner.records import RunKey, canonical_options
 REFERENCE_ROOT = Path(__file__).resolve().parents[2] / "reference"  # suite/reference/
 
 _FULL_QUADRATIC = ("a full quadratic surrogate of D = 1 + d + d(d+1)/2 = 5,151 features: 1-50 s "
-                   "of CPU per ask+tell at d = 100 (docs/results/bench-scaling.md), hours to days "
+                   f"of CPU per ask+tell at d = 100 ({cite('bench-scaling')}), hours to days "
                    "per 50,000-episode run on 2 cores")
 # optimiser -> (dimensions left out of the reference build, why); names not in the registry
 # are ignored (the roster is read from it)
@@ -23,12 +24,12 @@ SKIPPED: dict[str, tuple[tuple[int, ...], str]] = {
         "more-rls", "more-ls", "more-blr-published", "more-kf")},
     "lq-cmaes": ((100,), "its linear-quadratic surrogate grows to a full quadratic model "
                  "with the data: 10-17 ms of CPU per episode at d = 25 already "
-                 "(docs/results/heldout-structured.md), not measured at d = 100"),
+                 f"({cite('heldout-structured')}), not measured at d = 100"),
     "turbo": ((8, 25, 50, 100), "Bayesian optimisation on a GP refitted every batch: 65-90 ms "
-              "of CPU per episode at d = 25 and 200 episodes (docs/results/field-baselines.md), "
+              f"of CPU per episode at d = 25 and 200 episodes ({cite('field-baselines')}), "
               "hours per run at the protocol's budgets; its board runs 200 episodes there"),
     "ngopt": ((100,), "nevergrad's portfolio was not timed at d = 100 "
-              "(docs/results/bench-scaling.md stops at d = 50 for it)"),
+              f"({cite('bench-scaling')} stops at d = 50 for it)"),
 }
 
 
