@@ -754,6 +754,38 @@ def issue38_cases(f: dict[str, Path], work: Path) -> list[Case]:
     return c
 
 
+def issue39_cases(f: dict[str, Path], work: Path) -> list[Case]:
+    """Issue 39: contributed archives, several --reference, reach docs, the coco export."""
+    mine = str(v1_folder(work))
+    empty = work / "empty39"
+    empty.mkdir(exist_ok=True)
+    return [
+        Case("archive --contributed 'ref x' (a name that reads as the repository's)", "cli",
+             ["archive", mine, "--out", "{OUT}", "--contributed", "ref x"],
+             expect="--contributed: expected a name", absent="{OUT}"),
+        Case("archive --contributed NAME --out suite/reference/v9 (the repository's folder)",
+             "cli", ["archive", mine, "--out", "suite/reference/v9", "--contributed", "alice"],
+             expect="not contributed ones", absent="suite/reference/v9"),
+        Case("leaderboard --reference NOWHERE", "cli",
+             ["leaderboard", mine, "--reference", str(work / "nowhere39")],
+             expect="neither a protocol"),
+        Case("leaderboard --reference FILE (a regular file)", "cli",
+             ["leaderboard", mine, "--reference", str(f["file"])],
+             expect="neither a protocol"),
+        Case("leaderboard --reference EMPTY_FOLDER", "cli",
+             ["leaderboard", mine, "--reference", str(empty)],
+             expect="no reference archive here"),
+        Case("leaderboard --reference v1 --reference v1", "cli",
+             ["leaderboard", mine, "--reference", "v1", "--reference", "v1"],
+             expect="two archives mark their rows"),
+        Case("docs protocl (did you mean)", "cli", ["docs", "protocl"],
+             expect="did you mean 'protocol'"),
+        Case("export --format coco --out FILE/x", "cli",
+             ["export", mine, "--format", "coco", "--out", str(f["file"] / "x")],
+             expect="is a file, not a folder"),
+    ]
+
+
 def _preexec(case: Case):
     def setup() -> None:
         if case.memory is not None:
@@ -884,6 +916,7 @@ def main(argv: list[str]) -> int:
     all_cases += issue23_cases(fixtures, work, http, silent)
     all_cases += issue30_cases(fixtures, work)
     all_cases += issue38_cases(fixtures, work)
+    all_cases += issue39_cases(fixtures, work)
     rows, counts = [], Counter()
     for i, case in enumerate(all_cases, start=1):
         if only and not any(w in case.label for w in only):

@@ -29,9 +29,9 @@ DOCS_DIR = Path(__file__).resolve().parents[1] / "docs"  # present in a checkout
 
 
 def cite(key: str) -> str:
-    """How a message names a page: ``the docs page 'The v1 protocol' (reach docs protocol)``."""
+    """How a message names a page: ``the docs page 'The v1 protocol': reach docs protocol``."""
     title, _ = PAGES[key]
-    return f"the docs page '{title}' (reach docs {key})"
+    return f"the docs page '{title}': reach docs {key}"
 
 
 def page_file(key: str) -> Path | None:

@@ -37,6 +37,7 @@ def test_the_page_is_the_scripts_output_for_every_case_and_all_are_ok(tmp_path, 
         cases += bad.issue23_cases(fixtures, tmp_path, http, silent)
         cases += bad.issue30_cases(fixtures, tmp_path)
         cases += bad.issue38_cases(fixtures, tmp_path)
+        cases += bad.issue39_cases(fixtures, tmp_path)
     finally:
         for listener in (http, silent):
             listener.sock.close()

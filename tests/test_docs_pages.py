@@ -22,7 +22,7 @@ def test_every_cited_page_is_in_the_site_under_its_title():
         listed = re.search(rf"^\s*- (?:(.+): )?{re.escape(path)}$", nav, re.M)
         assert listed, f"{path} is not in the site's navigation"
         assert title == listed.group(1) or heading.startswith(title), (key, title, heading)
-        assert cite(key) == f"the docs page '{title}' (reach docs {key})"
+        assert cite(key) == f"the docs page '{title}': reach docs {key}"
 
 
 def test_reach_docs_lists_and_prints_pages(capsys):

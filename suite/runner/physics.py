@@ -75,8 +75,10 @@ def physics_notes(recorded: dict[str, Any] | None, expected: dict[str, str], who
     shared = sorted(set(recorded) & set(expected))
     differ = [t for t in shared if recorded[t] != expected[t]]
     if not differ:
-        return ([f"Physics identical: the fixed episode of each of the {len(shared)} "
-                 f"reaching boards of {whose} repeats {against}'s bit for bit."]
+        boards = ("the reaching board" if len(shared) == 1 else
+                  f"each of the {len(shared)} reaching boards")
+        return ([f"Physics identical: the fixed episode of {boards} of {whose} "
+                 f"({', '.join(shared)}) repeats {against}'s bit for bit."]
                 if shared else []), []
     same = [t for t in shared if t not in differ]
     return [], [f"The physics of {whose} differs from {against}'s on "

@@ -79,7 +79,7 @@ def test_a_contributed_archive_from_another_machine_merges_beside_the_repository
            mine)
     _edit_manifest(mine, machine=OTHER_MACHINE)
     # the repository's kind of archive takes one machine's runs and registered defaults only
-    with pytest.raises(ReachError, match="The CPU differs from the reference archive's"):
+    with pytest.raises(ReachError, match="The CPU differs from the reference archive"):
         build_archive(mine, tiny / "repo", "t1")
     report = build_archive(mine, tiny / "alice", "t1", contributor_name="alice")
     assert (report.added, report.ignored) == (6, 0)  # a plug-in and non-default options
@@ -109,7 +109,7 @@ def test_a_contributed_archive_from_another_machine_merges_beside_the_repository
         lines = "\n".join(manifest_lines(board.manifest))
         assert "rows marked [alice] are 6 runs of the archive contributed as 'alice'" in lines
         assert "rows marked [ref t1] are 6 runs of the protocol t1 archive" in lines
-    assert len(warnings) == 2 and all("the contributed archive 'alice''s" in w for w in warnings)
+    assert len(warnings) == 2 and all("the archive contributed as 'alice' (" in w for w in warnings)
     assert any("The CPU differs" in w and "Some Other CPU" in w for w in warnings)
 
 

@@ -11,13 +11,13 @@ import pytest
 from suite.cli import main
 from suite.objectives import reaching
 from suite.runner import RunSpec, run_sweep
-from suite.runner.manifest import versions
+from suite.runner.manifest import machine, versions
 from suite.runner.physics import physics_fingerprint, physics_notes
 from suite.runner.protocol import V1
 from suite.runner.store import ResultsStore, open_results
 from suite.tasks import scene
 
-PINNED = {"mujoco": "4.1.0", "dm_control": "1.0.53"}  # constraints-v1.txt
+PINNED = {"mujoco": "4.1.0", "dm-control": "1.0.53"}  # constraints-v1.txt
 
 
 def test_the_fingerprint_is_the_physics_not_the_run():
@@ -55,8 +55,9 @@ def test_the_protocol_pins_what_this_code_simulates_with_its_versions():
     assert set(got) == {b.task for b in V1.boards if b.task != "rosenbrock-8"}
     mismatched = {t: (f, V1.board(t).physics) for t, f in got.items()
                   if f != V1.board(t).physics}
-    if mismatched and "AMD EPYC" not in V1.physics_recorded_with:  # pragma: no cover
-        pytest.skip(f"recorded on another CPU ({V1.physics_recorded_with})")
+    if mismatched and machine()["cpu"] not in V1.physics_recorded_with:
+        pytest.skip(f"recorded on another CPU ({V1.physics_recorded_with}), this is "
+                    f"{machine()['cpu']}: {mismatched}")
     assert not mismatched, mismatched
 
 
@@ -66,7 +67,7 @@ def test_notes_and_warnings_by_hand():
                                     expected, "the folder F", "protocol v1")
     assert warnings == [] and notes == [
         "Physics identical: the fixed episode of each of the 2 reaching boards of the folder "
-        "F repeats protocol v1's bit for bit."]
+        "F (hole, viapoint) repeats protocol v1's bit for bit."]
     notes, warnings = physics_notes({"hole": "a" * 16, "viapoint": "0" * 16}, expected,
                                     "the folder F", "protocol v1")
     assert notes == [] and len(warnings) == 1

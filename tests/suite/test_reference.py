@@ -204,6 +204,6 @@ def test_refusals_and_warnings_are_one_line(tmp_path, capsys):
     across = ("Numbers repeat bit for bit only on one machine; across machines, compare the "
               "statistics (ranks and ratios of aRT), not single numbers.")
     assert differences(folder, archive) == [
-        f"The library versions differ from the reference archive's: numpy 1.0 (archive "
+        f"The library versions differ from the reference archive: numpy 1.0 (archive "
         f"2.0). {across}",
-        f"The BLAS differs from the reference archive's: b (archive c). {across}"]
+        f"The BLAS differs from the reference archive: b (archive c). {across}"]

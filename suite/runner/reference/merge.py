@@ -19,7 +19,7 @@ ACROSS_MACHINES = ("Numbers repeat bit for bit only on one machine; across machi
 
 
 def differences(folder: dict[str, Any], archive: dict[str, Any],
-                whose: str = "the reference archive's") -> list[str]:
+                whose: str = "the reference archive") -> list[str]:
     """Warning sentences where a folder's manifest and an archive's differ in the versions
     of the libraries that decide the numbers, the CPU model or the BLAS kernels (``whose``
     names the archive in them)."""
@@ -56,13 +56,16 @@ def archive_of(reference: str | Path) -> ArchiveStore:
         raise ReachError(f"--reference {reference}: neither a protocol "
                          f"({', '.join(PROTOCOLS)}) nor an archive folder"
                          + (" (no such folder)" if not path.exists() else ""))
-    return ArchiveStore(path)
+    try:
+        return ArchiveStore(path)
+    except ReachError as exc:  # the flag first: which of several --reference it was
+        raise ReachError(f"--reference {reference}: {exc}") from None
 
 
 def _whose(archive: ArchiveStore, reference: str | Path) -> str:
     name = contributor(archive.manifest())
-    return (f"the contributed archive {name!r}'s ({reference})" if name else
-            f"the reference archive's of {archive.protocol}")
+    return (f"the archive contributed as {name!r} ({reference})" if name else
+            f"the reference archive of {archive.protocol}")
 
 
 def open_reference(out_dir: str | Path, references: list[str | Path]
