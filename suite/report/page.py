@@ -96,7 +96,7 @@ def header_items(board: Leaderboard, store_path: Path) -> list[str]:
         for ref in refs:
             mark = f" {ref['mark']}"
             theirs = sorted({lab.replace(mark, "") for lab in labels if mark in lab})
-            kind = (f"contributed as {ref['contributed']!r}" if ref.get("contributed")
+            kind = (f"the archive contributed as {ref['contributed']!r}" if ref.get("contributed")
                     else f"the reference archive of {ref['protocol']}")
             items.append(f"<li>From {html.escape(kind)} (marked {html.escape(ref['mark'])}, "
                          f"{len(theirs)}): {_names(theirs)}</li>")
