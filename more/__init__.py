@@ -30,7 +30,7 @@ from more.estimators.rls import RLS
 from more.features import Quadratic, n_features, quadratic_features
 from more.kalman import KalmanState
 from more.pool import SamplePool
-from more.preprocessing import Preprocessing, RewardNormalizer, Whitening
+from more.preprocessing import Preprocessing
 from more.registry import (
     OPTIMIZERS,
     Optimizer,
@@ -40,10 +40,12 @@ from more.registry import (
     optimizer_names,
 )
 from more.restarts import Restarts
+from more.rewards import RewardNormalizer
 from more.surrogate import Surrogate
 from more.updates.joint import JointUpdate
 from more.updates.schedules import PathSchedule, RelativeSchedule
 from more.updates.split import SplitUpdate
+from more.whitening import Whitening
 
 __all__ = [
     "BLR",

@@ -51,10 +51,10 @@ from more._validate import (
 )
 from more.features import Quadratic
 from more.pool import SamplePool
-from more.preprocessing import Whitening
 from more.sampling import default_samples
 from more.surrogate import Surrogate
 from more.updates import Update, UpdateFailed
+from more.whitening import Whitening
 
 MAX_FAILURES = 30
 """Failed updates in a row after which :meth:`MORE.stop` gives up (``"failed: ..."``)."""

@@ -46,7 +46,9 @@ from scipy.linalg.blas import dger as _dger
 
 from more._validate import non_negative, positive
 from more.features import Quadratic
-from more.preprocessing import Preprocessing, RewardNormalizer, Whitening
+from more.preprocessing import to_original
+from more.rewards import RewardNormalizer
+from more.whitening import Whitening
 
 if TYPE_CHECKING:  # annotations only
     from more.maps import FeatureMap
@@ -105,12 +107,12 @@ class KalmanState:
         self.P = np.ascontiguousarray(P)
         self.map = new
 
-    def settle(self, wh: Whitening, norm: RewardNormalizer, pre: Preprocessing) -> Quadratic:
+    def settle(self, wh: Whitening, norm: RewardNormalizer) -> Quadratic:
         """After a fit: keep the coordinates the belief is now in, give the model it means
         in the original coordinates and reward scale."""
         assert self.map is not None and self.m is not None
         self.wh, self.norm = wh, norm
-        return pre.to_original(self.map.to_quadratic(self.m), wh, norm)
+        return to_original(self.map.to_quadratic(self.m), wh, norm)
 
     def update(self, H: np.ndarray, y: np.ndarray, drift: float, noise_var: float) -> None:
         """Algorithm 1 over the rows of ``H`` (design matrix) and ``y``: drift ``drift I``

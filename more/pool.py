@@ -2,9 +2,13 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 from more._validate import integer
+
+_BATCHES = itertools.count(1)  # names of the batches added to any pool
 
 
 class SamplePool:
@@ -12,8 +16,10 @@ class SamplePool:
 
     Rows are kept in arrival order (oldest first, newest last), which is the order the
     recursive surrogate processes them in.  ``counts[i]`` says how many surrogate fits
-    have used sample ``i`` so far (:meth:`mark_used`); the RLS surrogate gives older
-    samples more model noise according to it.
+    have used sample ``i`` so far (:meth:`mark_used`): ``counts == 0`` marks the newest
+    batch, which the ``"auto"`` reward rule judges (:class:`more.transform_rules.AutoRule`)
+    and RLSAuto's levels score.  ``newest_batch`` names the last batch added, uniquely in
+    the process (a rule's state outlives a restart's new pool).
     """
 
     def __init__(self, dim: int, max_size: int) -> None:
@@ -22,6 +28,7 @@ class SamplePool:
         self._X = np.empty((0, self.dim))
         self._y = np.empty(0)
         self._counts = np.empty(0, dtype=np.int64)
+        self.newest_batch: int | None = None
 
     def __len__(self) -> int:
         return len(self._y)
@@ -54,6 +61,7 @@ class SamplePool:
         self._X = np.vstack([self._X, X])[-self.max_size :]
         self._y = np.concatenate([self._y, y])[-self.max_size :]
         self._counts = np.concatenate([self._counts, np.zeros(len(y), np.int64)])[-self.max_size :]
+        self.newest_batch = next(_BATCHES)
 
     def newest(self, n: int) -> tuple[np.ndarray, np.ndarray]:
         """The ``n`` newest samples and rewards."""

@@ -31,14 +31,15 @@ class Surrogate(ABC):
     selects_transform: bool = False
     """Whether :meth:`fit` can refit the pool under each candidate reward transform and
     choose by leave-one-out error: the ``"select"`` transform
-    (:func:`more.preprocessing.select_transform`)."""
+    (:class:`more.transform_rules.SelectRule`)."""
 
     def __init__(self, preprocessing: Preprocessing | None = None) -> None:
         self.preprocessing = Preprocessing() if preprocessing is None else preprocessing
-        if self.preprocessing.reward_transform == "select" and not self.selects_transform:
+        rule = self.preprocessing.rule
+        if rule.refits and not self.selects_transform:
             raise ValueError(
-                f"reward_transform: 'select' refits the pool under each transform and needs a "
-                f"surrogate fitted afresh by least squares (ls, ls-auto), not "
+                f"reward_transform: {rule.name!r} refits the pool under each transform and "
+                f"needs a surrogate fitted afresh by least squares (ls, ls-auto), not "
                 f"{type(self).__name__}; use 'auto'"
             )
 

@@ -68,7 +68,7 @@ linear level on the ladder: it predicts well far from the optimum and was chosen
 half the fits, but it gives MORE no curvature (every eigenvalue clipped), the covariance
 did not contract and no run reached 1 cm.  ``models`` still takes ``linear``.
 
-**The reward normalisation changes between fits** (:class:`~more.preprocessing.RewardNormalizer`
+**The reward normalisation changes between fits** (:class:`~more.rewards.RewardNormalizer`
 is refitted to the pool, new batch included).  The batch is scored in the normalisation of
 the fit that is about to use it, and the carried beliefs are mapped into it first
 (:meth:`~more.kalman.KalmanState.carry_to`), so prediction and data share one scale.  The
@@ -102,8 +102,9 @@ from more.maps import FeatureMap, Given
 from more.maps.block import BlockMap, block_size_for
 from more.maps.full import FullMap
 from more.pool import SamplePool
-from more.preprocessing import SELECT_TRANSFORMS, Preprocessing, loo_agreement, select_transform
+from more.preprocessing import Preprocessing, to_original
 from more.surrogate import Surrogate
+from more.transform_rules import loo_agreement
 
 Rung = BlockMap | FullMap
 """A map of the ladder: a block map (linear, diagonal, block) or the full one."""
@@ -140,9 +141,9 @@ class LSAuto(Surrogate):
     compare predictions of the same normalised rewards.  Ties go to the simpler model.
     ``choices`` counts the models chosen; ``last_choice`` is ``(model, t, loo_mse)``.
     With the ``"select"`` reward transform the choice is made under each of
-    :data:`~more.preprocessing.SELECT_TRANSFORMS` (one decomposition per map serves both) and
+    :data:`~more.transform_rules.SELECT_TRANSFORMS` (one decomposition per map serves both) and
     the transform chosen by the leave-one-out ranking of its best model
-    (:func:`~more.preprocessing.select_transform`; ``last_agreement``): the errors of the two
+    (:func:`~more.transform_rules.select_transform`; ``last_agreement``): the errors of the two
     are in different units, their rankings are not.
     """
 
@@ -183,8 +184,8 @@ class LSAuto(Surrogate):
     def fit(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray) -> Quadratic:
         n = len(pool)
         pre = self.preprocessing
-        methods = SELECT_TRANSFORMS if pre.reward_transform == "select" else (None,)
-        best: dict[str | None, tuple] = {m: (math.inf, None, None) for m in methods}
+        methods = pre.rule.candidates(pool)
+        best: dict[str, tuple] = {m: (math.inf, None, None) for m in methods}
         for st in self.ladder(pool.dim, pool.max_size):
             path = None
             for method in methods:
@@ -200,16 +201,15 @@ class LSAuto(Surrogate):
                         best[method] = (mse, (st, t, path, wh, norm), (y, e))
         if any(b[1] is None for b in best.values()):
             raise ValueError(f"ls-auto: no model has a finite leave-one-out error on {n} samples")
-        method = None
-        if pre.reward_transform == "select":  # the warp by its best model's LOO ranking
+        method = methods[0]
+        if len(methods) > 1:  # the warp by its best model's LOO ranking
             self.last_agreement = {m: loo_agreement(*best[m][2]) for m in methods}
-            method = select_transform(self.last_agreement)
-            pre.chose(method)
+            method = pre.rule.choose(self.last_agreement)
         best_mse, (st, t, path, wh, norm), _ = best[method]
         self.last_choice = (st.name, t, best_mse)
         self.choices[st.name] += 1
         beta = path.coefficients(n * t)
-        return self.preprocessing.to_original(st.to_quadratic(beta), wh, norm)
+        return pre.done(to_original(st.to_quadratic(beta), wh, norm), pool)
 
 
 def ladder_maps(
@@ -276,8 +276,9 @@ class Level(RLS):
                                                                         self.state.m)
         super().assimilate(pool, H, y)
 
-    def fit(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray) -> Quadratic:
-        self.model = super().fit(pool, mean, cov)
+    def fit_with(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray,
+                 method: str) -> Quadratic:
+        self.model = super().fit_with(pool, mean, cov, method)
         return self.model
 
 
@@ -345,12 +346,16 @@ class RLSAuto(Surrogate):
                                  noise_var=self.noise_var, prior_var=self.prior_var,
                                  forgetting=self.forgetting)
                            for st in self.ladder(pool.dim)]  # fmt: skip
+        # one transform for every level, judged once (the rule is the ladder's, handed to
+        # each level's fit); the richest level's model judges the next batch
+        (method,) = self.preprocessing.rule.candidates(pool)
         best: Level | None = None
         for level in self.levels:
-            level.fit(pool, mean, cov)
+            level.fit_with(pool, mean, cov, method)
             if best is None or level.score < best.score:  # strict: ties go to the simpler
                 best = level
         assert best is not None and best.model is not None
+        self.preprocessing.done(self.levels[-1].model, pool)
         self.last_scores = {level.name: level.score for level in self.levels}
         self.last_choice = best.name
         self.choices[best.name] += 1

@@ -29,7 +29,7 @@ import numpy as np
 from more._validate import integer, positive
 from more.features import Quadratic, beta_to_quadratic, n_features, quadratic_features
 from more.pool import SamplePool
-from more.preprocessing import Preprocessing
+from more.preprocessing import Preprocessing, to_original
 from more.surrogate import Surrogate
 
 
@@ -115,4 +115,4 @@ class BLR(Surrogate):
             rz += wk * (Uk.T @ rk)
             r0 += wk * r0k
         model = Quadratic(0.5 * (Rz + Rz.T), rz, float(r0))
-        return self.preprocessing.to_original(model, wh, norm)
+        return self.preprocessing.done(to_original(model, wh, norm), pool)

@@ -39,7 +39,9 @@ from more._validate import non_negative
 from more.estimators.rls import RLS
 from more.maps import FeatureMap, MapRule
 from more.pool import SamplePool
-from more.preprocessing import Preprocessing, RewardNormalizer, Whitening
+from more.preprocessing import Preprocessing
+from more.rewards import RewardNormalizer
+from more.whitening import Whitening
 
 
 def whitened_step_kl(old: Whitening, new: Whitening) -> float:

@@ -37,17 +37,18 @@ from more.features import Quadratic
 from more.maps import FeatureMap, MapRule
 from more.maps.full import Full
 from more.pool import SamplePool
-from more.preprocessing import SELECT_TRANSFORMS, Preprocessing, loo_agreement, select_transform
+from more.preprocessing import Preprocessing, to_original
 from more.surrogate import Surrogate
+from more.transform_rules import loo_agreement
 
 
 class LS(Surrogate):
     """Ridge regression on the pool on the features of ``maps`` (default the full quadratic;
-    module doc).  With the ``"select"`` reward transform every fit is solved under both
-    :data:`~more.preprocessing.SELECT_TRANSFORMS` with its leave-one-out residuals
-    (:func:`~more.estimators.ridge.ridge_fit_loo`, one factorisation where the map does not
-    depend on the rewards) and the model of :func:`~more.preprocessing.select_transform`'s
-    choice returned; ``last_agreement`` holds the last fit's correlations."""
+    module doc).  Where the reward rule gives several candidates (``"select"``,
+    :class:`~more.transform_rules.SelectRule`), every fit is solved under each with its
+    leave-one-out residuals (:func:`~more.estimators.ridge.ridge_fit_loo`, one factorisation
+    where the map does not depend on the rewards) and the model of the rule's choice
+    returned; ``last_agreement`` holds the last fit's correlations."""
 
     selects_transform = True
 
@@ -67,18 +68,19 @@ class LS(Surrogate):
     def fit(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray) -> Quadratic:
         fmap = self.maps.at(pool.dim, len(pool))
         pre = self.preprocessing
-        if pre.reward_transform == "select":
-            return self._fit_selected(pool, mean, cov, fmap)
-        Z, y, wh, norm = pre.apply(pool, mean, cov, fmap.whitening)
+        methods = pre.rule.candidates(pool)
+        if len(methods) > 1:
+            return pre.done(self._fit_selected(pool, mean, cov, fmap, methods), pool)
+        Z, y, wh, norm = pre.apply(pool, mean, cov, fmap.whitening, methods[0])
         fmap = fmap.adapt(Z, y, wh, cov)
         beta = ridge_fit(fmap.features(Z), y, self.ridge)
-        return pre.to_original(fmap.to_quadratic(beta), wh, norm)
+        return pre.done(to_original(fmap.to_quadratic(beta), wh, norm), pool)
 
     def _fit_selected(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray,
-                      fmap: FeatureMap) -> Quadratic:
-        """The ``"select"`` fit (class doc)."""
+                      fmap: FeatureMap, methods: tuple[str, ...]) -> Quadratic:
+        """A fit under each of ``methods`` (class doc), the rule's choice returned."""
         pre, fits = self.preprocessing, {}
-        first, *others = SELECT_TRANSFORMS
+        first, *others = methods
         Z, y, wh, norm = pre.apply(pool, mean, cov, fmap.whitening, first)  # one whitening
         fits[first] = (fmap.adapt(Z, y, wh, cov), Z, y, wh, norm)
         for method in others:
@@ -86,17 +88,16 @@ class LS(Surrogate):
             fits[method] = (fmap.adapt(Z, y, wh, cov), Z, y, wh, norm)
         adapted = {id(f[0]) for f in fits.values()}
         if len(adapted) == 1:  # the map does not depend on the rewards: one factorisation
-            m, Z = fits[SELECT_TRANSFORMS[0]][:2]
-            Y = np.column_stack([fits[t][2] for t in SELECT_TRANSFORMS])
+            m, Z = fits[first][:2]
+            Y = np.column_stack([fits[t][2] for t in methods])
             beta, e = ridge_fit_loo(m.features(Z), Y, self.ridge)
-            solved = {t: (beta[:, k], e[:, k]) for k, t in enumerate(SELECT_TRANSFORMS)}
+            solved = {t: (beta[:, k], e[:, k]) for k, t in enumerate(methods)}
         else:
             solved = {}
             for t, (m, Z, y, _, _) in fits.items():
                 beta, e = ridge_fit_loo(m.features(Z), y[:, None], self.ridge)
                 solved[t] = (beta[:, 0], e[:, 0])
         self.last_agreement = {t: loo_agreement(fits[t][2], solved[t][1]) for t in fits}
-        choice = select_transform(self.last_agreement)
-        pre.chose(choice)
+        choice = pre.rule.choose(self.last_agreement)
         m, _, _, wh, norm = fits[choice]
-        return pre.to_original(m.to_quadratic(solved[choice][0]), wh, norm)
+        return to_original(m.to_quadratic(solved[choice][0]), wh, norm)

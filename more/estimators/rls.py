@@ -40,8 +40,10 @@ from more.kalman import KalmanState, filter_options
 from more.maps import FeatureMap, MapRule
 from more.maps.full import Full
 from more.pool import SamplePool
-from more.preprocessing import Preprocessing, RewardNormalizer, Whitening
+from more.preprocessing import Preprocessing
+from more.rewards import RewardNormalizer
 from more.surrogate import Surrogate
+from more.whitening import Whitening
 
 
 class RLS(Surrogate):
@@ -82,9 +84,16 @@ class RLS(Surrogate):
         return slice(None)
 
     def fit(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray) -> Quadratic:
+        (method,) = self.preprocessing.rule.candidates(pool)
+        return self.preprocessing.done(self.fit_with(pool, mean, cov, method), pool)
+
+    def fit_with(self, pool: SamplePool, mean: np.ndarray, cov: np.ndarray,
+                 method: str) -> Quadratic:
+        """The fit under the reward transform ``method`` (the rule is not asked or told:
+        :class:`~more.estimators.auto.RLSAuto` asks it once for all its levels)."""
         state = self.state
         fmap = self.maps.at(pool.dim) if state.map is None else state.map
-        Z, y, wh, norm = self.preprocessing.apply(pool, mean, cov, fmap.whitening)
+        Z, y, wh, norm = self.preprocessing.apply(pool, mean, cov, fmap.whitening, method)
         fmap = fmap.adapt(Z, y, wh, cov)
         if state.empty:
             state.start(fmap, self.prior_var)
@@ -92,7 +101,7 @@ class RLS(Surrogate):
             self.predict(wh, norm, fmap)
         rows = self.rows(pool)
         self.assimilate(pool, fmap.features(Z[rows]), y[rows])
-        return state.settle(wh, norm, self.preprocessing)
+        return state.settle(wh, norm)
 
     def assimilate(self, pool: SamplePool, H: np.ndarray, y: np.ndarray) -> None:
         """The Kalman update over the rows of ``H`` (the features of :meth:`rows`)."""

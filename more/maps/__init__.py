@@ -38,7 +38,7 @@ import numpy as np
 
 if TYPE_CHECKING:  # annotations only
     from more.features import Quadratic
-    from more.preprocessing import Whitening
+    from more.whitening import Whitening
 
 Added = tuple[np.ndarray, np.ndarray] | None
 """What a carry-over adds to the belief's variance: coefficient indices and fractions

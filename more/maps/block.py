@@ -55,7 +55,7 @@ from scipy import sparse
 from more._validate import integer, positive
 from more.features import Quadratic, affine_feature_map
 from more.maps import MapRule
-from more.preprocessing import Whitening
+from more.whitening import Whitening
 
 if TYPE_CHECKING:  # annotations only
     from more.maps import Added, FeatureMap
@@ -256,7 +256,7 @@ class BlockMap:
 def block_whitening(mean: np.ndarray, cov: np.ndarray, block: int) -> Whitening:
     """``z = W (x - mu)`` with ``W = blockdiag(C_k^-1)``, ``C_k C_k^T = Sigma_kk`` (module
     doc); ``block`` 0 or ``d``: the full Cholesky whitening of
-    :meth:`more.preprocessing.Whitening.from_distribution`."""
+    :meth:`more.whitening.Whitening.from_distribution`."""
     d = len(mean)
     if block in (0, d):
         return Whitening.from_distribution(mean, cov)

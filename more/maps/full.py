@@ -26,7 +26,7 @@ from more.features import (
     quadratic_to_beta,
 )
 from more.maps import MapRule
-from more.preprocessing import Whitening
+from more.whitening import Whitening
 
 if TYPE_CHECKING:  # annotations only
     from more.maps import Added, FeatureMap

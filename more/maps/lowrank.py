@@ -85,7 +85,7 @@ from more._validate import integer
 from more.features import Quadratic
 from more.maps import MapRule
 from more.maps.block import block_whitening
-from more.preprocessing import Whitening
+from more.whitening import Whitening
 
 if TYPE_CHECKING:  # annotations only
     from more.maps import Added, FeatureMap

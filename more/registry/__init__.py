@@ -10,7 +10,7 @@ from signatures, so that an option, its type and its default live in one place:
   ``restart_growth`` join its options (:func:`restartable`);
 * a MORE variant (:func:`more_variant`) is :class:`more.core.MORE` with a surrogate class
   and the path entropy schedule, in the restart wrapper: its options are the keyword
-  parameters of ``MORE``, :class:`more.schedules.PathSchedule`,
+  parameters of ``MORE``, :class:`more.updates.schedules.PathSchedule`,
   :class:`more.preprocessing.Preprocessing`, the surrogate and ``Restarts``, with their
   defaults; what a variant departs from them with (a dimension-scaled batch, a smaller KL
   bound) it declares where it is registered, in :data:`OPTIMIZERS`, with the reason.

@@ -138,7 +138,7 @@ def pool_of(surrogate: Any, d: int, maps: type[MapRule] | None = None) -> int:
 SELECTED_TRANSFORM = {"reward_transform": "select"}
 """The reward transform of the variants fitted afresh on the pool by least squares (more-ls,
 -block, -lowrank, -auto): rank scores or robust, chosen at every fit by leave-one-out
-(:func:`more.preprocessing.select_transform`).  On the tuning set it reached 1e-8 on the
+(:func:`more.transform_rules.select_transform`).  On the tuning set it reached 1e-8 on the
 sphere and the ellipsoid in the robust transform's evaluations (``"auto"``: up to 2.3
 times), and 1 cm on viapoint sooner than ``"auto"`` (``docs/lab/warp-rule.md`` section 9).
 The recursive surrogates, which cannot refit the pool under another warp, keep ``"auto"``."""

@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 import numpy as np
 
 if TYPE_CHECKING:  # annotations only
-    from more.preprocessing import Whitening
+    from more.whitening import Whitening
 
 
 class UpdateFailed(Exception):

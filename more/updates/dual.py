@@ -2,7 +2,7 @@
 
 The search distribution is first whitened, ``z = W (x - mu)`` with ``q = N(0, I)`` in z,
 and the model's quadratic term is diagonalised, ``R_z = V diag(lam) V^T`` with all
-``lam < 0`` (see :func:`more.core.repair_quadratic`), ``rho = V^T r_z``.  Then
+``lam < 0`` (see :func:`more.updates.joint.repair_quadratic`), ``rho = V^T r_z``.  Then
 ``F = (eta I - 2 R_z)^-1`` has eigenvalues ``phi_i = 1 / (eta - 2 lam_i)`` and every
 quantity below costs O(d).
 
@@ -33,7 +33,8 @@ When nlopt raises (``RoundoffLimited`` and the like, 1-4 % of iterations on the 
 task) the dual is solved by :func:`solve_profile_dual` instead, which always converges:
 ``omega`` is eliminated in closed form and the remaining convex one-dimensional problem
 in ``log eta`` is solved by Brent's method on its derivative ``eps - KL``.  The solution
-is marked (``DualSolution.fallback``; :attr:`more.core.MORE.dual_fallbacks` counts them).
+is marked (``DualSolution.fallback``; ``MORE.dual_fallbacks`` of :class:`more.core.MORE`
+counts them).
 Before, the warm start ``(eta0, omega0)`` was returned unoptimised whenever it happened
 to be feasible, i.e. the update silently took a step far inside the trust region.
 """

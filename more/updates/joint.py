@@ -25,10 +25,10 @@ from typing import Any
 import numpy as np
 
 from more.gaussian import gaussian_entropy
-from more.preprocessing import Whitening
 from more.updates import Proposal, UpdateFailed
 from more.updates.dual import solve_dual
 from more.updates.schedules import EntropySchedule, PathSchedule
+from more.whitening import Whitening
 
 
 def repair_quadratic(lam: np.ndarray) -> tuple[np.ndarray, int]:

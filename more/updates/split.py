@@ -52,8 +52,8 @@ import numpy as np
 from scipy.optimize import brentq
 
 from more._validate import in_unit_interval, positive
-from more.preprocessing import Whitening
 from more.updates import Proposal, UpdateFailed
+from more.whitening import Whitening
 
 BOUND_RTOL = 1e-10
 

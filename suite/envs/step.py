@@ -4,8 +4,9 @@ The conversion is shimmy's ``DmControlCompatibilityV0`` (observation and action 
 from the task's ``observation_spec``/``action_spec``: a ``Dict`` of ``joint_angles``,
 ``joint_velocities``, ``tip`` and ``time``; the five desired joint positions in the
 actuators' ``ctrlrange``; ``terminated`` at a collision, ``truncated`` after 200 steps).
-This class adds the step's reward terms (:attr:`suite.tasks.task.ReachingTask.last_terms`,
-they sum to the reward) to ``info["terms"]`` and builds the environment from a task name.
+This class adds the step's reward terms (``ReachingTask.last_terms`` of
+:class:`suite.tasks.task.ReachingTask`; they sum to the reward) to ``info["terms"]`` and
+builds the environment from a task name.
 ``reset(seed=...)`` reseeds the task's random state, which draws the actuation noise of
 ``viapoint-noisy``.
 

@@ -122,7 +122,7 @@ def closed_form_dual(eta, omega, eps, beta, mu, Sigma, R, r):
 
 
 def test_whitened_dual_equals_closed_form_up_to_a_constant():
-    from more.preprocessing import Whitening
+    from more.whitening import Whitening
 
     rng = np.random.default_rng(3)
     d = 3

@@ -12,15 +12,10 @@ from more.features import (
     quadratic_to_beta,
 )
 from more.pool import SamplePool
-from more.preprocessing import (
-    AUTO_MEMORY,
-    AUTO_SWITCH,
-    Preprocessing,
-    RewardNormalizer,
-    Whitening,
-    soft_clip,
-    soft_clip_inverse,
-)
+from more.preprocessing import Preprocessing
+from more.rewards import RewardNormalizer, soft_clip, soft_clip_inverse
+from more.transform_rules import AUTO_MEMORY, AUTO_SWITCH, AutoRule
+from more.whitening import Whitening
 
 
 def random_quadratic(rng, d):
@@ -173,19 +168,20 @@ def test_auto_transform_leaves_the_rank_scores_once_the_models_rank_the_new_batc
     d = 3
     truth = Quadratic(-np.eye(d), np.zeros(d), 0.0)  # the model the surrogate hands back
     pre, pool = Preprocessing(), SamplePool(d, 40)
-    assert pre.reward_transform == "auto"
+    rule = pre.rule
+    assert isinstance(rule, AutoRule) and rule.name == pre.reward_transform == "auto"
     X = rng.standard_normal((8, d))
     pool.add(X, truth(X))
-    assert pre.auto_transform(pool) == "rank"  # no model yet: the rank scores
-    identity = Whitening.from_distribution(np.zeros(d), np.eye(d))  # z = x
-    pre.to_original(truth, identity, RewardNormalizer.identity())  # the model it keeps
+    assert rule.candidates(pool) == ("rank",)  # no model yet: the rank scores
+    pre.done(truth, pool)  # the fit's model, kept to judge the next batch
+    assert rule.candidates(pool) == ("rank",) and rule.agreement is None  # not its own batch
     pool.mark_used()
     # a batch the model ranks backwards: correlation -1, still rank
     X = rng.standard_normal((8, d))
     pool.add(X, -truth(X))
-    assert pre.auto_transform(pool) == "rank" and pre.agreement == pytest.approx(-1.0)
-    assert pre.auto_transform(pool) == "rank"  # the same batch is judged once
-    assert pre.agreement == pytest.approx(-1.0)
+    assert rule.candidates(pool) == ("rank",) and rule.agreement == pytest.approx(-1.0)
+    assert rule.candidates(pool) == ("rank",)  # the same batch is judged once
+    assert rule.agreement == pytest.approx(-1.0)
     # batches ranked exactly: the running mean climbs by AUTO_MEMORY * (1 - mean)
     agreement, steps = -1.0, 0
     while agreement < AUTO_SWITCH:
@@ -193,14 +189,14 @@ def test_auto_transform_leaves_the_rank_scores_once_the_models_rank_the_new_batc
         X = rng.standard_normal((8, d))
         pool.add(X, truth(X))
         assert pre.current_transform == "rank"
-        pre.auto_transform(pool)
+        rule.candidates(pool)
         agreement = (1 - AUTO_MEMORY) * agreement + AUTO_MEMORY
         steps += 1
-        assert pre.agreement == pytest.approx(agreement)
+        assert rule.agreement == pytest.approx(agreement)
     assert pre.current_transform == "robust" and steps == 6  # 1 - 2 (0.7)^6 = 0.76 >= 0.7
     pool.mark_used()
     X = rng.standard_normal((8, d))
     pool.add(X, -truth(X))  # settled: a bad batch no longer turns it back
-    assert pre.auto_transform(pool) == "robust"
+    assert rule.candidates(pool) == ("robust",)
     _, y, _, norm = pre.apply(pool, np.zeros(d), np.eye(d))
     assert norm.center == pytest.approx(np.median(pool.y)) and norm.clip == 5.0  # robust

@@ -10,7 +10,8 @@ from more.features import Quadratic, affine_feature_map, quadratic_features
 from more.kalman import KalmanState
 from more.maps.full import FullMap
 from more.pool import SamplePool
-from more.preprocessing import Preprocessing, Whitening
+from more.preprocessing import Preprocessing
+from more.whitening import Whitening
 
 STANDARDIZE = Preprocessing(reward_transform="standardize")
 RAW = Preprocessing(normalize=False)

@@ -12,7 +12,8 @@ from more.estimators.rls import RLS
 from more.features import Quadratic
 from more.maps.block import Block, BlockMap, Diagonal, block_whitening
 from more.maps.lowrank import LowRank, LowRankMap, carry_map, phd_directions, rank_for
-from more.preprocessing import Preprocessing, RewardNormalizer
+from more.preprocessing import Preprocessing
+from more.rewards import RewardNormalizer
 
 STANDARDIZE = Preprocessing(reward_transform="standardize")
 

@@ -11,9 +11,10 @@ from kernels import blas_kernels
 
 from more import OPTIMIZERS, make_optimizer
 from more.core import MORE
-from more.preprocessing import DEFAULT_CLIP, Preprocessing
+from more.preprocessing import Preprocessing
 from more.registry import describe, is_available, keyword_options
 from more.restarts import Restarts
+from more.rewards import DEFAULT_CLIP
 from more.updates.schedules import PathSchedule, default_gamma
 from suite.objectives.testfunctions import make_test_function
 from suite.runner.loop import iterate

@@ -10,7 +10,8 @@ from more.estimators.auto import RLSAuto, squared_innovations
 from more.estimators.rls import RLS
 from more.features import Quadratic
 from more.maps.block import Block, Linear
-from more.preprocessing import Preprocessing, RewardNormalizer
+from more.preprocessing import Preprocessing
+from more.rewards import RewardNormalizer
 
 STANDARDIZE = Preprocessing(reward_transform="standardize")
 

@@ -12,7 +12,8 @@ from more.estimators.ridge import ridge_fit, ridge_fit_loo
 from more.estimators.rls import RLS
 from more.features import Quadratic
 from more.maps.lowrank import LowRank
-from more.preprocessing import AUTO_SWITCH, Preprocessing, loo_agreement, select_transform
+from more.preprocessing import Preprocessing
+from more.transform_rules import AUTO_SWITCH, loo_agreement, select_transform
 
 SELECT = {"reward_transform": "select"}
 

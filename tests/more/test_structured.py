@@ -12,7 +12,8 @@ from more.estimators.ridge import RidgePath, ridge_fit
 from more.estimators.rls import RLS
 from more.features import Quadratic, affine_feature_map, quadratic_features
 from more.maps.block import Block, BlockMap, Diagonal, block_size_for, block_whitening
-from more.preprocessing import Preprocessing, RewardNormalizer
+from more.preprocessing import Preprocessing
+from more.rewards import RewardNormalizer
 
 STANDARDIZE = Preprocessing(reward_transform="standardize")
 NEW_VARIANTS = ["more-ls-block", "more-ls-auto", "more-rls-auto"]

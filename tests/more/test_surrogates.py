@@ -7,7 +7,9 @@ from more import BLR, LS, RLS, SamplePool
 from more.features import Quadratic, n_features, quadratic_features
 from more.kalman import KalmanState
 from more.maps.full import FullMap
-from more.preprocessing import Preprocessing, RewardNormalizer, Whitening
+from more.preprocessing import Preprocessing
+from more.rewards import RewardNormalizer
+from more.whitening import Whitening
 
 STANDARDIZE = Preprocessing(reward_transform="standardize")  # exact for any reward scale
 
