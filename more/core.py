@@ -36,19 +36,17 @@ fixed-loss entropy bounds, the model-validity term): ``docs/lab/removed-options.
 from __future__ import annotations
 
 import math
-from collections import deque
 from typing import Any
 
 import numpy as np
 
 from more._validate import (
-    check_asked,
-    finite_array,
     integer,
     positive,
     seed_generator,
     start_distribution,
 )
+from more.contract import Stagnation, TellRecord
 from more.features import Quadratic
 from more.pool import SamplePool
 from more.sampling import default_samples
@@ -60,7 +58,7 @@ MAX_FAILURES = 30
 """Failed updates in a row after which :meth:`MORE.stop` gives up (``"failed: ..."``)."""
 
 
-class MORE:
+class MORE(TellRecord):
     """MORE with a pluggable surrogate and update rule (maximises; module doc).
 
     Args:
@@ -121,10 +119,8 @@ class MORE:
         self.tol_std = 1e-13 * self.sigma0 if tol_std is None else positive(tol_std, "tol_std")
         self.tol_fun = positive(tol_fun, "tol_fun")
         self.iteration = 0
-        self.evaluations = 0
+        self._start_record()  # evaluations, the best so far (more.contract)
         self.dual_fallbacks = 0  # updates whose dual nlopt failed on (more.updates.dual, fallback)
-        self.best_x: np.ndarray | None = None
-        self.best_return = -math.inf
         self.last_update_info: dict[str, Any] = {}
         self._mean = self._start_mean.copy()
         self._cov = self.sigma0**2 * np.eye(self.dim)
@@ -133,13 +129,7 @@ class MORE:
         self.failures = 0
         self.pool = SamplePool(self.dim, self.pool_size)
         self.last_model: Quadratic | None = None
-        self._asked = False
-        self._last_returns: np.ndarray | None = None
-        self._best_history: deque[float] = deque(maxlen=self._history_length())
-
-    @property
-    def mean(self) -> np.ndarray:
-        return self._mean.copy()
+        self._stagnation = Stagnation(self.dim, self.samples, self.tol_std, self.tol_fun)
 
     @property
     def cov(self) -> np.ndarray:
@@ -155,21 +145,12 @@ class MORE:
 
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
         """Add the evaluated candidates to the pool and update the search distribution."""
-        check_asked(self._asked, "more")
-        X = finite_array(X, "X", (None, self.dim))
-        returns = finite_array(returns, "returns", (X.shape[0],))
-        if X.shape[0] < 1:
-            raise ValueError("X: expected at least one candidate, got 0 rows")
+        X, returns = self._told(X, returns, "more", min_rows=1)
         self.pool.add(X, returns)
-        self.evaluations += len(returns)
-        i = int(np.argmax(returns))
-        if returns[i] > self.best_return:
-            self.best_return, self.best_x = float(returns[i]), X[i].copy()
         self.iteration += 1
         info: dict[str, Any] = {"iteration": self.iteration, "updated": False}
         self.last_update_info = info
-        self._best_history.append(float(returns[i]))
-        self._last_returns = returns
+        self._stagnation.record(returns)
         self._fit_and_update(info)
 
     def _fit_and_update(self, info: dict[str, Any]) -> None:
@@ -230,26 +211,10 @@ class MORE:
         self.failures = 0
         return True
 
-    def _history_length(self) -> int:
-        """``10 + ceil(30 d / n)`` iterations: TolFun's window (Hansen 2016, B.3)."""
-        return 10 + math.ceil(30 * self.dim / self.samples)
-
     def converged(self) -> str | None:
-        """Why the search has converged (``tol_std`` or ``tol_fun``, module docstring), or None."""
-        std = np.sqrt(np.diag(self._cov))
-        if std.max() < self.tol_std:
-            return f"every standard deviation below tol_std={self.tol_std:g}"
-        history, returns = self._best_history, self._last_returns
-        if returns is None or len(history) < history.maxlen:
-            return None
-        scale = max(1.0, abs(self.best_return))
-        spread = max(max(history) - min(history), float(np.ptp(returns)))
-        if spread < self.tol_fun * scale:
-            return (
-                f"returns of the last {len(history)} iterations within "
-                f"tol_fun={self.tol_fun:g} x {scale:.3g}"
-            )
-        return None
+        """Why the search has converged (``tol_std`` or ``tol_fun``, module docstring; the
+        scale of ``tol_fun`` is the best return so far), or None."""
+        return self._stagnation.reason(np.sqrt(np.diag(self._cov)), self.best_return)
 
     def restarted(self, growth: float) -> MORE:
         """The IPOP search after this one (module doc): the initial distribution, ``growth``

@@ -37,6 +37,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from more._validate import at_least_one, restart_limit
+from more.contract import count
 
 
 class Restartable(Protocol):
@@ -67,7 +68,7 @@ class Restarts:
         self.max_restarts = restart_limit(max_restarts)
         self.restart_growth = at_least_one(restart_growth, "restart_growth")
         self.restarts = 0
-        self.evaluations = 0
+        self.evaluations = 0  # and the best so far: counted over every search (more.contract)
         self.best_return = -math.inf
         self.best_x: np.ndarray | None = None
         self._info: dict[str, Any] | None = None
@@ -101,13 +102,7 @@ class Restarts:
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
         """Update on the asked ``X`` and their returns (higher is better)."""
         self.search.tell(X, returns)
-        returns = np.asarray(returns, dtype=np.float64)
-        self.evaluations += len(returns)
-        if len(returns):
-            i = int(np.argmax(returns))
-            if returns[i] > self.best_return:
-                self.best_return = float(returns[i])
-                self.best_x = np.array(X[i], dtype=np.float64)
+        count(self, X, np.asarray(returns, dtype=np.float64))
         self._info = getattr(self.search, "last_update_info", None)
         if self.max_restarts is not None and self.restarts >= self.max_restarts:
             return

@@ -54,7 +54,8 @@ from typing import Any
 import nlopt
 import numpy as np
 
-from more._validate import check_asked, finite_array, seed_generator, start_distribution
+from more._validate import seed_generator, start_distribution
+from more.contract import TellRecord, count
 
 _RESULTS = {
     nlopt.SUCCESS: "SUCCESS",
@@ -151,7 +152,7 @@ def recent_spread(points: deque, centre: np.ndarray, default: float) -> float:
     return float(math.sqrt(np.mean(np.sum((X - centre) ** 2, axis=1))))
 
 
-class BOBYQA:
+class BOBYQA(TellRecord):
     """nlopt's BOBYQA as an ask/tell optimiser (maximises ``returns``; see the module doc)."""
 
     def __init__(
@@ -181,12 +182,9 @@ class BOBYQA:
                 f"mean: expected a point inside the bounds, got {x0[i]} at index {i} "
                 f"outside [{self.lower[i]}, {self.upper[i]}]"
             )
-        self.evaluations = 0
-        self.best_return = -math.inf
-        self.best_x: np.ndarray | None = None
+        self._start_record()
         self.last_result: str | None = None  # nlopt's reason of the last finished run
         self._stop: str | None = None
-        self._asked = False
         self._centre = x0.copy()
         self._centre_return = -math.inf
         self._recent: deque = deque(maxlen=2 * self.dim + 1)
@@ -219,9 +217,7 @@ class BOBYQA:
 
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
         """The return of the asked point; nlopt then computes its next point."""
-        check_asked(self._asked, "bobyqa")
-        X = finite_array(X, "X", (1, self.dim))
-        returns = finite_array(returns, "returns", (1,))
+        X, returns = self._checked(X, returns, "bobyqa", 1)
         if self._pending is None:
             raise RuntimeError(f"bobyqa: nothing was asked, the search has stopped ({self._stop})")
         if not np.array_equal(X[0], self._pending):
@@ -232,9 +228,7 @@ class BOBYQA:
         y = float(returns[0])
         x = self._pending
         self._pending = None
-        self.evaluations += 1
-        if y > self.best_return:
-            self.best_return, self.best_x = y, x.copy()
+        count(self, x[None], returns)
         if y > self._centre_return:  # BOBYQA's xopt moves on strict improvement only
             self._centre, self._centre_return = x.copy(), y
         self._recent.append(x.copy())

@@ -20,11 +20,12 @@ import math
 import numpy as np
 from cmaes import CMA
 
-from more._validate import check_asked, finite_array, integer, seed_generator, start_distribution
+from more._validate import integer, seed_generator, start_distribution
+from more.contract import TellRecord, count
 from more.sampling import default_samples
 
 
-class CMAES:
+class CMAES(TellRecord):
     """CMA-ES adapter (maximises ``returns``)."""
 
     def __init__(
@@ -44,10 +45,7 @@ class CMAES:
         )
         self.rng = seed_generator(seed)
         self._cma = self._new_cma()
-        self._asked = False
-        self.evaluations = 0
-        self.best_return = -math.inf
-        self.best_x: np.ndarray | None = None
+        self._start_record()
 
     def _new_cma(self) -> CMA:
         return CMA(
@@ -72,14 +70,9 @@ class CMAES:
 
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
         """Update on the asked ``X`` and their returns (higher is better)."""
-        check_asked(self._asked, "cmaes")
-        X = finite_array(X, "X", (self.population_size, self.dim))
-        returns = finite_array(returns, "returns", (self.population_size,))
+        X, returns = self._checked(X, returns, "cmaes", self.population_size)
         self._cma.tell([(x, -float(y)) for x, y in zip(X, returns, strict=True)])
-        self.evaluations += len(returns)
-        i = int(np.argmax(returns))
-        if returns[i] > self.best_return:
-            self.best_return, self.best_x = float(returns[i]), X[i].copy()
+        count(self, X, returns)
 
     def converged(self) -> str | None:
         """``cmaes.CMA.should_stop()``'s verdict (what :class:`more.restarts.Restarts` asks)."""

@@ -57,6 +57,7 @@ import numpy as np
 from threadpoolctl import ThreadpoolController
 
 from more._validate import finite_array, integer, positive, start_distribution
+from more.contract import TellRecord, count
 
 
 def _import_cma() -> Any:
@@ -170,7 +171,7 @@ def _unused_fitness(x: Any) -> float:
     raise RuntimeError("lq-cmaes: the surrogate called its fitness outside the bridge")
 
 
-class LQCMAES:
+class LQCMAES(TellRecord):
     """lq-CMA-ES (pycma) as an ask/tell optimiser (maximises ``returns``; see the module doc)."""
 
     def __init__(
@@ -213,10 +214,7 @@ class LQCMAES:
             self._stop = self._stop_reason()  # fmin_lq_surr2 checks before its first ask
             self._loop = self._generations()
             self._pending: list[np.ndarray] = next(self._loop)
-        self._asked = False
-        self.evaluations = 0
-        self.best_return = -math.inf
-        self.best_x: np.ndarray | None = None
+        self._start_record()
 
     def _limits(self) -> Any:
         if self._blas is None:
@@ -278,10 +276,7 @@ class LQCMAES:
                 f"own points), got {X.shape[0]} other point(s)"
             )
         self._asked = False
-        self.evaluations += n
-        i = int(np.argmax(returns))
-        if returns[i] > self.best_return:
-            self.best_return, self.best_x = float(returns[i]), X[i].copy()
+        count(self, X, returns)
         with self._limits():
             self._pending = self._loop.send([-float(y) for y in returns])
 

@@ -36,7 +36,7 @@ driver would have to override its private methods) and its XNES ignores the init
 hundreds of MB for two updates of a few lines; nevergrad has neither.
 
 Restarts (IPOP, :class:`more.restarts.Restarts`): on MORE's tests
-(:mod:`more.baselines._stopping`), from the initial distribution with ``restart_growth``
+(:class:`more.contract.Stagnation`), from the initial distribution with ``restart_growth``
 times the samples (the restart schedule of Schaul 2011's xNES/SNES comparisons on BBOB).
 """
 
@@ -53,8 +53,7 @@ from more._validate import (
     seed_generator,
     start_distribution,
 )
-from more.baselines._stopping import Stagnation
-from more.baselines._told import TellRecord, told
+from more.contract import Stagnation, TellRecord
 from more.sampling import default_samples
 
 
@@ -89,13 +88,13 @@ class _NES(TellRecord):
         self._start_record()
         self._s: np.ndarray | None = None
 
-    def _told(self, X: np.ndarray, returns: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        X, returns = told(self, X, returns, self.name, self.samples)
+    def _utilities(self, X: np.ndarray, returns: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        X, returns = self._told(X, returns, self.name, self.samples)
         self._stagnation.record(returns)
         return X, nes_utilities(returns)
 
     def converged(self) -> str | None:
-        """MORE's tests (:mod:`more.baselines._stopping`), for :class:`more.restarts.Restarts`."""
+        """MORE's tests (:class:`more.contract.Stagnation`), for :class:`more.restarts.Restarts`."""
         return self._stagnation.reason(np.sqrt(np.diag(self.cov)))
 
     def restarted(self, growth: float):
@@ -159,7 +158,7 @@ class XNES(_NES):
         return self._mean + self.sigma * self._s @ self.B.T
 
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
-        X, u = self._told(X, returns)
+        X, u = self._utilities(X, returns)
         # the standard-normal coordinates of the told samples (those asked, unless changed)
         s = np.linalg.solve(self.sigma * self.B, (X - self._mean).T).T
         d = self.dim
@@ -213,7 +212,7 @@ class SNES(_NES):
         return self._mean + self._s * self.sigmas
 
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
-        X, u = self._told(X, returns)
+        X, u = self._utilities(X, returns)
         s = (X - self._mean) / self.sigmas
         self._mean = self._mean + self.eta_mean * self.sigmas * (u @ s)
         self.sigmas = self.sigmas * np.exp(0.5 * self.eta_sigma * (u @ (s**2 - 1.0)))

@@ -32,15 +32,15 @@ module a ``float`` that takes such arrays, once, and only where numpy refuses th
 from __future__ import annotations
 
 import builtins
-import math
 from collections import deque
 from types import ModuleType
 from typing import Any
 
 import numpy as np
 
-from more._validate import check_asked, finite_array, integer, seed_generator, start_distribution
+from more._validate import integer, seed_generator, start_distribution
 from more.baselines.bobyqa import recent_spread
+from more.contract import TellRecord, count
 
 INSTALL_HINT = "pip install reach-bench[nevergrad]"
 
@@ -70,7 +70,7 @@ def _import_nevergrad() -> ModuleType:
     return ng
 
 
-class NGOpt:
+class NGOpt(TellRecord):
     """nevergrad's NGOpt as an ask/tell optimiser (maximises ``returns``; see the module doc)."""
 
     def __init__(
@@ -96,9 +96,7 @@ class NGOpt:
         )
         self._pending: list[Any] = []
         self._recent: deque = deque(maxlen=2 * self.dim + 1)
-        self.evaluations = 0
-        self.best_return = -math.inf
-        self.best_x: np.ndarray | None = None
+        self._start_record()
 
     @property
     def algorithm(self) -> str:
@@ -129,9 +127,7 @@ class NGOpt:
 
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
         """Returns of the asked candidates; other points are told as nevergrad's 'not asked'."""
-        check_asked(self._asked, "ngopt")
-        X = finite_array(X, "X", (None, self.dim))
-        returns = finite_array(returns, "returns", (X.shape[0],))
+        X, returns = self._checked(X, returns, "ngopt")
         asked = {np.array(c.value, dtype=np.float64).tobytes(): c for c in self._pending}
         for x, y in zip(X, returns, strict=True):
             candidate = asked.pop(x.tobytes(), None)
@@ -139,11 +135,7 @@ class NGOpt:
                 candidate = self._ng.parametrization.spawn_child(new_value=x.copy())
             self._ng.tell(candidate, -float(y))
         self._pending = []
-        self.evaluations += len(returns)
-        if len(returns):
-            i = int(np.argmax(returns))
-            if returns[i] > self.best_return:
-                self.best_return, self.best_x = float(returns[i]), X[i].copy()
+        count(self, X, returns)
 
     def stop(self) -> str | None:
         """Why the search should stop, or None."""

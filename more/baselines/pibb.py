@@ -24,7 +24,7 @@ Defaults: those of Stulp's reference implementation (dmp_bbo, ``UpdaterPIBB``):
 eliteness ``h = 10``, the diagonal of ``Sigma'`` only (``diagonal=True``), learning rate
 1 (no filter), relative lower bound 0.01; ``samples = 10`` rollouts per update, the
 number of the paper's experiments.  Decided here: restarts (IPOP,
-:class:`more.restarts.Restarts`) on MORE's tests (:mod:`more.baselines._stopping`), from
+:class:`more.restarts.Restarts`) on MORE's tests (:class:`more.contract.Stagnation`), from
 the initial distribution with ``restart_growth`` times the samples.
 """
 
@@ -41,8 +41,7 @@ from more._validate import (
     seed_generator,
     start_distribution,
 )
-from more.baselines._stopping import Stagnation
-from more.baselines._told import TellRecord, told
+from more.contract import Stagnation, TellRecord
 
 
 def pibb_weights(returns: np.ndarray, eliteness: float) -> np.ndarray:
@@ -108,7 +107,7 @@ class PIBB(TellRecord):
         return self._mean + self.rng.standard_normal((self.samples, self.dim)) @ chol.T
 
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
-        X, returns = told(self, X, returns, "pibb", self.samples)
+        X, returns = self._told(X, returns, "pibb", self.samples)
         p = pibb_weights(returns, self.eliteness)
         eps = X - self._mean  # about the old mean
         cov = (p[:, None] * eps).T @ eps
@@ -123,7 +122,7 @@ class PIBB(TellRecord):
         self._stagnation.record(returns)
 
     def converged(self) -> str | None:
-        """MORE's tests (:mod:`more.baselines._stopping`), for :class:`more.restarts.Restarts`."""
+        """MORE's tests (:class:`more.contract.Stagnation`), for :class:`more.restarts.Restarts`."""
         return self._stagnation.reason(np.sqrt(np.diag(self._cov)))
 
     def restarted(self, growth: float) -> PIBB:

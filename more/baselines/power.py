@@ -28,7 +28,7 @@ Decisions where the paper is vague or tied to its tasks (said here):
   initial ``sigma^2``): the estimate of a variance from fewer rollouts than that is too
   noisy to shrink on.
 * Restarts (IPOP, :class:`more.restarts.Restarts`): on MORE's tests
-  (:mod:`more.baselines._stopping`); a restart starts from the initial distribution with
+  (:class:`more.contract.Stagnation`); a restart starts from the initial distribution with
   an empty store and ``restart_growth`` times the samples per iteration.
 """
 
@@ -44,8 +44,7 @@ from more._validate import (
     seed_generator,
     start_distribution,
 )
-from more.baselines._stopping import Stagnation
-from more.baselines._told import TellRecord, told
+from more.contract import Stagnation, TellRecord
 
 
 def power_weights(returns: np.ndarray) -> np.ndarray:
@@ -99,7 +98,7 @@ class PoWER(TellRecord):
         return self._mean + eps
 
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
-        X, returns = told(self, X, returns, "power")
+        X, returns = self._told(X, returns, "power")
         if not len(returns):
             return
         # importance sampling: keep the n_best highest returns so far (stable: older first)
@@ -115,7 +114,7 @@ class PoWER(TellRecord):
         self._stagnation.record(returns)
 
     def converged(self) -> str | None:
-        """MORE's tests (:mod:`more.baselines._stopping`), for :class:`more.restarts.Restarts`."""
+        """MORE's tests (:class:`more.contract.Stagnation`), for :class:`more.restarts.Restarts`."""
         return self._stagnation.reason(np.sqrt(self._var))
 
     def restarted(self, growth: float) -> PoWER:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from more._validate import integer, seed_generator, start_distribution
-from more.baselines._told import TellRecord, told
+from more.contract import TellRecord
 from more.sampling import default_samples
 
 
@@ -37,7 +37,7 @@ class RandomSearch(TellRecord):
 
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
         """Update on the asked ``X`` and their returns (higher is better)."""
-        told(self, X, returns, "random")  # the distribution never moves: only the record
+        self._told(X, returns, "random")  # the distribution never moves: only the record
 
     def stop(self) -> str | None:
         """Why the search should stop, or None."""

@@ -39,7 +39,7 @@ Defaults and decisions (the survey leaves them to the user; said here):
   the fewest whole batches that hold ``2 (d + 1)`` samples (a full covariance needs more
   than ``d`` samples of weight).
 * Restarts (IPOP, :class:`more.restarts.Restarts`): on MORE's convergence tests
-  (:mod:`more.baselines._stopping`: every standard deviation below ``tol_std``, default
+  (:class:`more.contract.Stagnation`: every standard deviation below ``tol_std``, default
   ``1e-13 sigma``, or the returns flat to ``tol_fun``); a restart starts from the initial
   distribution with ``restart_growth`` times the samples (and the pool: the default for
   them, or a given ``pool_size`` grown alike).
@@ -60,8 +60,7 @@ from more._validate import (
     seed_generator,
     start_distribution,
 )
-from more.baselines._stopping import Stagnation
-from more.baselines._told import TellRecord, told
+from more.contract import Stagnation, TellRecord
 from more.sampling import default_samples
 
 LOG_ETA_BOUNDS = (math.log(1e-8), math.log(1e8))
@@ -136,7 +135,7 @@ class REPS(TellRecord):
         return self._mean + self.rng.standard_normal((self.samples, self.dim)) @ chol.T
 
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
-        X, returns = told(self, X, returns, "reps")
+        X, returns = self._told(X, returns, "reps")
         if not len(returns):
             return
         self._X = np.vstack([self._X, X])[-self.pool_size:]
@@ -152,7 +151,7 @@ class REPS(TellRecord):
                                  "pool": len(self._R)}
 
     def converged(self) -> str | None:
-        """MORE's tests (:mod:`more.baselines._stopping`), for :class:`more.restarts.Restarts`."""
+        """MORE's tests (:class:`more.contract.Stagnation`), for :class:`more.restarts.Restarts`."""
         return self._stagnation.reason(np.sqrt(np.diag(self._cov)))
 
     def restarted(self, growth: float) -> REPS:

@@ -61,7 +61,7 @@ from more._validate import (
     seed_generator,
     start_distribution,
 )
-from more.baselines._told import TellRecord, told
+from more.contract import TellRecord
 
 LENGTH_INIT, LENGTH_MIN, LENGTH_MAX = 0.8, 0.5**7, 1.6
 SUCCESS_TOLERANCE = 3
@@ -138,7 +138,7 @@ class TuRBO(TellRecord):
         return self._to_x(self._thompson())
 
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
-        X, returns = told(self, X, returns, "turbo")
+        X, returns = self._told(X, returns, "turbo")
         if not len(returns):
             return
         f_new = -returns
