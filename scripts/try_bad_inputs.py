@@ -691,9 +691,10 @@ def v1_folder(work: Path) -> Path:
         subprocess.run([sys.executable, "-c", textwrap.dedent(f"""
             from suite.runner import RunSpec, run_sweep
             from suite.runner.manifest import Manifest
+            from suite.runner.plan import SweepPlan
             spec = [RunSpec("rosenbrock-8", "random", 0, 20, instance=11)]
-            run_sweep(spec, {str(mine)!r}, workers=1, progress=False,
-                      manifest=Manifest.of("v1", "", spec, protocol="v1"))""")],
+            run_sweep(SweepPlan(spec, Manifest.of("v1", "", spec, protocol="v1")),
+                      {str(mine)!r}, workers=1, progress=False)""")],
             check=True, capture_output=True, timeout=300)
     return mine
 

@@ -42,6 +42,7 @@ from suite.report.page import write_report_page
 from suite.report.plots import write_plots
 from suite.runner.config import (
     OptimizerChoice,
+    SweepConfig,
     apply_overrides,
     load_config,
     parse_budget,
@@ -50,9 +51,11 @@ from suite.runner.config import (
 )
 from suite.runner.engines import interrupt_on_sigterm
 from suite.runner.manifest import Manifest
+from suite.runner.plan import SweepPlan
 from suite.runner.presets import PRESETS, preset
 from suite.runner.protocol import PROTOCOLS, Protocol, get_protocol
 from suite.runner.reference import reference_roster, skip_reason
+from suite.runner.spec import RunSpec
 from suite.runner.store import open_results
 from suite.runner.sweep import WARNING_MODES, WARNINGS_LOG, run_sweep
 
@@ -208,6 +211,67 @@ def _unknown_preset(name: str) -> None:
         raise ReachError(f"{error}; to run the task{hint}" if hint else str(error)) from None
 
 
+def protocol_plan(args: argparse.Namespace, command: str) -> tuple[SweepPlan, str]:
+    """The sweep of ``reach run v1 ...`` and its default folder name: the protocol's boards
+    (``--tasks`` a subset), the named optimisers or the reference roster; ``--seeds``,
+    ``--instances`` and ``--budget`` refused (the protocol fixes them)."""
+    protocol = get_protocol(args.preset)
+    for flag in ("seeds", "instances", "budget"):
+        if getattr(args, flag) is not None:
+            raise ReachError(f"--{flag}: protocol {protocol.name} fixes its instances, "
+                             f"seeds and budgets ({cite('protocol')}); --optimizers "
+                             "chooses what runs, --tasks a subset of its boards")
+    chosen = _names(args.optimizers, "--optimizers")
+    tasks = _names(args.tasks)
+    if tasks == []:
+        raise ReachError(f"--tasks: expected board names of protocol {protocol.name} "
+                         f"({', '.join(b.task for b in protocol.boards)}), got "
+                         f"{' '.join(map(repr, args.tasks))}")
+    config = protocol.config([OptimizerChoice(n, where="--optimizers") for n in chosen]
+                             if chosen else reference_roster(protocol),
+                             tasks=tasks if args.tasks is not None else None)
+    _note_skipped_cells(protocol, chosen or [], tasks)
+    name = (f"{config.name}, optimizers {' '.join(args.optimizers)}" if args.optimizers
+            else f"{config.name}, the reference roster")
+    if args.tasks is not None:
+        name += f", boards {' '.join(args.tasks)}"
+    specs = config.runs()
+    overridden = args.optimizers is not None or args.tasks is not None
+    manifest = Manifest.of(name, describe_runs(specs) if overridden else config.description,
+                           specs, command=command, protocol=protocol.name)
+    return _plan(config, specs, manifest, args), config.name
+
+
+def preset_plan(args: argparse.Namespace, command: str) -> tuple[SweepPlan, str]:
+    """The sweep of a preset or ``--config FILE`` with the command line's overrides, and
+    its default folder name."""
+    if args.preset is not None and args.preset not in PRESETS:
+        _unknown_preset(args.preset)
+    config = load_config(args.config) if args.config else preset(args.preset or DEFAULT_PRESET)
+    config = apply_overrides(
+        config, tasks=_names(args.tasks), optimizers=_names(args.optimizers, "--optimizers"),
+        seeds=parse_seeds(args.seeds, "--seeds") if args.seeds is not None else None,
+        instances=(parse_instances(args.instances, "--instances")
+                   if args.instances is not None else None),
+        budget=_budget(args.budget),
+    )
+    specs = config.runs()
+    overridden = any(v is not None for v in (args.tasks, args.optimizers, args.seeds,
+                                             args.instances, args.budget))
+    # the preset's description says what the preset runs; an overridden sweep, what it ran
+    manifest = Manifest.of(f"{config.name}, overridden on the command line" if overridden
+                           else config.name,
+                           describe_runs(specs) if overridden else config.description, specs,
+                           command=command)
+    return _plan(config, specs, manifest, args), config.name
+
+
+def _plan(config: SweepConfig, specs: list[RunSpec], manifest: Manifest,
+          args: argparse.Namespace) -> SweepPlan:
+    return SweepPlan(specs, manifest, config.origin, config.task_origin,
+                     tuple(_names(args.rerun, "--rerun") or ()))
+
+
 def run(args: argparse.Namespace) -> int:
     """Plan, check and execute the sweep."""
     for flag, what in (("config", "a TOML file"), ("out", "a folder"),
@@ -220,63 +284,17 @@ def run(args: argparse.Namespace) -> int:
         raise ReachError(f"--workers: expected a positive integer, got {args.workers}")
     if args.address and args.engine != "ray":
         raise ReachError("--address: only with --engine ray")
-    protocol = None
-    if args.preset in PROTOCOLS:
-        protocol = get_protocol(args.preset)
-        for flag in ("seeds", "instances", "budget"):
-            if getattr(args, flag) is not None:
-                raise ReachError(f"--{flag}: protocol {protocol.name} fixes its instances, "
-                                 f"seeds and budgets ({cite('protocol')}); --optimizers "
-                                 "chooses what runs, --tasks a subset of its boards")
-        chosen = _names(args.optimizers, "--optimizers")
-        tasks = _names(args.tasks)
-        if tasks == []:
-            raise ReachError(f"--tasks: expected board names of protocol {protocol.name} "
-                             f"({', '.join(b.task for b in protocol.boards)}), got "
-                             f"{' '.join(map(repr, args.tasks))}")
-        config = protocol.config([OptimizerChoice(n, where="--optimizers") for n in chosen]
-                                 if chosen else reference_roster(protocol),
-                                 tasks=tasks if args.tasks is not None else None)
-        _note_skipped_cells(protocol, chosen or [], tasks)
-    else:
-        if args.preset is not None and args.preset not in PRESETS:
-            _unknown_preset(args.preset)
-        config = load_config(args.config) if args.config else preset(
-            args.preset or DEFAULT_PRESET)
-        config = apply_overrides(
-            config, tasks=_names(args.tasks), optimizers=_names(args.optimizers, "--optimizers"),
-            seeds=parse_seeds(args.seeds, "--seeds") if args.seeds is not None else None,
-            instances=(parse_instances(args.instances, "--instances")
-                       if args.instances is not None else None),
-            budget=_budget(args.budget),
-        )
-    specs = config.runs()
-    out = Path(args.out) if args.out else Path("results") / config.name
-    _check_out_dir(out)
     command = shlex.join(["reach", *(args.argv or [])])
-    overridden = any(v is not None for v in (args.tasks, args.optimizers, args.seeds,
-                                             args.instances,
-                                             args.budget))
-    if protocol is not None:
-        name = (f"{config.name}, optimizers {' '.join(args.optimizers)}" if args.optimizers
-                else f"{config.name}, the reference roster")
-        if args.tasks is not None:
-            name += f", boards {' '.join(args.tasks)}"
-    else:
-        name = f"{config.name}, overridden on the command line" if overridden else config.name
-    # the preset's description says what the preset runs; an overridden sweep, what it ran
-    description = describe_runs(specs) if overridden else config.description
-    manifest = Manifest.of(name, description, specs, command=command,
-                           protocol=protocol.name if protocol else None)
+    plan, name = (protocol_plan if args.preset in PROTOCOLS else preset_plan)(args, command)
+    out = Path(args.out) if args.out else Path("results") / name
+    _check_out_dir(out)
     try:
         # SIGTERM is handled like Ctrl-C, during the sweep and while the outputs are written
         with interrupt_on_sigterm():
-            report = run_sweep(specs, out, engine=args.engine, workers=args.workers or None,
-                               address=args.address, manifest=manifest,
+            report = run_sweep(plan, out, engine=args.engine, workers=args.workers or None,
+                               address=args.address,
                                on_run_stored=lambda store: write_leaderboard(store, out, "--out"),
-                               origin=config.origin, task_origin=config.task_origin,
-                               warnings=args.warnings,
-                               rerun=tuple(_names(args.rerun, "--rerun") or ()))
+                               warnings=args.warnings)
             print(f"{report.planned} runs: {report.skipped} already finished, "
                   f"{report.finished} finished now, {len(report.failed)} failed; results in "
                   f"{out / 'results.sqlite'}", file=sys.stderr)

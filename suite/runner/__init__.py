@@ -14,6 +14,7 @@ Modules, one job each: :mod:`~suite.runner.spec` (what a run is, its seeds),
 :mod:`~suite.runner.reference` (the reference archive of a protocol, merged onto boards),
 :mod:`~suite.runner.execute` (one run, in a worker), :mod:`~suite.runner.engines`
 (local processes, Ray), :mod:`~suite.runner.progress` (bars and lines),
+:mod:`~suite.runner.plan` (a sweep planned: runs, manifest, origins, reruns),
 :mod:`~suite.runner.sweep` (the driver and only writer of the results file).
 """
 
@@ -29,11 +30,12 @@ from suite.runner.config import (
 from suite.runner.execute import RunResult, execute_run
 from suite.runner.loop import RunLoop, iterate
 from suite.runner.manifest import Manifest, versions
+from suite.runner.plan import SweepPlan
 from suite.runner.spec import RunSpec, derive_seeds
 from suite.runner.sweep import SweepReport, check_runs, run_sweep
 
 __all__ = [
-    "Manifest", "RunLoop", "RunResult", "RunSpec", "SweepConfig", "SweepReport",
+    "Manifest", "RunLoop", "RunResult", "RunSpec", "SweepConfig", "SweepPlan", "SweepReport",
     "apply_overrides", "check_runs", "derive_seeds", "execute_run", "iterate", "load_config",
     "parse_budget", "parse_config", "parse_instances", "parse_seeds", "run_sweep", "versions",
 ]

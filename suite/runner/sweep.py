@@ -45,6 +45,7 @@ from suite.runner.execute import RunResult, probe_first_batches
 from suite.runner.lock import lock_folder
 from suite.runner.manifest import Manifest, instance_fingerprints, merge_manifests, versions
 from suite.runner.physics import physics_fingerprints
+from suite.runner.plan import SweepPlan
 from suite.runner.progress import Progress
 from suite.runner.records import RunKey
 from suite.runner.spec import RunSpec
@@ -183,39 +184,32 @@ class SweepReport:
 
 
 def run_sweep(
-    specs: list[RunSpec],
+    plan: SweepPlan | list[RunSpec],
     out_dir: str | Path,
     engine: str = "local",
     workers: int | None = None,
     address: str | None = None,
-    progress: bool = True,
-    stream: TextIO | None = None,
-    manifest: Manifest | None = None,
+    progress: bool | TextIO = True,
     on_run_stored: Callable[[ResultsStore], None] | None = None,
-    origin: Callable[[RunSpec], str] | None = None,
     warnings: str = "log",
-    task_origin: Callable[[str], str] | None = None,
-    rerun: tuple[str, ...] = (),
 ) -> SweepReport:
-    """Execute ``specs`` into ``out_dir/results.sqlite``, skipping finished runs.
+    """Execute the runs of ``plan`` into ``out_dir/results.sqlite``, skipping finished runs.
 
     Args:
-        specs: the runs (see :meth:`suite.runner.config.SweepConfig.runs`).
+        plan: the sweep (:class:`~suite.runner.plan.SweepPlan`: runs, manifest, origins,
+            optimisers to rerun), or only its runs (an unnamed manifest).
         out_dir: the output folder (created).
         engine: ``local`` (processes) or ``ray``.
         workers: runs at a time (default: CPU count, or the Ray cluster's CPUs).
         address: Ray cluster address (``--engine ray``).
-        progress: report progress on ``stream`` (default stderr).
-        manifest: what the sweep is (default: an unnamed configuration of ``specs``); it
-            must be compatible with the folder's stored manifest, and joins its history.
+        progress: report progress on stderr (True), on that stream, or not (False).
         on_run_stored: called with the store after each run is stored.
-        origin: where each spec came from, for error messages (see :func:`check_runs`).
-        task_origin: where each task was given, for error messages (see :func:`check_runs`).
         warnings: ``log`` (counted on the progress line, text in ``DIR/warnings.log``) or
             ``show`` (also printed).
-        rerun: optimisers of the sweep whose runs in the folder are deleted and run again
-            (their code changed: :mod:`suite.runner.code`); the others' rows stay as they are.
     """
+    plan = SweepPlan.of(plan)
+    specs, manifest, rerun = plan.specs, plan.manifest, plan.rerun
+    stream = None if isinstance(progress, bool) else progress
     if not specs:
         raise ReachError("the sweep has no runs (check --tasks, --optimizers and --seeds)")
     if warnings not in WARNING_MODES:
@@ -227,7 +221,6 @@ def run_sweep(
     for spec in specs:
         _check_spec_values(spec)
     out_dir = Path(out_dir)
-    manifest = manifest or Manifest.of("unnamed", "", specs)
     runner = make_engine(engine, workers, address)
     store = lock = None
     # the instances' fingerprints (inverse kinematics, seconds for a sweep of many
@@ -240,7 +233,7 @@ def run_sweep(
         # a refused sweep leaves nothing behind: the runs are checked (in the engine's
         # workers) and a results file already there is read before the folder is made
         # and locked
-        check_runs(specs, runner, origin=origin, task_origin=task_origin)
+        check_runs(specs, runner, origin=plan.origin, task_origin=plan.task_origin)
         names = sorted({s.optimizer for s in specs})
         for name in rerun:
             if name not in names:
@@ -273,7 +266,8 @@ def run_sweep(
         if todo or not stored:  # a sweep that adds or reruns runs joins the history
             store.write_manifest(merged)
         report = SweepReport(out_dir, len(specs), skipped=len(specs) - len(todo))
-        bars = Progress(len(specs), report.skipped, stream=stream, enabled=progress)
+        bars = Progress(len(specs), report.skipped, stream=stream,
+                        enabled=progress is not False)
         try:
             if todo:
                 _execute(todo, store, runner, bars, report, on_run_stored,

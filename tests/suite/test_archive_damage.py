@@ -145,10 +145,11 @@ def test_the_cli_gives_one_line_for_a_damaged_archive(v1_copy, tmp_path, capsys,
 def _tiny_v1_folder(folder):
     from suite.runner import RunSpec, run_sweep
     from suite.runner.manifest import Manifest
+    from suite.runner.plan import SweepPlan
 
     spec = [RunSpec("rosenbrock-8", "random", 0, 20, instance=11)]
-    run_sweep(spec, folder, workers=1, progress=False,
-              manifest=Manifest.of("v1", "", spec, protocol="v1"))
+    run_sweep(SweepPlan(spec, Manifest.of("v1", "", spec, protocol="v1")),
+              folder, workers=1, progress=False)
 
 
 # -- the writer --------------------------------------------------------------------------

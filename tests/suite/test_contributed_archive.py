@@ -16,6 +16,7 @@ from suite.report.leaderboard import compute_leaderboard, manifest_lines
 from suite.runner import run_sweep
 from suite.runner.config import OptimizerChoice
 from suite.runner.manifest import Manifest
+from suite.runner.plan import SweepPlan
 from suite.runner.protocol import PROTOCOLS, Protocol, ProtocolBoard
 from suite.runner.reference import ArchiveStore, build_archive, open_reference
 from suite.runner.store import ResultsStore, open_results
@@ -59,8 +60,8 @@ def tiny(monkeypatch, tmp_path):
 
 def _sweep(choices: list[OptimizerChoice], out) -> None:
     specs = TINY.config(choices).runs()
-    run_sweep(specs, out, workers=1, progress=False,
-              manifest=Manifest.of("t1", "", specs, protocol="t1"))
+    run_sweep(SweepPlan(specs, Manifest.of("t1", "", specs, protocol="t1")),
+              out, workers=1, progress=False)
 
 
 def _edit_manifest(folder, **fields) -> None:

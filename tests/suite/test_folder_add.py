@@ -14,6 +14,7 @@ from suite.errors import ReachError
 from suite.report.leaderboard import compute_leaderboard
 from suite.runner import RunSpec, run_sweep
 from suite.runner.manifest import Manifest, first_difference, instance_fingerprints
+from suite.runner.plan import SweepPlan
 from suite.runner.store import open_results, results_path
 
 
@@ -30,12 +31,12 @@ def _specs(optimizer: str, instances=(1, 2), budget: int = 300) -> list[RunSpec]
 
 def test_adding_an_optimizer_keeps_the_rows_and_ranks_both(tmp_path):
     a = _specs("cmaes")
-    run_sweep(a, tmp_path, workers=1, progress=False,
-              manifest=Manifest.of("first", "", a, command="reach run A"))
+    run_sweep(SweepPlan(a, Manifest.of("first", "", a, command="reach run A")),
+              tmp_path, workers=1, progress=False)
     before = _rows(tmp_path)
     b = _specs("random") + _specs("random", instances=(3,))  # a new optimiser, one more instance
-    report = run_sweep(b, tmp_path, workers=1, progress=False,
-                       manifest=Manifest.of("second", "", b, command="reach run B"))
+    report = run_sweep(SweepPlan(b, Manifest.of("second", "", b, command="reach run B")),
+                       tmp_path, workers=1, progress=False)
     assert report.finished == 3 and report.skipped == 0
     after = _rows(tmp_path)
     for table, rows in before.items():  # A's rows, bit for bit (REAL columns compare exactly)
@@ -50,8 +51,8 @@ def test_adding_an_optimizer_keeps_the_rows_and_ranks_both(tmp_path):
     assert manifest["config"] == "first" and len(manifest["runs"]) == 5
     assert sorted(manifest["instances"]) == ["sphere-2/1", "sphere-2/2", "sphere-2/3"]
     # the same sweep again: nothing runs, and the history does not grow
-    again = run_sweep(b, tmp_path, workers=1, progress=False,
-                      manifest=Manifest.of("second", "", b, command="reach run B"))
+    again = run_sweep(SweepPlan(b, Manifest.of("second", "", b, command="reach run B")),
+                      tmp_path, workers=1, progress=False)
     assert again.skipped == 3 and again.finished == 0
     with open_results(tmp_path) as store:
         assert len(store.manifest()["sweeps"]) == 2

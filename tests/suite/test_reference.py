@@ -18,6 +18,7 @@ from suite.report.leaderboard import compute_leaderboard, manifest_lines
 from suite.runner import RunSpec, run_sweep
 from suite.runner import reference as archive
 from suite.runner.manifest import Manifest, machine, versions
+from suite.runner.plan import SweepPlan
 from suite.runner.protocol import PROTOCOLS, V1, Protocol, ProtocolBoard
 from suite.runner.reference import (
     ArchiveStore,
@@ -88,8 +89,8 @@ def _protocol_sweep(optimizers: list[str], out) -> None:
     from suite.runner.config import OptimizerChoice
 
     specs = TINY.config([OptimizerChoice(o) for o in optimizers]).runs()
-    run_sweep(specs, out, workers=1, progress=False,
-              manifest=Manifest.of("t1", "", specs, protocol="t1"))
+    run_sweep(SweepPlan(specs, Manifest.of("t1", "", specs, protocol="t1")),
+              out, workers=1, progress=False)
 
 
 def _comparable(board, mark: str) -> list:

@@ -221,7 +221,7 @@ def test_a_run_without_news_is_named_while_the_sweep_waits(plugin, monkeypatch):
     monkeypatch.setattr(sweep, "STALL_SECONDS", 0.5)
     stream = io.StringIO()
     report = run_sweep([RunSpec("rosenbrock-2", "plug23:slow", 0, 8)], plugin / "o", workers=1,
-                       stream=stream)
+                       progress=stream)
     assert report.finished == 1
     assert "rosenbrock-2/i1/plug23:slow/seed 0: no iteration ended in the last 0.5 s (0 stored); " \
         "still waiting for it" in stream.getvalue()
@@ -353,7 +353,7 @@ def test_a_sweep_goes_on_when_its_progress_stream_closes(tmp_path):
     stream = os.fdopen(write, "w")
     try:
         report = run_sweep([RunSpec("sphere-2", "cmaes", s, 40) for s in range(2)],
-                           tmp_path / "o", workers=1, stream=stream)
+                           tmp_path / "o", workers=1, progress=stream)
     finally:
         try:
             stream.close()
