@@ -29,11 +29,13 @@ by *exact discretisation* with the forcing interpolated linearly between control
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import expm
+
+from dmp._checks import _finite_array, _positive, _positive_int, _shape
+from dmp.imitation import imitate
+from dmp.trajectory import Trajectory
 
 __all__ = [
     "DEFAULT_ALPHA_X",
@@ -67,83 +69,6 @@ DEFAULT_ALPHA_X: float = 1.0
 #: its peak; a weight of 1 on a single basis function makes a bump of 0.17-0.42 rad.
 DEFAULT_WEIGHT_SCALE: float = DEFAULT_ALPHA_Z * DEFAULT_ALPHA_Z / 4.0
 
-
-
-def _shape(a: NDArray) -> str:
-    return str(tuple(a.shape))
-
-
-def _finite_array(name: str, value: ArrayLike) -> NDArray[np.float64]:
-    try:
-        arr = np.asarray(value, dtype=np.float64)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: expected an array of real numbers, got {value!r}") from exc
-    if not np.all(np.isfinite(arr)):
-        bad = tuple(int(i) for i in np.argwhere(~np.isfinite(arr))[0])
-        raise ValueError(f"{name}: expected finite values, got {arr[bad]} at index {bad}")
-    return arr
-
-
-def _positive(name: str, value: float) -> float:
-    try:
-        v = float(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"{name}: expected a positive finite number, got {value!r}") from exc
-    if not np.isfinite(v) or v <= 0.0:
-        raise ValueError(f"{name}: expected a positive finite number, got {value!r}")
-    return v
-
-
-def _positive_int(name: str, value: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
-        raise ValueError(f"{name}: expected an integer >= 1, got {value!r}")
-    return int(value)
-
-
-@dataclass(frozen=True)
-class Trajectory:
-    """Joint trajectory of a DMP rollout.
-
-    The ``*_full`` arrays include step 0 (the start, ``t = 0``) and have ``T + 1`` rows
-    along the time axis; the properties :attr:`pos`, :attr:`vel`, :attr:`acc` and
-    :attr:`time` drop it and hold steps ``1..T`` (``t = dt, 2 dt, ..., T dt``), i.e. the
-    desired positions to feed to the actuators at control steps ``1..T``.
-
-    Shapes: ``(B, T + 1, J)`` for a batch of parameter vectors, ``(T + 1, J)`` when
-    :meth:`DMP.rollout` was given one vector ``(n_params,)``. ``goal`` is ``(B, J)`` or
-    ``(J,)`` likewise.
-    """
-
-    pos_full: NDArray[np.float64]
-    vel_full: NDArray[np.float64]
-    acc_full: NDArray[np.float64]
-    time_full: NDArray[np.float64]
-    goal: NDArray[np.float64]
-
-    @property
-    def pos(self) -> NDArray[np.float64]:
-        """Positions ``y`` at steps ``1..T``: ``(B, T, J)`` (or ``(T, J)``)."""
-        return self.pos_full[..., 1:, :]
-
-    @property
-    def vel(self) -> NDArray[np.float64]:
-        """Velocities ``y' = z / tau`` at steps ``1..T``."""
-        return self.vel_full[..., 1:, :]
-
-    @property
-    def acc(self) -> NDArray[np.float64]:
-        """Accelerations ``y''`` from eq. (2.1) at steps ``1..T``."""
-        return self.acc_full[..., 1:, :]
-
-    @property
-    def time(self) -> NDArray[np.float64]:
-        """Times ``dt * (1..T)`` of :attr:`pos` rows, ``(T,)``."""
-        return self.time_full[1:]
-
-    @property
-    def start(self) -> NDArray[np.float64]:
-        """Position at step 0, ``(B, J)`` or ``(J,)``."""
-        return self.pos_full[..., 0, :]
 
 
 class DMP:
@@ -423,25 +348,6 @@ class DMP:
         G = self.rollout(np.eye(P)).pos - zero[None]
         return zero, np.moveaxis(G, 0, -1)
 
-    def _demo(self, demo_pos: ArrayLike) -> NDArray[np.float64]:
-        """Demo as ``(T + 1, J)`` positions at steps ``0..T``."""
-        d = np.asarray(demo_pos, dtype=np.float64)
-        T, J = self.n_steps, self.n_joints
-        if d.ndim != 2 or d.shape[1] != J or d.shape[0] not in (T, T + 1):
-            raise ValueError(
-                f"demo_pos: expected shape ({T}, {J}) (steps 1..T) or ({T + 1}, {J}) "
-                f"(steps 0..T), got {_shape(d)}"
-            )
-        d = _finite_array("demo_pos", d)
-        if d.shape[0] == T:
-            return np.vstack([self.start[None], d])
-        if not np.allclose(d[0], self.start, rtol=0.0, atol=1e-9):
-            raise ValueError(
-                f"demo_pos: expected row 0 (step 0) equal to start {self.start.tolist()}, "
-                f"got {d[0].tolist()}"
-            )
-        return d
-
     def imitate(
         self, demo_pos: ArrayLike, ridge: float = 0.0, method: str = "forcing"
     ) -> NDArray[np.float64]:
@@ -464,49 +370,7 @@ class DMP:
 
         ``ridge`` (>= 0) adds ``ridge * |w|^2`` to either cost (weights only, not the goal).
         """
-        ridge = float(ridge)
-        if not np.isfinite(ridge) or ridge < 0.0:
-            raise ValueError(f"ridge: expected a finite number >= 0, got {ridge!r}")
-        if method not in ("forcing", "position"):
-            raise ValueError(f"method: expected 'forcing' or 'position', got {method!r}")
-        d = self._demo(demo_pos)
-        goal = self.goal.copy()
-        offsets = np.zeros(0)
-        if self.learn_goal:
-            offsets = d[-1] - self.goal
-            goal = d[-1].copy()
-        J, N = self.n_joints, self.n_basis
-        if method == "forcing":
-            yd = np.gradient(d, self.dt, axis=0, edge_order=2)
-            ydd = np.gradient(yd, self.dt, axis=0, edge_order=2)
-            tau, az, bz = self.tau, self.alpha_z, self.beta_z
-            f_target = tau**2 * ydd - az * (bz * (goal - d) - tau * yd)  # (T+1, J)
-            X = self._features  # (T+1, N)
-            lhs = X.T @ X + ridge * np.eye(N)
-            W = np.linalg.lstsq(lhs, X.T @ f_target, rcond=None)[0].T  # (J, N)
-            return np.concatenate([W.reshape(-1), offsets])
-        # method == "position": weights enter linearly with the goal fixed at `goal`.
-        fixed = DMP(
-            n_joints=J,
-            n_basis=N,
-            duration=self.duration,
-            dt=self.dt,
-            start=self.start,
-            goal=goal,
-            learn_goal=False,
-            weight_scale=self.weight_scale,
-            alpha_x=self.alpha_x,
-            alpha_z=self.alpha_z,
-            beta_z=self.beta_z,
-        )
-        p0, G = fixed.linear_map()  # (T, J), (T, J, J N)
-        # Joints are decoupled: joint j's positions depend on its own N weights only.
-        W = np.empty((J, N))
-        for j in range(J):
-            Gj = G[:, j, j * N : (j + 1) * N]
-            rj = d[1:, j] - p0[:, j]
-            W[j] = np.linalg.lstsq(Gj.T @ Gj + ridge * np.eye(N), Gj.T @ rj, rcond=None)[0]
-        return np.concatenate([W.reshape(-1), offsets])
+        return imitate(self, demo_pos, ridge, method)
 
 
 def arm_dmp(start: ArrayLike, dt: float, n_steps: int, learn_goal: bool = False,

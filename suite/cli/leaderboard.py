@@ -19,18 +19,16 @@ import sys
 
 from suite.errors import ReachError
 from suite.files import make_folder, write_whole
-from suite.report.leaderboard import (
+from suite.report.leaderboard import check_selection, compact_range, compute_leaderboard
+from suite.report.page import write_report_page
+from suite.report.plots import write_plots
+from suite.report.tables import (
     FORMATS,
     LEADERBOARD_FILE,
-    check_selection,
-    compact_range,
-    compute_leaderboard,
     format_leaderboard,
     format_markdown,
     leaderboard_of,
 )
-from suite.report.page import write_report_page
-from suite.report.plots import write_plots
 from suite.runner.protocol import PROTOCOLS
 from suite.runner.reference import open_reference
 from suite.tasks.instances import check_instance

@@ -37,9 +37,10 @@ from pathlib import Path
 
 from suite.docs_pages import cite
 from suite.errors import ReachError, unknown_name
-from suite.report.leaderboard import compact_range, write_leaderboard
+from suite.report.leaderboard import compact_range
 from suite.report.page import write_report_page
 from suite.report.plots import write_plots
+from suite.report.tables import write_leaderboard
 from suite.runner.config import (
     OptimizerChoice,
     SweepConfig,

@@ -51,7 +51,8 @@ from pathlib import Path
 from suite.objectives import ladder
 from suite.report.files import safe_name
 from suite.runner.records import IterationRecord, RunRow
-from suite.runner.store import KEY_FIELDS, ResultsStore
+from suite.runner.schema import KEY_FIELDS
+from suite.runner.store import ResultsStore
 
 FORMATS = ("ioh", "csv", "coco")
 IOH_VERSION = "0.3.22"  # the ioh release whose Analyzer layout this follows

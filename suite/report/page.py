@@ -17,12 +17,8 @@ import os
 from pathlib import Path
 
 from suite.files import write_whole
-from suite.report.leaderboard import (
-    Leaderboard,
-    compact_range,
-    compute_leaderboard,
-    format_html_fragment,
-)
+from suite.report.leaderboard import Leaderboard, compact_range, compute_leaderboard
+from suite.report.tables import format_html_fragment
 from suite.runner.store import ResultsStore
 
 PAGE_FILE = "index.html"

@@ -12,7 +12,8 @@ import pytest
 
 from suite.cli import main
 from suite.errors import ReachError
-from suite.report.leaderboard import compute_leaderboard, manifest_lines
+from suite.report.leaderboard import compute_leaderboard
+from suite.report.tables import manifest_lines
 from suite.runner import run_sweep
 from suite.runner.config import OptimizerChoice
 from suite.runner.manifest import Manifest

@@ -13,14 +13,9 @@ import pytest
 
 from suite.objectives import ladder
 from suite.report import plots
-from suite.report.leaderboard import (
-    compute_leaderboard,
-    format_leaderboard,
-    leaderboard_of,
-    rank_entries,
-    write_leaderboard,
-)
+from suite.report.leaderboard import compute_leaderboard, rank_entries
 from suite.report.performance import art, art_interval, stragglers
+from suite.report.tables import format_leaderboard, leaderboard_of, write_leaderboard
 from suite.runner import RunSpec, run_sweep
 from suite.runner.records import RunKey, RunRow, RunSummary
 from suite.runner.store import open_results, results_path

@@ -12,7 +12,8 @@ import pytest
 
 from suite.errors import ReachError
 from suite.runner.lock import LOCK_NAME, FolderLock
-from suite.runner.store import KEY_FIELDS, results_path
+from suite.runner.schema import KEY_FIELDS
+from suite.runner.store import results_path
 
 # random search spends its whole budget (it never reaches 1e-8), so the first sweep is
 # still running when the second one starts: about 10 s a run here

@@ -14,7 +14,8 @@ import pytest
 from more import OPTIMIZERS
 from suite.cli import main
 from suite.errors import ReachError
-from suite.report.leaderboard import compute_leaderboard, manifest_lines
+from suite.report.leaderboard import compute_leaderboard
+from suite.report.tables import manifest_lines
 from suite.runner import RunSpec, run_sweep
 from suite.runner import reference as archive
 from suite.runner.manifest import Manifest, machine, versions

@@ -9,7 +9,7 @@ import sys
 import pytest
 
 from suite.cli import main
-from suite.runner.store import SCHEMA_VERSION
+from suite.runner.schema import SCHEMA_VERSION
 
 
 def one_line_error(capsys, argv: list[str]) -> str:

@@ -26,7 +26,8 @@ from suite.runner.protocol import get_protocol
 from suite.runner.records import RunRow
 from suite.runner.reference.codec import BOARD_SUFFIX, board_task, digest, read_board
 from suite.runner.reference.roster import REFERENCE_ROOT, cell_problem
-from suite.runner.store import KEY_FIELDS, ResultsStore
+from suite.runner.schema import KEY_FIELDS
+from suite.runner.store import ResultsStore
 
 ARCHIVE_MANIFEST = "manifest.json"
 CONTRIBUTED = "contributed"  # the manifest's source.kind of an archive made by anyone
