@@ -8,6 +8,9 @@ site_dir: site
 strict: true
 exclude_docs: |
   *.py
+# the lab's pages are reached from its notebook page (lab/index.md), not the navigation
+not_in_nav: |
+  /lab/*.md
 theme:
   name: material
   features:
@@ -81,15 +84,4 @@ nav:
       - results/heldout-structured.md
       - results/bench-scaling.md
       - results/field-baselines.md
-  - Lab:
-      - lab/index.md
-      - lab/more-tuning.md
-      - lab/removed-options.md
-      - lab/removed-variants.md
-      - lab/structured-surrogates.md
-      - lab/rls-auto.md
-      - lab/lowrank-surrogate.md
-      - lab/early-phase.md
-      - lab/blr-published.md
-      - lab/warp-rule.md
-      - lab/step-control.md
+  - Lab notebook: lab/index.md

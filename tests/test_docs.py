@@ -192,3 +192,13 @@ def test_paths_cited_in_code_exist():
                       for p in REPO_PATH.findall(source.read_text(encoding="utf-8"))
                       if not (ROOT / p).exists()})
     assert not missing, missing
+
+
+def test_no_page_names_a_machines_paths():
+    """Commands and files in the docs are the repository's or a results folder's, never a
+    path of the machine a session ran on (``/tmp``, ``/work``, a home folder)."""
+    machine = re.compile(r"(?<![\w.])/(?:tmp|work|root|home)/")
+    found = [f"{p.relative_to(ROOT)}:{n}" for p in PAGES
+             for n, line in enumerate(p.read_text(encoding="utf-8").splitlines(), 1)
+             if machine.search(line)]
+    assert found == []
