@@ -61,6 +61,7 @@ nav:
       - Export the results: howto/export.md
       - Place your optimiser on the v1 board: howto/v1-board.md
       - Publish your runs as an archive: howto/contribute-archive.md
+      - Where a new part goes: howto/extend.md
   - The optimisers: optimizers.md
   - Instances: instances.md
   - Bad inputs: bad-inputs.md
