@@ -15,11 +15,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from suite.errors import int_in
+from suite.errors import MAX_SEED, int_in
 
-# = suite.runner.config.MAX_SEED and suite.tasks.instances.MAX_INSTANCE; those modules load
-# MuJoCo, which must wait for the GL check
-MAX_SEED = 2**32 - 1
+# = suite.tasks.instances.MAX_INSTANCE; that module loads MuJoCo, which must wait for the
+# GL check
 MAX_INSTANCE = 1_000_000
 
 

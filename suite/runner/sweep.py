@@ -218,8 +218,6 @@ def run_sweep(
     if not isinstance(out_dir, str | os.PathLike) or not os.fspath(out_dir):
         # Path("") is the working directory: a results file would land there unasked
         raise ReachError(f"out_dir: expected a folder, got {out_dir!r}")
-    for spec in specs:
-        _check_spec_values(spec)
     out_dir = Path(out_dir)
     runner = make_engine(engine, workers, address)
     store = lock = None
