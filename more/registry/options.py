@@ -58,7 +58,10 @@ class OptimizerSpec:
     gives (for :func:`describe`); ``requires``: the module an optional extra provides
     (``ngopt``: nevergrad), for :func:`is_available`; ``takes_budget``: ``build`` gets the
     run's budget as ``budget``; ``cost``: rough seconds per episode relative to CMA-ES's,
-    for a sweep's scheduling only (:func:`optimizer_cost`).
+    for a sweep's scheduling only (:func:`optimizer_cost`); ``unaffordable``: dimension ->
+    why a run there costs more than a benchmark's reference build affords (hours to days
+    on 2 cores): the reference roster leaves those cells out
+    (:func:`suite.runner.reference.skip_reason`).
     """
 
     name: str
@@ -71,6 +74,7 @@ class OptimizerSpec:
     takes_budget: bool = False
     signature_defaults: Mapping[str, Any] = field(default_factory=dict)
     cost: float = 1.0
+    unaffordable: Mapping[int, str] = field(default_factory=dict)
 
 
 # -- option types -------------------------------------------------------------------------

@@ -16,6 +16,7 @@ from __future__ import annotations
 import inspect
 import math
 from collections.abc import Callable
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -200,8 +201,32 @@ def _ls_auto(d: int) -> dict[str, Any]:
     return {"pool_size": min(pool_of(LS, d), AUTO_POOL_CAP), **SELECTED_TRANSFORM}
 
 
+_FULL_QUADRATIC = ("a full quadratic surrogate of D = 1 + d + d(d+1)/2 = 5,151 features: 1-50 s "
+                   "of CPU per ask+tell at d = 100 (the docs page 'reach bench scaling': reach "
+                   "docs bench-scaling), hours to days per 50,000-episode run on 2 cores")
+UNAFFORDABLE: dict[str, tuple[tuple[int, ...], str]] = {
+    **{name: ((100,), _FULL_QUADRATIC) for name in (
+        "more-rls", "more-ls", "more-blr-published", "more-kf")},
+    "lq-cmaes": ((100,), "its linear-quadratic surrogate grows to a full quadratic model with "
+                 "the data: 10-17 ms of CPU per episode at d = 25 already (reach docs "
+                 "heldout-structured), not measured at d = 100"),
+    "turbo": ((8, 25, 50, 100), "Bayesian optimisation on a GP refitted every batch: 65-90 ms "
+              "of CPU per episode at d = 25 and 200 episodes (reach docs field-baselines), "
+              "hours per run at the protocol's budgets; its board runs 200 episodes there"),
+    "ngopt": ((100,), "nevergrad's portfolio was not timed at d = 100 (reach docs "
+              "bench-scaling stops at d = 50 for it)"),
+}
+"""Where a built-in's runs cost more than a reference build affords: name -> (dimensions,
+why), the specs' ``unaffordable`` (:class:`~more.registry.options.OptimizerSpec`)."""
+
+
+def _priced(spec: OptimizerSpec) -> OptimizerSpec:
+    dims, why = UNAFFORDABLE.get(spec.name, ((), ""))
+    return replace(spec, unaffordable={d: why for d in dims})
+
+
 OPTIMIZERS: dict[str, OptimizerSpec] = {
-    spec.name: spec
+    spec.name: _priced(spec)
     for spec in (
         more_variant("more-rls", "MORE with the recursive least-squares (Kalman) surrogate, "
                      "thesis Alg. 2", RLS, Full, _rls),

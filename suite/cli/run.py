@@ -192,7 +192,7 @@ def _interrupted(exc: KeyboardInterrupt, out: Path) -> int:
 
 def _note_skipped_cells(protocol: Protocol, chosen: list[str], tasks: list[str] | None) -> None:
     """One note line per named built-in optimiser that runs on a board the reference build
-    leaves out (:data:`suite.runner.reference.SKIPPED`: hours to days per run there)."""
+    leaves out (its spec's ``unaffordable``: hours to days per run there)."""
     boards = protocol.chosen_boards(tasks)
     for name in chosen:
         left_out = [(b, why) for b in boards if (why := skip_reason(name, b.dim))]

@@ -19,7 +19,7 @@ full       every reaching task (10,000 episodes), rosenbrock-8, its noisy varian
            instances 11-20, seed 0; every built-in optimiser whose dependencies are
            installed, read from the registry (:data:`more.OPTIMIZERS`) when the preset is
            read (less the cells the reference build skips as too costly,
-           :data:`suite.runner.reference.SKIPPED`); days on 2 cores
+           :func:`suite.runner.reference.skip_reason`); days on 2 cores
 scaling   how cost grows with the policy (issue 20): viapoint and hole of the arm family
            at d = 25, 50, 100, 200 (5x5, 10x5, 20x5, 20x10 links x basis functions) on
            held-out instances 11-15, seed 100; CMA-ES, BOBYQA and the structured

@@ -4,13 +4,17 @@ naming it."""
 
 from __future__ import annotations
 
+import dataclasses
+
 import pytest
 
+from more import OPTIMIZERS
+from more.registry.table import UNAFFORDABLE
 from suite.cli import main
 from suite.objectives import ladder
 from suite.runner.presets import SCALING_SIZES
 from suite.runner.protocol import PROTOCOLS, TUNING_INSTANCES, V1
-from suite.runner.reference import SKIPPED, reference_roster
+from suite.runner.reference import reference_roster
 from suite.runner.store import open_results
 
 
@@ -37,7 +41,7 @@ def test_the_reference_roster_leaves_out_only_the_skipped_cells():
     roster = reference_roster(V1)
     for board in V1.boards:
         names = {o.name for o in roster[board.task]}
-        for name, (dims, _) in SKIPPED.items():
+        for name, (dims, _) in UNAFFORDABLE.items():
             assert (name in names) == (board.dim not in dims), (board.task, name)
     assert {o.name for o in roster["viapoint"]} >= {"cmaes", "more-rls", "bobyqa", "random"}
 
@@ -49,11 +53,13 @@ def test_reach_run_v1_names_its_protocol_and_joins_the_reference(tmp_path, capsy
     argv = ["run", "v1", "--tasks", "rosenbrock-8", "--optimizers", "random", "--out", out,
             "--no-render", "--workers", "2"]
     # a named optimiser runs on a cell the reference build leaves out, with a note saying so
-    monkeypatch.setitem(SKIPPED, "random", ((8,), "the test's reason"))
+    random = OPTIMIZERS["random"]
+    monkeypatch.setitem(OPTIMIZERS, "random", dataclasses.replace(
+        random, unaffordable={8: "the test's reason"}))
     assert main(argv) == 0
     assert ("note: --optimizers random runs on rosenbrock-8 (d = 8), which the reference "
             "build leaves out: the test's reason") in capsys.readouterr().err
-    monkeypatch.delitem(SKIPPED, "random")
+    monkeypatch.setitem(OPTIMIZERS, "random", random)
     with open_results(out) as store:
         manifest = store.manifest()
         assert manifest["protocol"] == "v1"

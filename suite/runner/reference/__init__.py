@@ -19,7 +19,8 @@ Built by a resumable sweep and :func:`build_archive` (:mod:`.build`)::
 
 ``reach run v1`` without ``--optimizers`` runs :func:`reference_roster` (:mod:`.roster`):
 every built-in optimiser the registry has (its optional dependencies installed), less the
-cells of :data:`SKIPPED` (too costly here, each with its reason). ``reach archive`` adds
+cells its spec marks unaffordable (``OptimizerSpec.unaffordable``: too costly here, each
+with its reason; :func:`skip_reason`). ``reach archive`` adds
 the finished protocol runs of the folder to the archive: rows already archived stay as
 they are, so the archive grows across sessions; a folder made with other library
 versions or on another CPU model or BLAS is refused in one line (numbers repeat bit for
@@ -39,7 +40,6 @@ anyone's protocol runs from any machine, each build's machine and versions recor
 from suite.runner.reference.build import ArchiveReport, build_archive, missing_cells
 from suite.runner.reference.merge import archive_of, differences, open_reference
 from suite.runner.reference.roster import (
-    SKIPPED,
     is_protocol_cell,
     reference_dir,
     reference_roster,
@@ -53,7 +53,7 @@ from suite.runner.reference.store import (
     reference_mark,
 )
 
-__all__ = ["ARCHIVE_MANIFEST", "SKIPPED", "ArchiveReport", "ArchiveStore", "ReferenceStore",
+__all__ = ["ARCHIVE_MANIFEST", "ArchiveReport", "ArchiveStore", "ReferenceStore",
            "archive_of", "build_archive", "contributor", "differences", "is_protocol_cell",
            "missing_cells", "open_reference",
            "reference_dir", "reference_mark", "reference_roster", "skip_reason"]

@@ -7,30 +7,11 @@ from pathlib import Path
 
 from more import OPTIMIZERS
 from more.registry import is_available
-from suite.docs_pages import cite
 from suite.runner.config import OptimizerChoice
 from suite.runner.protocol import Protocol
 from suite.runner.records import RunKey, canonical_options
 
 REFERENCE_ROOT = Path(__file__).resolve().parents[2] / "reference"  # suite/reference/
-
-_FULL_QUADRATIC = ("a full quadratic surrogate of D = 1 + d + d(d+1)/2 = 5,151 features: 1-50 s "
-                   f"of CPU per ask+tell at d = 100 ({cite('bench-scaling')}), hours to days "
-                   "per 50,000-episode run on 2 cores")
-# optimiser -> (dimensions left out of the reference build, why); names not in the registry
-# are ignored (the roster is read from it)
-SKIPPED: dict[str, tuple[tuple[int, ...], str]] = {
-    **{name: ((100,), _FULL_QUADRATIC) for name in (
-        "more-rls", "more-ls", "more-blr-published", "more-kf")},
-    "lq-cmaes": ((100,), "its linear-quadratic surrogate grows to a full quadratic model "
-                 "with the data: 10-17 ms of CPU per episode at d = 25 already "
-                 f"({cite('heldout-structured')}), not measured at d = 100"),
-    "turbo": ((8, 25, 50, 100), "Bayesian optimisation on a GP refitted every batch: 65-90 ms "
-              f"of CPU per episode at d = 25 and 200 episodes ({cite('field-baselines')}), "
-              "hours per run at the protocol's budgets; its board runs 200 episodes there"),
-    "ngopt": ((100,), "nevergrad's portfolio was not timed at d = 100 "
-              f"({cite('bench-scaling')} stops at d = 50 for it)"),
-}
 
 
 def reference_dir(protocol: str) -> Path:
@@ -39,13 +20,14 @@ def reference_dir(protocol: str) -> Path:
 
 
 def skip_reason(optimizer: str, dim: int) -> str | None:
-    """Why the reference build leaves ``optimizer`` out at dimension ``dim`` (None: it runs)."""
+    """Why the reference build leaves ``optimizer`` out at dimension ``dim`` (None: it runs):
+    its optional dependency is missing, or its spec says a run there costs more than the
+    build affords (``unaffordable`` of :class:`more.registry.options.OptimizerSpec`)."""
     if optimizer not in OPTIMIZERS:
         return None
     if not is_available(optimizer):
         return f"its optional dependency ({OPTIMIZERS[optimizer].requires}) is not installed"
-    dims, why = SKIPPED.get(optimizer, ((), ""))
-    return why if dim in dims else None
+    return OPTIMIZERS[optimizer].unaffordable.get(dim)
 
 
 def reference_roster(protocol: Protocol) -> dict[str, list[OptimizerChoice]]:
