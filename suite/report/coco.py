@@ -86,7 +86,7 @@ from pathlib import Path
 from suite.objectives import ladder
 from suite.report.export import _algorithm, _function, improvements
 from suite.runner.records import IterationRecord, RunRow
-from suite.runner.store import ResultsStore
+from suite.runner.store import Store
 
 SUITE = "bbob-boxed"  # the suite cocopp reads the functions as (module doc)
 FUNCTIONS_FILE = "coco_functions.json"
@@ -128,7 +128,7 @@ def _block(header: str, lines: list[tuple[int, float]]) -> str:
     return "\n".join([header, *rows])
 
 
-def export_coco(store: ResultsStore, out_dir: str | Path) -> list[Path]:
+def export_coco(store: Store, out_dir: str | Path) -> list[Path]:
     """Write COCO's folders of every finished run (module doc); returns the ``.info``
     files and the function mapping."""
     out_dir = Path(out_dir)

@@ -52,7 +52,7 @@ from suite.objectives import ladder
 from suite.report.files import safe_name
 from suite.runner.records import IterationRecord, RunRow
 from suite.runner.schema import KEY_FIELDS
-from suite.runner.store import ResultsStore
+from suite.runner.store import Store
 
 FORMATS = ("ioh", "csv", "coco")
 IOH_VERSION = "0.3.22"  # the ioh release whose Analyzer layout this follows
@@ -91,7 +91,7 @@ def improvements(records: list[IterationRecord],
     return out
 
 
-def export_ioh(store: ResultsStore, out_dir: str | Path) -> list[Path]:
+def export_ioh(store: Store, out_dir: str | Path) -> list[Path]:
     """Write the IOHprofiler folders of every finished run; returns the meta files."""
     out_dir = Path(out_dir)
     rows = store.runs(status="finished")
@@ -139,7 +139,7 @@ def export_ioh(store: ResultsStore, out_dir: str | Path) -> list[Path]:
 CSV_COLUMNS = (*KEY_FIELDS, *(f.name for f in fields(IterationRecord)))
 
 
-def export_csv(store: ResultsStore, path: str | Path) -> Path:
+def export_csv(store: Store, path: str | Path) -> Path:
     """Write one row per iteration of every finished run (full-precision floats)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

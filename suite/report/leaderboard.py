@@ -48,7 +48,7 @@ from suite.report.performance import (
 from suite.report.pooled import BoardResult, PooledEntry, pooled_ranking
 from suite.report.significance import Outcome, holm, rank_sum_p
 from suite.runner.records import RunRow, options_label
-from suite.runner.store import ResultsStore
+from suite.runner.store import Store
 
 
 @dataclass(frozen=True)
@@ -208,7 +208,7 @@ def with_versus(boards: list[Board], versus: str) -> list[Board]:
     return out
 
 
-def compute_leaderboard(store: ResultsStore,
+def compute_leaderboard(store: Store,
                         instance: int | Collection[int] | None = None,
                         tasks: Collection[str] | None = None,
                         versus: str | None = None) -> Leaderboard:
@@ -251,7 +251,7 @@ def compute_leaderboard(store: ResultsStore,
     return Leaderboard(boards, store.manifest(), note, pooled, pooled_left_out, versus)
 
 
-def check_selection(store: ResultsStore, where: str, tasks: Collection[str] | None = None,
+def check_selection(store: Store, where: str, tasks: Collection[str] | None = None,
                     versus: str | None = None) -> None:
     """Refuse ``--tasks`` naming a task ``store`` has no runs of, and a ``--versus``
     optimiser that ran on none of the boards shown, naming what it holds."""

@@ -19,7 +19,7 @@ from pathlib import Path
 from suite.files import write_whole
 from suite.report.leaderboard import Leaderboard, compact_range, compute_leaderboard
 from suite.report.tables import format_html_fragment
-from suite.runner.store import ResultsStore
+from suite.runner.store import Store
 
 PAGE_FILE = "index.html"
 
@@ -108,7 +108,7 @@ def _plot_order(path: Path) -> tuple[int, str]:
     return ({"ecdf": 0, "scaling": 1}.get(path.stem, 2), path.stem)
 
 
-def report_html(store: ResultsStore, out_dir: str | Path, board: Leaderboard | None = None
+def report_html(store: Store, out_dir: str | Path, board: Leaderboard | None = None
                 ) -> str:
     """The page's HTML for the results folder ``out_dir`` (whose store is ``store``), or for
     a merged board written to ``out_dir`` (``reach leaderboard --page``): its ``board``
@@ -141,7 +141,7 @@ def report_html(store: ResultsStore, out_dir: str | Path, board: Leaderboard | N
     return "\n".join(parts) + "\n"
 
 
-def write_report_page(store: ResultsStore, out_dir: str | Path, argument: str = "",
+def write_report_page(store: Store, out_dir: str | Path, argument: str = "",
                       board: Leaderboard | None = None) -> Path:
     """Write ``out_dir/index.html`` (whole or not at all) and return its path; an I/O error
     is one line naming ``argument`` (the flag that gave ``out_dir``)."""

@@ -45,7 +45,7 @@ from suite.objectives import ladder  # noqa: E402
 from suite.report.files import safe_name  # noqa: E402
 from suite.report.leaderboard import compute_leaderboard  # noqa: E402
 from suite.runner.records import RunRow  # noqa: E402
-from suite.runner.store import ResultsStore  # noqa: E402
+from suite.runner.store import Store  # noqa: E402
 
 GRID_POINTS = 200
 PALETTE = "tab20"  # 20 distinguishable colours; then the line styles change
@@ -86,7 +86,7 @@ def step_on_grid(episodes: np.ndarray, values: np.ndarray, grid: np.ndarray) -> 
     return np.where(idx >= 0, values[np.clip(idx, 0, None)], np.nan)
 
 
-def _boards(store: ResultsStore, tasks: Collection[str] | None = None
+def _boards(store: Store, tasks: Collection[str] | None = None
             ) -> dict[tuple, dict[str, list[RunRow]]]:
     """Finished runs by ``(task, objective options, budget)`` and optimiser label (of
     ``tasks`` only, if given)."""
@@ -105,7 +105,7 @@ def _board_name(key: tuple, keys: list[tuple]) -> str:
     return safe_name(name if len(same_task) == 1 else f"{name}_budget{budget}")
 
 
-def learning_curve(store: ResultsStore, key: tuple, groups: dict[str, list[RunRow]],
+def learning_curve(store: Store, key: tuple, groups: dict[str, list[RunRow]],
                    styles: dict[str, dict] | None = None):
     """The learning-curve figure of one board (returned open; the caller saves it), or
     None when none of its runs kept iterations (an archive's rows only)."""
@@ -220,7 +220,7 @@ def family_of(task: str) -> str:
     return arm if arm != task else re.sub(r"-\d+(-noisy)?$", r"\1", task)
 
 
-def scaling_points(store: ResultsStore, tasks: Collection[str] | None = None
+def scaling_points(store: Store, tasks: Collection[str] | None = None
                    ) -> dict[str, dict[str, list[tuple]]]:
     """Per family and optimiser label: ``(d, aRT headline, aRT first target, CPU s/episode,
     task)`` for every board of the family (of ``tasks`` only, if given); only families with
@@ -295,7 +295,7 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
-def write_plots(store: ResultsStore, plot_dir: str | Path,
+def write_plots(store: Store, plot_dir: str | Path,
                 tasks: Collection[str] | None = None,
                 yours: Collection[str] = ()) -> list[Path]:
     """Write one learning curve per board with iterations, the ECDF and, where a family

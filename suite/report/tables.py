@@ -35,7 +35,7 @@ from suite.report.leaderboard import (
 from suite.report.performance import CONFIDENCE, STRAGGLER_FACTOR
 from suite.report.pooled import FAILURE_PENALTY
 from suite.report.significance import ALPHA, significant
-from suite.runner.store import ResultsStore, open_results
+from suite.runner.store import Store, open_results
 
 FORMATS = ("md", "html", "csv")
 LEADERBOARD_FILE = "leaderboard.md"
@@ -306,7 +306,7 @@ def format_leaderboard(board: Leaderboard, fmt: str = "md") -> str:
     return {"md": format_markdown, "html": format_html, "csv": format_csv}[fmt](board)
 
 
-def write_leaderboard(store: ResultsStore, out_dir: str | Path, argument: str = "") -> Path:
+def write_leaderboard(store: Store, out_dir: str | Path, argument: str = "") -> Path:
     """Write ``out_dir/leaderboard.md`` (whole or not at all) and return its path; an I/O
     error is one line naming ``argument`` (the flag that gave ``out_dir``)."""
     return write_whole(Path(out_dir) / LEADERBOARD_FILE,

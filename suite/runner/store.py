@@ -30,7 +30,7 @@ import time
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 from urllib.parse import quote
 
 from suite.errors import ReachError
@@ -46,6 +46,24 @@ from suite.runner.schema import (
     _theta_array,
     _theta_blob,
 )
+
+
+class Store(Protocol):
+    """What every report reads (:mod:`suite.report`): a results folder's
+    :class:`ResultsStore`, an archive (:class:`suite.runner.reference.ArchiveStore`) or a
+    folder merged with archives (:class:`suite.runner.reference.ReferenceStore`).
+    ``path`` is the results file (or the archive's folder)."""
+
+    path: Path
+
+    def manifest(self) -> dict[str, Any]: ...
+
+    def runs(self, task: str | None = None, optimizer: str | None = None,
+             status: str | None = None, instance: int | None = None) -> list[RunRow]: ...
+
+    def iterations(self, run_id: int) -> list[IterationRecord]: ...
+
+    def close(self) -> None: ...
 
 
 def _sqlite_errors(method):
