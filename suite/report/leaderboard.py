@@ -47,7 +47,7 @@ from suite.report.performance import (
 )
 from suite.report.pooled import BoardResult, PooledEntry, pooled_ranking
 from suite.report.significance import Outcome, holm, rank_sum_p
-from suite.runner.records import RunRow, options_label
+from suite.runner.records import RunRow, options_label, source_label
 from suite.runner.store import Store
 
 
@@ -70,11 +70,17 @@ class Entry:
     seconds_to_headline: float = math.inf  # aRT in wall seconds at the headline target
     p_next: float | None = None  # corrected p of the rank-sum test against the next entry
     p_versus: float | None = None  # Holm-corrected p against the named baseline (--versus)
+    source: str = ""  # the archive its runs came from (RunRow.source); empty: the folder's
+
+    @property
+    def name(self) -> str:
+        """The optimiser's name with its non-default options (what ``--versus`` names)."""
+        return options_label(self.optimizer, self.options)
 
     @property
     def label(self) -> str:
-        """The optimiser's name with its non-default options."""
-        return options_label(self.optimizer, self.options)
+        """:attr:`name` with the archive it came from: ``cmaes [ref v1]``."""
+        return source_label(self.optimizer, self.options, self.source)
 
 
 @dataclass(frozen=True)
@@ -120,8 +126,7 @@ class Leaderboard:
         without an archive's mark), which the reports mark; empty elsewhere."""
         if not self.manifest.get("references"):
             return frozenset()
-        return frozenset(e.label for b in self.boards for e in b.entries
-                         if without_source(e.label) == e.label)
+        return frozenset(e.label for b in self.boards for e in b.entries if not e.source)
 
 
 def compact_range(values: tuple[int, ...] | list[int]) -> str:
@@ -138,8 +143,10 @@ def compact_range(values: tuple[int, ...] | list[int]) -> str:
     return ",".join(out) or "-"
 
 
-def aggregate(optimizer: str, options: dict, runs: list[RunRow], lad: TargetLadder) -> Entry:
-    """The leaderboard numbers of the finished ``runs`` of one optimiser on one board."""
+def aggregate(optimizer: str, options: dict, runs: list[RunRow], lad: TargetLadder,
+              source: str = "") -> Entry:
+    """The leaderboard numbers of the finished ``runs`` of one optimiser (from ``source``)
+    on one board."""
     spent = [int(r.summary.episodes or 0) for r in runs]
     per_target = [[r.summary.hits.get(t) for r in runs] for t in lad.targets]
     headline = per_target[lad.headline_index]
@@ -158,6 +165,7 @@ def aggregate(optimizer: str, options: dict, runs: list[RunRow], lad: TargetLadd
         outcomes=tuple(Outcome(h, r.best_error) for h, r in zip(headline, runs, strict=True)),
         cpu_per_episode=float(np.median(cpu)) if cpu else math.nan,
         seconds_to_headline=sum(seconds) / solved if solved else math.inf,
+        source=source,
     )
 
 
@@ -179,16 +187,10 @@ def mark_significance(entries: list[Entry], comparisons: int) -> list[Entry]:
             if i + 1 < len(entries) else e for i, e in enumerate(entries)]
 
 
-def without_source(label: str) -> str:
-    """A label without the mark of the archive it came from: ``cmaes [ref v1]`` and
-    ``cmaes [alice]`` -> ``cmaes``."""
-    return label.split(" [", 1)[0]
-
-
-def same_optimizer(label: str, name: str) -> bool:
-    """Whether a board's ``label`` is the optimiser ``name`` (an archive's row carries its
-    mark, ``cmaes [ref v1]``)."""
-    return label == name or without_source(label) == name
+def same_optimizer(entry: Entry, name: str) -> bool:
+    """Whether a board's ``entry`` is the optimiser ``name`` (with its options, whatever
+    its source: ``cmaes [ref v1]`` is ``cmaes``)."""
+    return entry.name == name
 
 
 def with_versus(boards: list[Board], versus: str) -> list[Board]:
@@ -197,7 +199,7 @@ def with_versus(boards: list[Board], versus: str) -> list[Board]:
     ``versus`` itself and on boards it did not run)."""
     pairs = []
     for b, board in enumerate(boards):
-        base = next((e for e in board.entries if same_optimizer(e.label, versus)), None)
+        base = next((e for e in board.entries if same_optimizer(e, versus)), None)
         for i, e in enumerate(board.entries):
             if base is not None and e is not base:
                 pairs.append((b, i, rank_sum_p(e.outcomes, base.outcomes)))
@@ -230,12 +232,12 @@ def compute_leaderboard(store: Store,
             left_out += 1
             continue
         board = groups.setdefault(row.key.board, {})
-        board.setdefault((row.key.optimizer, row.key.options), []).append(row)
+        board.setdefault((row.source, row.key.optimizer, row.key.options), []).append(row)
     boards = []
     for (task, objective_options, budget), entries in sorted(groups.items()):
         lad = ladder(task)
-        ranked = rank_entries([aggregate(opt, json.loads(o), runs, lad)
-                               for (opt, o), runs in entries.items()], lad)
+        ranked = rank_entries([aggregate(opt, json.loads(o), runs, lad, source)
+                               for (source, opt, o), runs in entries.items()], lad)
         ranked = mark_significance(ranked, len(groups))
         runs = [r for rs in entries.values() for r in rs]
         boards.append(Board(task, json.loads(objective_options), budget, lad, ranked,
@@ -261,7 +263,7 @@ def check_selection(store: Store, where: str, tasks: Collection[str] | None = No
         if task not in held:
             raise unknown_name(f"task in --tasks (no runs of it in {where})", task, held)
     if versus is not None:
-        names = sorted({without_source(r.key.optimizer) for r in rows
+        names = sorted({r.key.optimizer for r in rows
                         if tasks is None or r.key.task in tasks})
         if versus not in names:
             raise unknown_name(f"optimiser in --versus (no runs of it on these boards of "

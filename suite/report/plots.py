@@ -94,7 +94,7 @@ def _boards(store: Store, tasks: Collection[str] | None = None
     for row in store.runs(status="finished"):
         if tasks is not None and row.key.task not in tasks:
             continue
-        out.setdefault(row.key.board, {}).setdefault(row.key.optimizer_label, []).append(row)
+        out.setdefault(row.key.board, {}).setdefault(row.label, []).append(row)
     return out
 
 

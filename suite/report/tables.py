@@ -100,7 +100,7 @@ def ranking_rows(board: Board, versus: str | None = None, yours: Collection[str]
     if versus is not None:  # the column after "vs next"
         header.insert(7, f"vs {versus} (p, Holm)")
         for e, row in zip(board.entries, rows, strict=True):
-            row.insert(7, "baseline" if same_optimizer(e.label, versus) else _p(e.p_versus))
+            row.insert(7, "baseline" if same_optimizer(e, versus) else _p(e.p_versus))
     return header, rows
 
 
@@ -271,7 +271,8 @@ CSV_COLUMNS = ("task", "objective_options", "budget", "rank", "optimizer", "opti
                "target", "headline", "successes", "aRT", "aRT_ci_low", "aRT_ci_high",
                "stragglers", "best_error_median", "best_error_q1", "best_error_q3",
                "best_return_median", "p_vs_next", "cpu_seconds_per_episode",
-               "wall_seconds_to_headline", "instances", "seeds", "pooled_rank", "pooled_score")
+               "wall_seconds_to_headline", "instances", "seeds", "pooled_rank", "pooled_score",
+               "source")
 
 
 def format_csv(board: Leaderboard) -> str:
@@ -295,7 +296,8 @@ def format_csv(board: Leaderboard) -> str:
                             repr(e.p_next) if headline and e.p_next is not None else "",
                             repr(e.cpu_per_episode), repr(e.seconds_to_headline),
                             compact_range(b.instances), compact_range(b.seeds),
-                            p.rank if p and p.rank else "", repr(p.score) if p else ""])
+                            p.rank if p and p.rank else "", repr(p.score) if p else "",
+                            e.source])
     return buf.getvalue()
 
 

@@ -23,6 +23,12 @@ def options_label(optimizer: str, options: dict[str, Any]) -> str:
     return f"{optimizer} ({', '.join(f'{k}={v}' for k, v in sorted(options.items()))})"
 
 
+def source_label(optimizer: str, options: dict[str, Any], source: str = "") -> str:
+    """``cmaes [ref v1] (population_size=8)``: :func:`options_label` with the source of an
+    archive's row (``ref v1``, a contributor's name) marked after the name."""
+    return options_label(f"{optimizer} [{source}]" if source else optimizer, options)
+
+
 def canonical_options(options: dict[str, Any] | None) -> str:
     """The canonical JSON of options (sorted keys, no spaces): part of a run's key."""
     return json.dumps(options or {}, sort_keys=True, separators=(",", ":"))
@@ -162,7 +168,9 @@ class RunSummary:
 
 @dataclass(frozen=True)
 class RunRow:
-    """A run as read back from the store: its id, key, bookkeeping and summary."""
+    """A run as read back from the store: its id, key, bookkeeping and summary; ``source``
+    names the archive it came from on a merged store (``ref v1``, a contributor's name;
+    :class:`suite.runner.reference.ReferenceStore`), empty for a results folder's own."""
 
     id: int
     key: RunKey
@@ -170,6 +178,12 @@ class RunRow:
     versions: dict[str, str]
     started: float | None
     summary: RunSummary
+    source: str = ""
+
+    @property
+    def label(self) -> str:
+        """The optimiser's name, its source and its non-default options (:func:`source_label`)."""
+        return source_label(self.key.optimizer, self.key.options_dict, self.source)
 
     @property
     def finished(self) -> bool:

@@ -104,8 +104,8 @@ def test_a_contributed_archive_from_another_machine_merges_beside_the_repository
         assert labels == ["cmaes [alice] (population_size=8)", "cmaes [ref t1]",
                           "greedy39:make [alice]", "more-ls-block", "random [ref t1]"]
         # the contributed rows are the contributor's runs, number for number
-        theirs = {(r.key.task, r.key.instance, r.key.optimizer.replace(" [alice]", "")):
-                  r.summary.best_return for r in merged.runs() if "[alice]" in r.key.optimizer}
+        theirs = {(r.key.task, r.key.instance, r.key.optimizer): r.summary.best_return
+                  for r in merged.runs() if r.source == "alice"}
         assert theirs == {(r.key.task, r.key.instance, r.key.optimizer): r.summary.best_return
                           for r in own.runs()}
         lines = "\n".join(manifest_lines(board.manifest))

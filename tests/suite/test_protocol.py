@@ -4,7 +4,9 @@ naming it."""
 
 from __future__ import annotations
 
+import csv
 import dataclasses
+import io
 
 import pytest
 
@@ -68,8 +70,9 @@ def test_reach_run_v1_names_its_protocol_and_joins_the_reference(tmp_path, capsy
     capsys.readouterr()
     assert main(["leaderboard", out, "--reference", "v1", "--format", "csv"]) == 0
     captured = capsys.readouterr()
-    optimizers = {line.split(",")[4] for line in captured.out.splitlines()[1:]}
-    assert "random" in optimizers and "cmaes [ref v1]" in optimizers
+    rows = list(csv.DictReader(io.StringIO(captured.out)))
+    optimizers = {(r["optimizer"], r["source"]) for r in rows}
+    assert ("random", "") in optimizers and ("cmaes", "ref v1") in optimizers
     page = tmp_path / "board"
     assert main(["leaderboard", out, "--reference", "v1", "--page", str(page)]) == 0
     assert (page / "plots" / "ecdf.png").is_file() and (page / "leaderboard.md").is_file()

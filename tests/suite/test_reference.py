@@ -95,12 +95,11 @@ def _protocol_sweep(optimizers: list[str], out) -> None:
 
 
 def _comparable(board, mark: str) -> list:
-    """The boards' entries with the mark taken off and the measured times left out."""
+    """The boards' entries with their source and the measured times left out."""
     out = []
     for b in board.boards:
-        entries = [dataclasses.replace(e, optimizer=e.optimizer.removesuffix(mark),
-                                       cpu_per_episode=0.0, seconds_to_headline=0.0)
-                   for e in b.entries]
+        entries = [dataclasses.replace(e, source="", cpu_per_episode=0.0,
+                                       seconds_to_headline=0.0) for e in b.entries]
         out.append((b.task, b.budget, b.instances, b.seeds, entries))
     pooled = [(e.rank, e.label.removesuffix(mark), e.score, e.boards_solved,
                dict(e.ratios)) for e in board.pooled]
@@ -127,10 +126,11 @@ def test_a_board_merged_from_the_archive_equals_the_board_of_one_folder(tmp_path
         assert "reference: rows marked [ref t1] are 6 runs" in "\n".join(
             manifest_lines(board.manifest))
         # the archive's rows carry the reference folder's measured times
-        ref_rows = {r.key.optimizer: r for r in merged.runs(task="rosenbrock-3")}
+        ref_rows = {r.key.optimizer: r for r in merged.runs(task="rosenbrock-3") if r.source}
+        assert {r.source for r in ref_rows.values()} == {"ref t1"}  # a field, not the name
         with open_results(reference) as ref_store:
             for r in ref_store.runs(task="rosenbrock-3"):
-                assert ref_rows[r.key.optimizer + mark].summary.time_total == r.summary.time_total
+                assert ref_rows[r.key.optimizer].summary.time_total == r.summary.time_total
     # archiving the folder again adds nothing and writes the same bytes
     files = sorted((tmp_path / "archive").glob("*.jsonl.gz"))
     before = [f.read_bytes() for f in files]

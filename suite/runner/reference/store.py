@@ -134,6 +134,12 @@ class ArchiveStore:
         return str(self._manifest["protocol"]["name"])
 
     @property
+    def source(self) -> str:
+        """What this archive's rows carry as their ``source``: ``ref v1`` for the repository's
+        archive of v1, the contributor's name for a contributed one."""
+        return self.mark.strip()[1:-1]
+
+    @property
     def mark(self) -> str:
         """The suffix of this archive's optimisers on a merged board: ``" [ref v1]"`` for
         the repository's archive of v1, ``" [NAME]"`` for a contributed archive."""
@@ -183,7 +189,7 @@ def reference_mark(protocol: str) -> str:
 
 class ReferenceStore:
     """A results folder's runs and those of one or more archives on one read-only store,
-    each archive's optimiser names marked with its source (:attr:`ArchiveStore.mark`:
+    each archive's rows with its ``source`` (:attr:`ArchiveStore.source`; their labels
     ``cmaes [ref v1]``, ``my-es [alice]``); the folder's manifest, with a ``references``
     entry saying what was merged, ``warnings`` and ``notes``: the sentences on machines,
     versions and physics that every report shows. Every report reads it as a store."""
@@ -199,8 +205,7 @@ class ReferenceStore:
                                  "archive once (contributed archives need distinct names)")
         rows = [(a, r) for a in archives for r in a.runs(status="finished")]
         # negative ids (no iterations), unique over the archives
-        self._reference = [replace(r, id=-(i + 1),
-                                   key=replace(r.key, optimizer=r.key.optimizer + a.mark))
+        self._reference = [replace(r, id=-(i + 1), source=a.source)
                            for i, (a, r) in enumerate(rows)]
         self._manifest = {**store.manifest(), "references": [
             _reference_entry(a, len(a.runs(status="finished"))) for a in archives],
