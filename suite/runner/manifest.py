@@ -78,6 +78,28 @@ def same_blas(a: str | None, b: str | None) -> bool:
     return sorted((a or "").split("; ")) == sorted((b or "").split("; "))
 
 
+MACHINE_FIELDS = ("CPU", "BLAS")  # what comparable() names beside the libraries
+
+
+def comparable(a: dict[str, Any], b: dict[str, Any], machine: bool = True) -> list[str]:
+    """What differs between the manifests ``a`` and ``b`` in what decides a run's numbers:
+    the names of the libraries of ``b`` whose versions differ (python aside) and, with
+    ``machine``, ``"CPU"`` (the model) and ``"BLAS"`` (libraries and kernels,
+    :func:`same_blas`). Empty: the numbers repeat bit for bit. The one rule of the sweep
+    (a folder takes runs of the same versions, from any machine: a Ray cluster's are
+    many), the archive's build (one machine) and the merge with an archive (a warning per
+    difference)."""
+    ours, theirs = a.get("versions", {}), b.get("versions", {})
+    out = [k for k in theirs if k != "python" and ours.get(k) != theirs.get(k)]
+    if machine:
+        mine, other = a.get("machine", {}), b.get("machine", {})
+        if mine.get("cpu") != other.get("cpu"):
+            out.append("CPU")
+        if not same_blas(mine.get("blas"), other.get("blas")):
+            out.append("BLAS")
+    return out
+
+
 def machine() -> dict[str, Any]:
     """The CPU model, architecture, core count and the BLAS in use (library, version, the
     kernels it chose for this CPU, threads), as ``threadpoolctl`` reads them."""
@@ -197,8 +219,8 @@ def first_difference(stored: dict[str, Any], new: Manifest) -> str | None:
     options its task has not, a ladder, an instance's definition (fields a manifest of an
     older reach lacks are not compared)."""
     old_versions = stored.get("versions", {})
-    changed = [f"{k} {old_versions.get(k)} -> {v}" for k, v in new.versions.items()
-               if k != "python" and old_versions.get(k) != v]
+    changed = [f"{k} {old_versions.get(k)} -> {new.versions[k]}"
+               for k in comparable(stored, {"versions": new.versions}, machine=False)]
     if changed:
         return f"its results were made with other versions ({', '.join(changed)})"
     old_protocol = stored.get("protocol")

@@ -209,3 +209,17 @@ def test_refusals_and_warnings_are_one_line(tmp_path, capsys):
         f"The library versions differ from the reference archive: numpy 1.0 (archive "
         f"2.0). {across}",
         f"The BLAS differs from the reference archive: b (archive c). {across}"]
+
+
+def test_one_rule_of_comparability_by_hand():
+    """comparable(): the libraries of the second manifest whose versions differ (python
+    aside), then the CPU model and the BLAS (in any order of its libraries)."""
+    from suite.runner.manifest import comparable
+
+    a = {"versions": {"numpy": "1.0", "python": "3", "scipy": "1"},
+         "machine": {"cpu": "A", "blas": "x; y"}}
+    b = {"versions": {"numpy": "2.0", "python": "4", "scipy": "1"},
+         "machine": {"cpu": "B", "blas": "y; x"}}
+    assert comparable(a, b) == ["numpy", "CPU"]
+    assert comparable(a, b, machine=False) == ["numpy"]
+    assert comparable(a, a) == []

@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from suite.errors import ReachError
-from suite.runner.manifest import same_blas
+from suite.runner.manifest import MACHINE_FIELDS, comparable
 from suite.runner.physics import physics_notes
 from suite.runner.protocol import PROTOCOLS, get_protocol
 from suite.runner.reference.roster import reference_dir
@@ -24,17 +24,18 @@ def differences(folder: dict[str, Any], archive: dict[str, Any],
     of the libraries that decide the numbers, the CPU model or the BLAS kernels (``whose``
     names the archive in them)."""
     out = []
+    differ = comparable(folder, archive)
     ours, theirs = folder.get("versions", {}), archive.get("versions", {})
-    changed = [f"{k} {ours.get(k)} (archive {theirs.get(k)})" for k in sorted(theirs)
-               if k != "python" and ours.get(k) != theirs.get(k)]
+    changed = [f"{k} {ours.get(k)} (archive {theirs.get(k)})" for k in sorted(differ)
+               if k not in MACHINE_FIELDS]
     if changed:
         out.append(f"The library versions differ from {whose}: {', '.join(changed)}. "
                    f"{ACROSS_MACHINES}")
-    for what in ("cpu", "blas"):
-        a, b = folder.get("machine", {}).get(what), archive.get("machine", {}).get(what)
-        if (a != b) if what == "cpu" else not same_blas(a, b):
-            out.append(f"The {what.upper()} differs from {whose}: {a} (archive {b}). "
-                       f"{ACROSS_MACHINES}")
+    for what in MACHINE_FIELDS:
+        if what in differ:
+            a = folder.get("machine", {}).get(what.lower())
+            b = archive.get("machine", {}).get(what.lower())
+            out.append(f"The {what} differs from {whose}: {a} (archive {b}). {ACROSS_MACHINES}")
     return out
 
 
