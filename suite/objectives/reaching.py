@@ -54,8 +54,9 @@ from suite.objectives.demonstrations import DEMONSTRATIONS
 from suite.objectives.episode import Episode
 from suite.objectives.evaluation import Evaluation
 from suite.objectives.targets import TargetLadder, reaching_ladder
-from suite.tasks import FAMILY, get_spec, scene
+from suite.tasks import get_spec, scene
 from suite.tasks.arm import search_scale
+from suite.tasks.ids import task_id
 from suite.tasks.spec import MAX_JOINT_SPEED, UNSTABLE_RETURN, step_terms, waypoint_errors
 
 
@@ -160,7 +161,8 @@ class ReachingObjective:
     @staticmethod
     def _published(task: str) -> str | None:
         """The published task of a member of the arm family (``hole-10x5`` -> ``hole``)."""
-        return FAMILY[task][0] if task in FAMILY else None
+        tid = task_id(task)
+        return None if tid.published_size else tid.published
 
     # -- the objective interface ---------------------------------------------------------
     @property

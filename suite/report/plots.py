@@ -30,7 +30,6 @@ Every figure is written to a temporary name and renamed when complete
 
 from __future__ import annotations
 
-import re
 from collections.abc import Collection
 from pathlib import Path
 
@@ -42,10 +41,13 @@ import numpy as np  # noqa: E402
 
 from renders.output import writing  # noqa: E402
 from suite.objectives import ladder  # noqa: E402
+from suite.objectives.targets import is_reaching_task  # noqa: E402
+from suite.objectives.testfunctions import parse_name  # noqa: E402
 from suite.report.files import safe_name  # noqa: E402
 from suite.report.leaderboard import compute_leaderboard  # noqa: E402
 from suite.runner.records import RunRow  # noqa: E402
 from suite.runner.store import Store  # noqa: E402
+from suite.tasks.ids import task_id  # noqa: E402
 
 GRID_POINTS = 200
 PALETTE = "tab20"  # 20 distinguishable colours; then the line styles change
@@ -215,9 +217,15 @@ def ecdf_figure(boards: dict[tuple, dict[str, list[RunRow]]],
 
 def family_of(task: str) -> str:
     """The family of a task over its dimensions: ``viapoint-20x5`` -> ``viapoint`` (the arm
-    family), ``rosenbrock-15-noisy`` -> ``rosenbrock-noisy`` (a test function)."""
-    arm = re.sub(r"-\d+x\d+$", "", task)
-    return arm if arm != task else re.sub(r"-\d+(-noisy)?$", r"\1", task)
+    family: :class:`suite.tasks.ids.TaskId`), ``rosenbrock-15-noisy`` -> ``rosenbrock-noisy``
+    (a test function: :func:`suite.objectives.testfunctions.parse_name`)."""
+    if is_reaching_task(task):
+        return task_id(task).published
+    try:
+        parts = parse_name(task)
+    except ValueError:  # no family: a board of its own
+        return task
+    return parts["fn"] + ("-noisy" if parts["noisy"] else "")
 
 
 def scaling_points(store: Store, tasks: Collection[str] | None = None

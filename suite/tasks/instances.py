@@ -49,7 +49,8 @@ import numpy as np
 from suite import kinematics
 from suite.errors import ReachError
 from suite.tasks import hole, viapoint
-from suite.tasks.arm import BASIS, LINKS, sized
+from suite.tasks.arm import sized
+from suite.tasks.ids import NAMES, task_id
 from suite.tasks.reachability import waypoint_postures
 from suite.tasks.spec import ReachingSpec
 
@@ -70,8 +71,8 @@ PUBLISHED: dict[str, ReachingSpec] = {
 """Instance 1 of every task: the task as published."""
 
 FAMILY: dict[str, tuple[str, int, int]] = {
-    f"{base}-{links}x{basis}": (base, links, basis)
-    for base in PUBLISHED for links in LINKS for basis in BASIS if (links, basis) != (5, 5)
+    tid.name: (tid.published, tid.links, tid.basis)
+    for tid in map(task_id, NAMES) if not tid.published_size
 }
 """The arm family's other members: name -> (published task, links, basis functions per
 joint); ``viapoint-10x5`` is the via-point task of the 10-link arm with 5 basis functions
@@ -130,10 +131,11 @@ def _five_postures(base: str, instance: int) -> list[np.ndarray] | None:
 
 @functools.cache
 def _sized_instance(name: str, instance: int) -> ReachingSpec:
-    base, links, basis = FAMILY[name]
+    tid = task_id(name)
+    base, links, basis = tid.published, tid.links, tid.basis
     five = instance_spec(base, instance)
     spec = sized(five, links, basis)
-    guesses = _five_postures("hole" if base == "hole" else "viapoint", instance)
+    guesses = _five_postures(tid.base, instance)
     if guesses is None:  # not for a drawn instance; the published ones are reachable
         raise ReachError(f"instance {instance} of {base}: no collision-free posture")
     first = [kinematics.resample_posture(q, links) for q in guesses]
@@ -146,13 +148,14 @@ def _sized_instance(name: str, instance: int) -> ReachingSpec:
 def instance_spec(name: str, instance: int = 1) -> ReachingSpec:
     """Instance ``instance`` of task ``name`` (a key of :data:`PUBLISHED` or :data:`FAMILY`)."""
     instance = check_instance(instance)
-    if name in FAMILY:
+    tid = task_id(name)
+    if not tid.published_size:
         return _sized_instance(name, instance)
     base = PUBLISHED[name]
     if instance == 1:
         return base
-    if name == "viapoint-noisy":
-        return viapoint.noisy(_drawn("viapoint", instance))
+    if tid.noisy:
+        return viapoint.noisy(_drawn(tid.base, instance))
     return dataclasses.replace(_drawn(name, instance), name=name)
 
 
