@@ -66,10 +66,9 @@ import tomllib
 from more import OPTIMIZERS
 from more.registry import is_available
 from suite.errors import ReachError, unknown_name
-from suite.objectives import testfunctions
+from suite.objectives import check_name
 from suite.runner.config import SweepConfig, parse_config
 from suite.runner.reference import skip_reason
-from suite.tasks import TASKS
 
 BASELINES = ["more-rls", "more-ls", "more-blr-published", "cmaes", "random"]
 THESIS_FUTURE_WORK = ["more-kf"]  # the pool-free Kalman surrogate (thesis 6.2)
@@ -171,10 +170,11 @@ budget = 2000
 
 def _is_objective(name: object) -> bool:
     """Whether ``name`` is a task or a test function (``sphere-3``), without building it."""
-    if not isinstance(name, str):
+    try:
+        check_name(name)
+    except ValueError:
         return False
-    return name in TASKS or testfunctions._NAME.match(name) is not None and \
-        name.split("-")[0] in testfunctions.FUNCTIONS
+    return True
 
 
 def preset(name: str) -> SweepConfig:

@@ -48,7 +48,10 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from suite.errors import ReachError, unknown_name
+from suite.objectives.targets import is_reaching_task
+from suite.objectives.testfunctions import parse_name
 from suite.runner.config import Group, OptimizerChoice, SweepConfig
+from suite.tasks.ids import task_id
 
 TUNING_INSTANCES = tuple(range(1, 11))  # every default was chosen on these; never reported
 
@@ -58,8 +61,7 @@ class ProtocolBoard:
     """One board of a protocol: a task, its budget, its instances and its ladder.
 
     Attributes:
-        task: an objective name.
-        dim: the search space's dimension (DMP weights: links x basis functions).
+        task: an objective name (its dimension, :attr:`dim`, follows from it).
         budget: episodes per run.
         instances: the reporting instances.
         ladder: the targets, easiest first (must equal the task's ladder in code).
@@ -70,12 +72,19 @@ class ProtocolBoard:
     """
 
     task: str
-    dim: int
     budget: int
     instances: tuple[int, ...]
     ladder: tuple[float, ...]
     headline: float
     physics: str | None = field(default=None, compare=False)
+
+    @property
+    def dim(self) -> int:
+        """The search space's dimension, from the task's name: links x basis functions of a
+        reaching task (:func:`suite.tasks.ids.task_id`), a test function's own."""
+        if is_reaching_task(self.task):
+            return task_id(self.task).dim
+        return int(parse_name(self.task)["dim"])
 
 
 @dataclass(frozen=True)
@@ -151,14 +160,14 @@ V1 = Protocol(
     description="protocol v1: viapoint, viapoint-noisy, hole at d = 25 (instances 11-25), the "
                 "arm family at d = 50 and 100 (11-15), rosenbrock-8 (11-25); seed 0",
     boards=(
-        ProtocolBoard("viapoint", 25, 10000, _D25, _REACHING, 0.01, "27a9c0cecdb58786"),
-        ProtocolBoard("viapoint-noisy", 25, 10000, _D25, _REACHING, 0.01, "a9c9651160481ab8"),
-        ProtocolBoard("hole", 25, 4000, _D25, _REACHING, 0.01, "b4e6bcd1818e75d6"),
-        ProtocolBoard("viapoint-10x5", 50, 20000, _D50, _REACHING, 0.01, "4f4fa23f21fe8b20"),
-        ProtocolBoard("hole-10x5", 50, 4000, _D50, _REACHING, 0.01, "4664e6cbbd6a609d"),
-        ProtocolBoard("viapoint-20x5", 100, 50000, _D100, _REACHING, 0.01, "89e699ab3cfdb514"),
-        ProtocolBoard("hole-20x5", 100, 4000, _D100, _REACHING, 0.01, "74e9f2fd17b2ae09"),
-        ProtocolBoard("rosenbrock-8", 8, 10000, _D25, _FUNCTION, 1e-8),
+        ProtocolBoard("viapoint", 10000, _D25, _REACHING, 0.01, "27a9c0cecdb58786"),
+        ProtocolBoard("viapoint-noisy", 10000, _D25, _REACHING, 0.01, "a9c9651160481ab8"),
+        ProtocolBoard("hole", 4000, _D25, _REACHING, 0.01, "b4e6bcd1818e75d6"),
+        ProtocolBoard("viapoint-10x5", 20000, _D50, _REACHING, 0.01, "4f4fa23f21fe8b20"),
+        ProtocolBoard("hole-10x5", 4000, _D50, _REACHING, 0.01, "4664e6cbbd6a609d"),
+        ProtocolBoard("viapoint-20x5", 50000, _D100, _REACHING, 0.01, "89e699ab3cfdb514"),
+        ProtocolBoard("hole-20x5", 4000, _D100, _REACHING, 0.01, "74e9f2fd17b2ae09"),
+        ProtocolBoard("rosenbrock-8", 10000, _D25, _FUNCTION, 1e-8),
     ),
     physics_recorded_with="mujoco 4.1.0 and dm-control 1.0.53 (constraints-v1.txt), numpy "
                           "2.4.6, on an AMD EPYC (x86_64)",

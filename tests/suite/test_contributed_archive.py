@@ -23,8 +23,8 @@ from suite.runner.reference import ArchiveStore, build_archive, open_reference
 from suite.runner.store import ResultsStore, open_results
 
 TINY = Protocol("t1", "a tiny protocol of the tests", (
-    ProtocolBoard("sphere-2", 2, 200, (11, 12), (), 1e-8),
-    ProtocolBoard("rosenbrock-3", 3, 300, (11,), (), 1e-8)))
+    ProtocolBoard("sphere-2", 200, (11, 12), (), 1e-8),
+    ProtocolBoard("rosenbrock-3", 300, (11,), (), 1e-8)))
 
 PLUGIN = textwrap.dedent("""
     import numpy as np

@@ -82,8 +82,8 @@ def test_the_committed_archive_covers_its_protocol_and_lists_what_is_missing(v1_
         assert (cell["runs"] > 0) == ((cell["task"], cell["optimizer"]) in have)
 
 
-TINY = Protocol("t1", "a test protocol", (ProtocolBoard("sphere-2", 2, 300, (11, 12), (), 1e-8),
-                                          ProtocolBoard("rosenbrock-3", 3, 300, (11,), (), 1e-8)))
+TINY = Protocol("t1", "a test protocol", (ProtocolBoard("sphere-2", 300, (11, 12), (), 1e-8),
+                                          ProtocolBoard("rosenbrock-3", 300, (11,), (), 1e-8)))
 
 
 def _protocol_sweep(optimizers: list[str], out) -> None:
