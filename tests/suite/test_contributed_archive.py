@@ -6,9 +6,9 @@ instance."""
 from __future__ import annotations
 
 import json
-import textwrap
 
 import pytest
+from test_code_fingerprint import PLUGIN as STEP_PLUGIN
 
 from suite.cli import main
 from suite.errors import ReachError
@@ -26,26 +26,7 @@ TINY = Protocol("t1", "a tiny protocol of the tests", (
     ProtocolBoard("sphere-2", 200, (11, 12), (), 1e-8),
     ProtocolBoard("rosenbrock-3", 300, (11,), (), 1e-8)))
 
-PLUGIN = textwrap.dedent("""
-    import numpy as np
-
-    class Greedy:
-        def __init__(self, dim, mean, sigma, seed):
-            self.rng = np.random.default_rng(seed)
-            self.mean, self.sigma = np.array(mean, float), sigma
-            self.cov = np.eye(dim) * sigma ** 2
-        def ask(self):
-            return self.mean + self.sigma * self.rng.standard_normal((4, len(self.mean)))
-        def tell(self, X, returns):
-            self.mean = X[int(np.argmax(returns))]
-            self.sigma *= 0.9
-            self.cov = np.eye(len(self.mean)) * self.sigma ** 2
-        def stop(self):
-            return None
-
-    def make(dim, mean, sigma, seed):
-        return Greedy(dim, mean, sigma, seed)
-""")
+PLUGIN = STEP_PLUGIN.format(shrink=0.9)  # a user's greedy step search (test_code_fingerprint)
 OTHER_MACHINE = {"cpu": "Some Other CPU @ 3.0GHz", "architecture": "aarch64", "cores": 64,
                  "blas": "openblas 0.3.9 (neoversen1, 64 threads)"}
 
