@@ -30,7 +30,8 @@ from renders.video import save_video
 from suite.errors import ReachError, as_finite_array, unknown_name
 from suite.objectives import Episode, ReachingObjective
 from suite.report.files import safe_name
-from suite.runner.store import best_per_task, open_results
+from suite.runner.records import best_per_task
+from suite.runner.store import open_results
 from suite.tasks import TASKS, get_spec
 
 RENDERS_DIR = "renders"

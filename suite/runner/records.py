@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import math
 import time
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -207,3 +208,18 @@ class RunRow:
 
 __all__ = ["IterationRecord", "RunKey", "RunRow", "RunSummary", "canonical_options",
            "options_label"]
+
+
+def best_per_task(rows: Iterable[RunRow]) -> dict[tuple[str, str], RunRow]:
+    """The finished run with the best result for each ``(task, optimizer)``: the smallest
+    target error (metres, or ``f - f*``: comparable across instances, where returns are
+    not), ties broken by the best return."""
+    best: dict[tuple[str, str], RunRow] = {}
+    for row in rows:
+        if not row.finished or row.summary.best_theta is None:
+            continue
+        k = (row.key.task, row.key.optimizer)
+        rank = (row.best_error, -row.summary.best_return)
+        if k not in best or rank < (best[k].best_error, -best[k].summary.best_return):
+            best[k] = row
+    return best

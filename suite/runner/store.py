@@ -386,23 +386,8 @@ def open_results(out_dir: str | Path, *, create: bool = False) -> ResultsStore:
     return ResultsStore(results_path(out_dir), readonly=True)
 
 
-def best_per_task(rows: Iterable[RunRow]) -> dict[tuple[str, str], RunRow]:
-    """The finished run with the best result for each ``(task, optimizer)``: the smallest
-    target error (metres, or ``f - f*``: comparable across instances, where returns are
-    not), ties broken by the best return."""
-    best: dict[tuple[str, str], RunRow] = {}
-    for row in rows:
-        if not row.finished or row.summary.best_theta is None:
-            continue
-        k = (row.key.task, row.key.optimizer)
-        rank = (row.best_error, -row.summary.best_return)
-        if k not in best or rank < (best[k].best_error, -best[k].summary.best_return):
-            best[k] = row
-    return best
-
-
 # the record classes are imported from suite.runner.records, not re-exported from here
 __all__ = [
     "EXPECTED_COLUMNS", "KEY_FIELDS", "RESULTS_FILE", "ResultsStore", "SCHEMA_VERSION",
-    "best_per_task", "open_results", "results_path",
+    "Store", "open_results", "results_path",
 ]

@@ -10,12 +10,17 @@ import pytest
 
 from suite.errors import ReachError
 from suite.runner import records, store
-from suite.runner.records import IterationRecord, RunKey, RunSummary, canonical_options
+from suite.runner.records import (
+    IterationRecord,
+    RunKey,
+    RunSummary,
+    best_per_task,
+    canonical_options,
+)
 from suite.runner.store import (
     EXPECTED_COLUMNS,
     SCHEMA_VERSION,
     ResultsStore,
-    best_per_task,
     open_results,
     results_path,
 )
