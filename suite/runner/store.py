@@ -49,21 +49,27 @@ from suite.runner.schema import (
 
 
 class Store(Protocol):
-    """What every report reads (:mod:`suite.report`): a results folder's
-    :class:`ResultsStore`, an archive (:class:`suite.runner.reference.ArchiveStore`) or a
-    folder merged with archives (:class:`suite.runner.reference.ReferenceStore`).
-    ``path`` is the results file (or the archive's folder)."""
+    """What every report reads: a folder's :class:`ResultsStore`, an archive or a folder
+    merged with archives (:mod:`suite.runner.reference`); ``path``: its file or folder."""
 
     path: Path
 
-    def manifest(self) -> dict[str, Any]: ...
+    def manifest(self) -> dict[str, Any]:
+        """What made the runs (:mod:`suite.runner.manifest`)."""
+        ...
 
     def runs(self, task: str | None = None, optimizer: str | None = None,
-             status: str | None = None, instance: int | None = None) -> list[RunRow]: ...
+             status: str | None = None, instance: int | None = None) -> list[RunRow]:
+        """The runs, in the run key's order (of ``task``, ... where given)."""
+        ...
 
-    def iterations(self, run_id: int) -> list[IterationRecord]: ...
+    def iterations(self, run_id: int) -> list[IterationRecord]:
+        """The stored iterations of run ``run_id`` (none for an archive's rows)."""
+        ...
 
-    def close(self) -> None: ...
+    def close(self) -> None:
+        """Let the file go."""
+        ...
 
 
 def _sqlite_errors(method):
