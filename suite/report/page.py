@@ -90,8 +90,9 @@ def header_items(board: Leaderboard, store_path: Path) -> list[str]:
                      f"{html.escape(store_path.parent.name)}; bold rows, thick lines): "
                      f"<strong>{_names(sorted(board.yours))}</strong></li>")
         for ref in refs:
-            mark = f" {ref['mark']}"
-            theirs = sorted({lab.replace(mark, "") for lab in labels if mark in lab})
+            source = ref["mark"][1:-1]
+            theirs = sorted({e.name for b in board.boards for e in b.entries
+                             if e.source == source})
             kind = (f"the archive contributed as {ref['contributed']!r}" if ref.get("contributed")
                     else f"the reference archive of {ref['protocol']}")
             items.append(f"<li>From {html.escape(kind)} (marked {html.escape(ref['mark'])}, "

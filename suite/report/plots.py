@@ -71,15 +71,11 @@ def line_styles(labels: list[str], yours: Collection[str] = ()) -> dict[str, dic
     return styles
 
 
-def _legend_outside(ax, styles: dict[str, dict], fontsize: float = 7) -> None:
-    """The axes' legend to their right, in ``styles``' order (yours first)."""
-    handles, labels = ax.get_legend_handles_labels()
-    order = {lab: i for i, lab in enumerate(styles)}
-    pairs = sorted(zip(labels, handles, strict=True),
-                   key=lambda p: order.get(p[0].split(" (")[0], len(order)))
-    if pairs:
-        ax.legend([h for _, h in pairs], [lab for lab, _ in pairs], fontsize=fontsize,
-                  loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
+def _legend_outside(ax, fontsize: float = 7) -> None:
+    """The axes' legend to their right, in the order the lines were drawn (the styles'
+    order: yours first)."""
+    ax.legend(fontsize=fontsize, loc="upper left", bbox_to_anchor=(1.01, 1.0),
+              borderaxespad=0.0)
 
 
 def step_on_grid(episodes: np.ndarray, values: np.ndarray, grid: np.ndarray) -> np.ndarray:
@@ -117,7 +113,10 @@ def learning_curve(store: Store, key: tuple, groups: dict[str, list[RunRow]],
     grid = np.unique(np.geomspace(1, budget, GRID_POINTS).round())
     fig, ax = plt.subplots(figsize=(8.5, 4.5))
     drawn = 0
-    for label, rows in sorted(groups.items()):
+    for label in styles:  # the legend's order: yours first
+        rows = groups.get(label)
+        if not rows:
+            continue
         curves = []
         for r in rows:
             its = store.iterations(r.id)
@@ -153,7 +152,7 @@ def learning_curve(store: Store, key: tuple, groups: dict[str, list[RunRow]],
             if without else "")
     ax.set_title(f"{task}{opts}, budget {budget:,}{kept}", fontsize=9)
     ax.grid(True, which="both", alpha=0.3)
-    _legend_outside(ax, styles)
+    _legend_outside(ax)
     fig.tight_layout()
     return fig
 

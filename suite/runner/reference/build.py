@@ -45,7 +45,7 @@ from suite.runner.manifest import git_commit, instance_fingerprint, machine, ver
 from suite.runner.protocol import Protocol, get_protocol
 from suite.runner.records import RunRow
 from suite.runner.reference.codec import BOARD_SUFFIX, board_file, digest, encode_board
-from suite.runner.reference.merge import differences
+from suite.runner.reference.merge import changed_instances, differences
 from suite.runner.reference.roster import REFERENCE_ROOT, is_protocol_cell, skip_reason
 from suite.runner.reference.store import (
     ARCHIVE_MANIFEST,
@@ -144,10 +144,11 @@ def check_contributor(name: str, archive_dir: Path) -> None:
 
 def changed_instances_here(folder: dict[str, Any]) -> list[str]:
     """The ``task/instance`` keys of a folder's manifest whose fingerprint differs from what
-    this code's instance generator gives (another problem under the same name)."""
-    return [key for key, fingerprint in sorted(folder.get("instances", {}).items())
-            if instance_fingerprint(key.rsplit("/", 1)[0], int(key.rsplit("/", 1)[1]))
-            != fingerprint]
+    this code's instance generator gives (another problem under the same name):
+    :func:`~suite.runner.reference.merge.changed_instances` against the code's."""
+    here = {key: instance_fingerprint(key.rsplit("/", 1)[0], int(key.rsplit("/", 1)[1]))
+            for key in folder.get("instances", {})}
+    return changed_instances(folder, {"instances": here})
 
 
 def build_archive(runs_dir: str | Path, archive_dir: str | Path, protocol: str = "v1",
@@ -285,15 +286,12 @@ def _manifest_text(proto: Protocol, folder: dict[str, Any], info: dict[str, Any]
     }
     if this["contributor"] is not None:
         manifest["source"] = {"kind": CONTRIBUTED, "name": this["contributor"]}
+        tasks = {r.key.task for r in rows}
         manifest["instances"] = {**info.get("instances", {}), **{
             k: v for k, v in folder.get("instances", {}).items()
-            if k.rsplit("/", 1)[0] in rows_tasks(rows)}}
+            if k.rsplit("/", 1)[0] in tasks}}
         manifest["physics"] = {**folder.get("physics", {}), **info.get("physics", {})}
         manifest["rebuild"] = [f"reach archive RUNS_FOLDER --out ARCHIVE --contributed "
                                f"{this['contributor']}"]
     return json.dumps(manifest, indent=1, sort_keys=True) + "\n"
 
-
-def rows_tasks(rows: list[RunRow]) -> set[str]:
-    """The tasks that ``rows`` ran."""
-    return {r.key.task for r in rows}

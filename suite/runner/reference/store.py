@@ -203,12 +203,13 @@ class ReferenceStore:
             if marks.count(mark) > 1:
                 raise ReachError(f"--reference: two archives mark their rows{mark}; give each "
                                  "archive once (contributed archives need distinct names)")
-        rows = [(a, r) for a in archives for r in a.runs(status="finished")]
+        finished = [a.runs(status="finished") for a in archives]
+        rows = [(a, r) for a, runs in zip(archives, finished, strict=True) for r in runs]
         # negative ids (no iterations), unique over the archives
         self._reference = [replace(r, id=-(i + 1), source=a.source)
                            for i, (a, r) in enumerate(rows)]
         self._manifest = {**store.manifest(), "references": [
-            _reference_entry(a, len(a.runs(status="finished"))) for a in archives],
+            _reference_entry(a, len(runs)) for a, runs in zip(archives, finished, strict=True)],
             "warnings": list(warnings), "notes": self.notes}
 
     def manifest(self) -> dict[str, Any]:
