@@ -21,7 +21,8 @@ of 1e4: a linear fit to the returns steers worse than CMA-ES's selection of the 
 (``docs/lab/early-phase.md``), and a fit to the scores of their ranks steers as selection
 does while keeping a model (on the tuning instances, episodes to 1 cm 0.65-0.85 times
 those of the log warp it replaced; held out, on hole 0.26-0.63 times, on viapoint
-0.78 times for more-rls; ``docs/lab/warp-rule.md`` section 7).  Where the returns are
+0.78 times for more-rls; ``docs/lab/warp-rule.md``, section
+'The rank scores in the first phase').  Where the returns are
 what a quadratic fits (the smooth test functions) the ranks only bend them: the
 pool-fitted variants take up to 2.6 times the robust transform's evaluations on the
 sphere and the ellipsoid.  ``"auto"`` (the

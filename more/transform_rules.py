@@ -23,7 +23,8 @@ refit the pool under another warp and keeps ``"auto"``.  On the smooth test func
 robust fit's predictions are exact and it is chosen from the first fit; on the tuning
 instances of hole the robust fit never reached the bar (its correlation stayed within
 -0.2-0.35 in the run traced) and the rank scores were kept throughout; on viapoint the robust fit
-reaches the bar in the late phase, near the optimum (``docs/lab/warp-rule.md`` section 9).
+reaches the bar in the late phase, near the optimum (``docs/lab/warp-rule.md``, section
+'The selected transform for the pool-fitted variants').
 """
 
 from __future__ import annotations
@@ -138,7 +139,8 @@ class AutoRule:
     predicts, the returns are what a quadratic fits and the ranks only bend them.  The
     rule was chosen with the log warp in the first phase (issue 31; on the sphere the
     log warp alone cost 2-16 times the evaluations, ``docs/lab/warp-rule.md``) and
-    kept, thresholds unchanged, when the rank scores replaced it (section 7 there).
+    kept, thresholds unchanged, when the rank scores replaced it (section
+    'The rank scores in the first phase' there).
     The first fit takes the rank scores; before each later fit the last model predicts
     the pool's unused (newest) samples, and once the Spearman correlation of prediction and
     return, in a running mean of weight :data:`AUTO_MEMORY` per batch, reaches

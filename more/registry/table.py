@@ -39,6 +39,7 @@ from more.estimators.ls import LS
 from more.estimators.rls import RLS
 from more.maps import MapRule
 from more.maps.block import Block, Growing
+from more.maps.by_dim import FullOrLowRank
 from more.maps.full import Full
 from more.maps.lowrank import RECURSIVE_RANK, LowRank
 from more.preprocessing import Preprocessing
@@ -118,7 +119,9 @@ def recursive_samples(d: int) -> int:
 
 
 def _rls(d: int) -> dict[str, Any]:
-    """more-rls: a small batch, a pool of five batches, the smaller KL bound."""
+    """more-rls: a small batch, a pool of five batches, the smaller KL bound; its model is
+    the full quadratic up to d = 50 and more-rls-lowrank's above
+    (:class:`~more.maps.by_dim.FullOrLowRank`)."""
     n = recursive_samples(d)
     return {"samples": n, "pool_size": 5 * n, "epsilon": RECURSIVE_EPSILON}
 
@@ -141,7 +144,8 @@ SELECTED_TRANSFORM = {"reward_transform": "select"}
 -block, -lowrank, -auto): rank scores or robust, chosen at every fit by leave-one-out
 (:func:`more.transform_rules.select_transform`).  On the tuning set it reached 1e-8 on the
 sphere and the ellipsoid in the robust transform's evaluations (``"auto"``: up to 2.3
-times), and 1 cm on viapoint sooner than ``"auto"`` (``docs/lab/warp-rule.md`` section 9).
+times), and 1 cm on viapoint sooner than ``"auto"`` (``docs/lab/warp-rule.md``,
+section 'The selected transform for the pool-fitted variants').
 The recursive surrogates, which cannot refit the pool under another warp, keep ``"auto"``."""
 
 
@@ -206,7 +210,7 @@ _FULL_QUADRATIC = ("a full quadratic surrogate of D = 1 + d + d(d+1)/2 = 5,151 f
                    "docs bench-scaling), hours to days per 50,000-episode run on 2 cores")
 UNAFFORDABLE: dict[str, tuple[tuple[int, ...], str]] = {
     **{name: ((100,), _FULL_QUADRATIC) for name in (
-        "more-rls", "more-ls", "more-blr-published", "more-kf")},
+        "more-ls", "more-blr-published", "more-kf")},
     "lq-cmaes": ((100,), "its linear-quadratic surrogate grows to a full quadratic model with "
                  "the data: 10-17 ms of CPU per episode at d = 25 already (reach docs "
                  "heldout-structured), not measured at d = 100"),
@@ -229,7 +233,8 @@ OPTIMIZERS: dict[str, OptimizerSpec] = {
     spec.name: _priced(spec)
     for spec in (
         more_variant("more-rls", "MORE with the recursive least-squares (Kalman) surrogate, "
-                     "thesis Alg. 2", RLS, Full, _rls),
+                     "thesis Alg. 2: the full quadratic up to d = 50, low-rank above",
+                     RLS, FullOrLowRank, _rls),
         more_variant("more-ls", "MORE with a ridge-regression surrogate on the sample pool",
                      LS, Full, _ls),
         more_variant("more-blr-published", "original MORE with the surrogate as published "

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import os
 import re
+import signal
 import sqlite3
 import subprocess
 import sys
@@ -51,10 +52,47 @@ CRASHER = textwrap.dedent("""
 
 def reach(*args: str, path: Path | None = None, timeout: float = 300,
           **kwargs) -> subprocess.CompletedProcess:
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
+    """``reach ARGS`` in a subprocess. One that has not ended after ``timeout`` seconds
+    fails the test with the Python stacks of every process of it (SIGABRT with
+    ``PYTHONFAULTHANDLER``): a hang says where it was."""
+    env = {**os.environ, "PYTHONFAULTHANDLER": "1", "PYTHONPATH": os.pathsep.join(
         [str(REPO)] + ([str(path)] if path else []))}
-    return subprocess.run([sys.executable, "-m", "suite.cli", *args], capture_output=True,
-                          text=True, timeout=timeout, env=env, **kwargs)
+    proc = subprocess.Popen([sys.executable, "-m", "suite.cli", *args],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=env, **kwargs)
+    try:
+        out, err = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        for pid in [*_descendants(proc.pid), proc.pid]:
+            try:
+                os.kill(pid, signal.SIGABRT)
+            except OSError:
+                pass
+        try:
+            out, err = proc.communicate(timeout=30)
+        finally:
+            proc.kill()
+        pytest.fail(f"reach {' '.join(args)} did not end within {timeout:g} s; its "
+                    f"stderr and stacks:\n{err[-20000:]}")
+    return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
+
+
+def _descendants(pid: int) -> list[int]:
+    """The processes under ``pid`` (from /proc), children after their parents."""
+    parents: dict[int, list[int]] = {}
+    for name in os.listdir("/proc"):
+        try:
+            with open(f"/proc/{name}/stat") as f:
+                ppid = int(f.read().rsplit(")", 1)[1].split()[1])
+        except (OSError, ValueError, IndexError):
+            continue
+        parents.setdefault(ppid, []).append(int(name))
+    found, todo = [], [pid]
+    while todo:
+        for child in parents.get(todo.pop(), []):
+            found.append(child)
+            todo.append(child)
+    return found
 
 
 def error_lines(err: str) -> list[str]:

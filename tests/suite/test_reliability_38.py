@@ -1,7 +1,7 @@
 """Sweeps that end (issue 38): the record stream never blocks the driver.
 
-Both faults here hung ``reach run`` before the record pipe
-(:mod:`suite.runner.engines.record_pipe`): a worker killed after the length of a
+Both faults here hung ``reach run`` before each worker had a pipe of its own
+(:mod:`suite.runner.engines.local`): a worker killed after the length of a
 message and before its body left the driver's ``Queue.get_nowait`` waiting for the rest
 for ever, and a worker that queued more than the pipe's 64 KiB after the driver's last
 read blocked the shutdown in ``Queue._finalize_join``. Each sweep runs in a subprocess
@@ -177,10 +177,11 @@ def test_the_v1_sweep_with_a_dying_plugin_ends_and_the_others_equal_an_undisturb
     sweep = ["run", "v1", "--tasks", "rosenbrock-8", "--optimizers", "random",
              "crash30:exit4", "--workers", "2", "--no-render"]
     try:
+        # 45 s each on 2 cores: a hang fails here, with stacks, before pytest's 600 s
         done = reach(*sweep, "--out", str(tmp_path / "disturbed"), path=tmp_path,
-                     timeout=600)
+                     timeout=270)
         clean = reach(*sweep[:5], "random", *sweep[7:], "--out", str(tmp_path / "clean"),
-                      path=tmp_path, timeout=600)
+                      path=tmp_path, timeout=270)
     except subprocess.TimeoutExpired:
         pytest.fail("the v1 sweep with a dying plug-in did not end")
     assert done.returncode == 1 and "Traceback" not in done.stderr, done.stderr

@@ -90,3 +90,21 @@ def test_killed_sweep_resumes_without_loss_or_duplicates(tmp_path):
     assert len(rows) == total and all(r.status == "finished" for r in rows)
     # nothing lost, nothing duplicated, same numbers in every table
     assert stored_numbers(killed) == stored_numbers(clean)
+
+
+def test_idle_local_workers_exit_by_themselves_when_the_engine_closes():
+    """close() tells idle workers to stop and they exit with code 0, none killed (a worker
+    that missed the word waited out the shutdown deadline and was killed: -9)."""
+    from suite.runner.engines import LocalEngine, WorkerLost
+
+    engine = LocalEngine(2)
+    assert engine.call(os.getpid, timeout=120) != os.getpid()  # it ran in a worker
+    processes = [w.process for w in engine._workers]
+    engine.close()
+    assert [p.exitcode for p in processes] == [0]
+    assert engine._workers == []
+    # a worker that dies in a call is named, and the engine starts a fresh one after it
+    with pytest.raises(WorkerLost, match="exited with code 3"):
+        engine.call(os._exit, 3, timeout=120)
+    assert engine.call(int, "7", timeout=120) == 7
+    engine.close()

@@ -2,16 +2,18 @@
 
 Both run the same function, :func:`suite.runner.execute.execute_run`, in a process of
 its own with one rollout thread and one BLAS thread, so results are bitwise the same on
-either engine and for any number of workers. Both stream iteration records back through
-a queue (batches of :data:`~suite.runner.execute.FLUSH_SECONDS`) and return the whole
-:class:`~suite.runner.execute.RunResult` when a run ends; only the driver writes.
+either engine and for any number of workers. Both stream iteration records back (the
+worker's pipe; a Ray queue) in batches of :data:`~suite.runner.execute.FLUSH_SECONDS`
+and return the whole :class:`~suite.runner.execute.RunResult` when a run ends; only the
+driver writes.
 
 ``engine.submit(spec, token)`` starts a run; ``engine.poll(timeout)`` returns
 ``(batches, results)``: streamed ``(token, records)`` batches and ``(token, RunResult)``
 of the runs that ended. A ``(token, None)`` batch says that the run starts again from
-scratch (the local engine reruns the runs in flight beside a worker that died, each in a
-process of its own, and fails only the one whose worker dies again, naming its exit code
-or signal: :mod:`~suite.runner.engines.local`); the driver forgets what it streamed.
+scratch (an engine that reruns a lost run); the driver forgets what it streamed. The
+local engine gives each worker a pipe of its own, so a worker that dies fails its own
+run only, naming its exit code or signal, and the other runs go on
+(:mod:`~suite.runner.engines.local`).
 
 Processes end with their driver. Local workers ask the kernel for SIGKILL when their
 parent dies (``prctl(PR_SET_PDEATHSIG)``; a watchdog thread on ``os.getppid()`` where

@@ -1,24 +1,34 @@
-"""The local engine: runs in a pool of spawned worker processes on this machine.
+"""The local engine: runs in spawned worker processes on this machine, one pipe each.
 
-A worker that dies in a run (a segfault or ``os._exit`` in a plug-in, the kernel's OOM
-killer) breaks its whole :class:`~concurrent.futures.ProcessPoolExecutor`: every run in
-flight there gets ``BrokenProcessPool``, and which of them killed it is not said. The
-engine does not store that as their result. It reruns each of those runs from scratch in
-a process of its own (an *isolated* pool of one worker, with a record pipe of its own);
-a run whose isolated worker dies again is the culprit and fails, its error naming how
-the worker ended (``exited with code 7``, ``killed by SIGSEGV``), while the others
-finish with the numbers an undisturbed sweep gives (a run's numbers depend only on its
-spec). The driver learns of a rerun from a ``(token, None)`` batch and forgets the
-records that run streamed before.
+Each worker is a process of its own with a duplex pipe to the driver, and holds at most
+one run at a time. The driver sends it a job (a function and its arguments); the worker
+sends back, on the same pipe and in this order, the record batches the run streams and
+then its result. So a worker that dies in a run (a segfault or ``os._exit`` in a plug-in,
+the kernel's OOM killer) is known to have died in *that* run: the run fails with an
+error naming how the worker ended (``exited with code 7``, ``killed by SIGSEGV``), the
+runs in the other workers go on undisturbed, and a fresh worker takes the next run.
+
+Three hangs of earlier engines cannot happen here (issues 30 and 38; the last one seen
+in CI at the end of a sweep with a dying plug-in):
+
+- a pool that one dead worker breaks for every run in flight, and whose own clean-up
+  (``concurrent.futures``' ``terminate_broken``: terminate, then join every process and
+  queue thread) is a wait without a deadline;
+- a reader left waiting for the rest of a message whose writer died (a pipe of one
+  writer reads end-of-file then: :meth:`_Worker.read` fails that worker's job);
+- a writer's exit that waits for a reader who has stopped reading (records are written
+  by the run's own thread, and :meth:`LocalEngine.close` reads while workers exit).
+
+Every wait of the driver has a deadline: a worker that has not exited
+:data:`SHUTDOWN_SECONDS` after it was told to, or that is busy when the engine closes (an
+aborted sweep), is killed.
 """
 
 from __future__ import annotations
 
-import concurrent.futures as cf
 import multiprocessing as mp
 import multiprocessing.connection as mp_connection
 import os
-import select
 import signal
 import time
 from typing import Any
@@ -33,26 +43,53 @@ from suite.runner.engines.common import (
     cap_workers,
     failed_result,
 )
-from suite.runner.engines.record_pipe import RecordPipe
 from suite.runner.engines.signals import _die_with_parent
 from suite.runner.execute import RunResult, execute_run
 from suite.runner.spec import RunSpec
 
-_SINK: Any = None
-EXIT_CODE_WAIT_SECONDS = 5.0  # how long to wait for the pool's thread to reap a dead worker
-SHUTDOWN_SECONDS = 30.0  # how long idle workers may take to exit before they are killed
+_SINK: Any = None  # in a worker: its record writer (fault-injection tests reach it here)
+SHUTDOWN_SECONDS = 30.0  # how long an idle worker may take to exit before it is killed
+REAP_SECONDS = 5.0  # how long to wait for a killed worker's exit
+EXITING_SECONDS = 0.5  # how long a worker whose pipe broke may take to report its exit code
 
 
-def _init_worker(sink: Any, parent: int) -> None:
-    """In each worker: end with the driver, leave Ctrl-C to it, keep the record pipe's writer."""
+class RecordWriter:
+    """A worker's end of its pipe: :meth:`put` sends one batch of records."""
+
+    def __init__(self, connection: Any) -> None:
+        self._connection = connection
+
+    def put(self, batch: Batch) -> None:
+        """Send ``(token, records)``; blocks while the pipe is full (the driver reads)."""
+        self._connection.send(("records", batch))
+
+
+def _serve(connection: Any, parent: int) -> None:
+    """A worker's loop: run each job received, answer ``("done", value)`` or
+    ``("raised", exception)``; end on ``None`` or when the driver's end closes."""
     global _SINK
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C is the driver's to handle
     _die_with_parent(parent)
-    _SINK = sink
-
-
-def _run_in_worker(spec: RunSpec, token: int) -> RunResult:
-    return execute_run(spec, _SINK, token)
+    _SINK = RecordWriter(connection)
+    while True:
+        try:
+            job = connection.recv()
+        except (EOFError, OSError):
+            return
+        if job is None:
+            return
+        fn, args = job
+        try:
+            answer: tuple[str, Any] = ("done", fn(*args))
+        except Exception as exc:  # noqa: BLE001 - the driver decides what it means
+            answer = ("raised", exc)
+        try:
+            connection.send(answer)
+        except (EOFError, OSError):
+            return
+        except Exception as exc:  # noqa: BLE001 - an answer that cannot be pickled
+            connection.send(("raised", RuntimeError(
+                f"the worker's answer could not be sent: {type(exc).__name__}: {exc}")))
 
 
 def _death(code: int | None) -> str:
@@ -67,77 +104,77 @@ def _death(code: int | None) -> str:
     return f"its worker process exited with code {code}"
 
 
-def _succeeded(future: cf.Future) -> bool:
-    return future.done() and not future.cancelled() and future.exception() is None
+class _Worker:
+    """One worker process, its pipe, and the job it holds (``None`` when idle)."""
 
+    def __init__(self, ctx: Any) -> None:
+        ours, theirs = ctx.Pipe(duplex=True)
+        with _environment(SINGLE_THREAD_ENV):  # the worker's BLAS starts with one thread
+            self.process = ctx.Process(target=_serve, args=(theirs, os.getpid()),
+                                       name="reach-worker", daemon=True)
+            self.process.start()
+        theirs.close()  # the worker holds the only other end: its death reads as EOF here
+        self.connection = ours
+        self.job: tuple[int, RunSpec] | None = None  # (token, spec) of the run it holds
+        self.lost: str | None = None  # why it can take no more jobs
 
-class _Pool:
-    """A process pool and the pipe its workers stream records into (one pipe per pool:
-    a worker killed while it writes holds the pipe's lock, and its pool is broken)."""
+    def send(self, fn: Any, *args: Any) -> None:
+        """Give the (idle) worker a job; a worker already dead is marked lost."""
+        try:
+            self.connection.send((fn, args))
+        except (OSError, EOFError):
+            self.lost = self.end()
 
-    def __init__(self, ctx: Any, workers: int) -> None:
-        self.pipe = RecordPipe(ctx)
-        with _environment(SINGLE_THREAD_ENV):  # the workers start here, on demand
-            self.executor = cf.ProcessPoolExecutor(
-                max_workers=workers, mp_context=ctx, initializer=_init_worker,
-                initargs=(self.pipe.writer, os.getpid()),
-            )
+    def stop(self) -> None:
+        """Tell the (idle) worker to exit."""
+        try:
+            self.connection.send(None)
+        except (OSError, EOFError):
+            self.lost = self.end()
 
-    def submit(self, fn: Any, *args: Any) -> cf.Future:
-        with _environment(SINGLE_THREAD_ENV):
-            return self.executor.submit(fn, *args)
-
-    def processes(self) -> list[Any]:
-        return list((getattr(self.executor, "_processes", None) or {}).values())  # CPython's
-
-    def exit_codes(self, processes: list[Any]) -> list[int]:
-        """Non-zero exit codes of ``processes``, once the pool's thread has reaped them."""
-        deadline = time.monotonic() + EXIT_CODE_WAIT_SECONDS
-        while time.monotonic() < deadline and any(p.exitcode is None for p in processes):
-            time.sleep(0.02)
-        return [p.exitcode for p in processes if p.exitcode not in (None, 0)]
+    def read(self) -> list[tuple[str, Any]]:
+        """Every whole message the worker has sent; on a broken pipe or a worker that died,
+        :attr:`lost` says how it ended (the messages it sent before are returned)."""
+        dead = self.process.exitcode is not None  # before reading: then all it sent is here
+        messages = []
+        try:
+            while self.connection.poll():
+                messages.append(self.connection.recv())
+        except Exception as exc:  # noqa: BLE001 - EOF mid-message, or bytes that are no message
+            self.lost = self.end(f"its pipe broke ({type(exc).__name__})")
+            return messages
+        if dead:
+            self.lost = self.end()
+        return messages
 
     def kill(self) -> None:
-        """SIGKILL the workers: what runs there is abandoned."""
-        for process in self.processes():
+        if self.process.exitcode is None:
             try:
-                process.kill()
+                self.process.kill()
             except (OSError, ValueError):  # already gone
                 pass
 
-    def shutdown(self, wait: bool, deadline: float = SHUTDOWN_SECONDS) -> str | None:
-        """Stop the pool; with ``wait``, drain its pipe until its workers have exited.
+    def end(self, otherwise: str = "its worker process died") -> str:
+        """Kill the worker if it lives and reap it: how it ended, in words."""
+        if self.process.exitcode is None:
+            self.process.join(EXITING_SECONDS)  # one that is exiting now: its own code
+        if self.process.exitcode is None:
+            self.kill()
+            self.process.join(REAP_SECONDS)
+            return otherwise
+        return _death(self.process.exitcode)
 
-        What is drained here belongs to runs already stored whole or abandoned. A worker
-        alive ``deadline`` seconds on is killed; the line returned says so (else None).
-        """
-        processes = self.processes()
-        self.executor.shutdown(wait=False, cancel_futures=True)
-        note = None
-        if wait:
-            end = time.monotonic() + deadline
-            alive = [p for p in processes if p.exitcode is None]
-            while alive and time.monotonic() < end:
-                self.pipe.drain()  # a worker blocked on a full pipe can finish its write
-                mp_connection.wait([p.sentinel for p in alive], timeout=0.05)
-                alive = [p for p in alive if p.exitcode is None]
-            if alive:
-                note = (f"{len(alive)} worker process(es) had not exited {deadline:g} s "
-                        "after the last run ended and were killed (every finished run is "
-                        "stored)")
-                self.kill()
-            self.executor.shutdown(wait=True)  # its thread ends once the workers have
-        self.pipe.close()
-        return note
+    def close(self) -> None:
+        self.connection.close()
+        self.process.join(REAP_SECONDS)
 
 
 class LocalEngine:
-    """Runs in a :class:`concurrent.futures.ProcessPoolExecutor` of ``workers`` processes.
+    """Runs in ``workers`` spawned processes of this machine (see the module doc).
 
     The processes are started with the ``spawn`` context (no state inherited from the
-    driver) and one BLAS thread each; ``workers`` is capped by :func:`cap_workers`. Runs
-    in flight when a worker died are rerun one per process (see the module doc), so at
-    most ``workers`` processes run at a time either way.
+    driver), on demand, with one BLAS thread each; ``workers`` is capped by
+    :func:`cap_workers`. A worker that dies is replaced by a fresh one for the next run.
     """
 
     def __init__(self, workers: int | None = None, context: str = "spawn") -> None:
@@ -145,142 +182,116 @@ class LocalEngine:
             raise ReachError(f"workers: expected a positive integer, got {workers!r}")
         self.slots = cap_workers(None if workers is None else int(workers))
         self._ctx = mp.get_context(context)
-        self._pool: _Pool | None = None  # the shared pool
-        self._isolated: list[_Pool] = []  # one-worker pools of the reruns
-        self._futures: dict[cf.Future, tuple[int, RunSpec, _Pool]] = {}
-        self._call: cf.Future | None = None
-        self._notices: list[Batch] = []  # reruns decided outside poll()
-        self.dropped = 0  # record batches cut off by a worker's death (never waited for)
-        self.shutdown_notes: list[str] = []  # workers that had to be killed at the end
+        self._workers: list[_Worker] = []
 
-    def _shared(self) -> _Pool:
-        if self._pool is None:
-            self._pool = _Pool(self._ctx, self.slots)
-        return self._pool
+    def _idle(self) -> _Worker:
+        """An idle worker that lives, started if there is a free slot."""
+        for worker in [w for w in self._workers if w.lost is not None]:
+            worker.kill()  # a worker that died, or was killed, is replaced
+            worker.close()
+            self._workers.remove(worker)
+        for worker in self._workers:
+            if worker.job is None:
+                return worker
+        if len(self._workers) >= self.slots:
+            raise ReachError(f"the local engine has {self.slots} workers, all busy")
+        worker = _Worker(self._ctx)
+        self._workers.append(worker)
+        return worker
 
     def submit(self, spec: RunSpec, token: int) -> None:
-        pool = self._shared()
-        try:
-            future = pool.submit(_run_in_worker, spec, token)
-        except cf.process.BrokenProcessPool:  # it broke since the last poll()
-            self._notices += self._rerun_alone(pool)
-            pool = self._shared()
-            future = pool.submit(_run_in_worker, spec, token)
-        self._futures[future] = (token, spec, pool)
+        """Start the run ``spec`` in an idle worker; it is reported under ``token``."""
+        worker = self._idle()
+        worker.job = (token, spec)
+        worker.send(execute_run, spec, _WORKER_SINK, token)
 
     def call(self, fn: Any, *args: Any, timeout: float) -> Any:
         """``fn(*args)`` in a worker, within ``timeout`` seconds (see the module doc).
 
-        Used with no run in flight (before the sweep starts), so a crash or a kill here
-        costs no run; the pool is started afresh for what follows.
+        Used with no run in flight (before the sweep starts). A worker that dies raises
+        :class:`WorkerLost`; one that gives no answer in time is killed and raises
+        :class:`WorkerTimeout`; an exception of ``fn`` is raised here.
         """
-        pool = self._shared()
-        future = pool.submit(fn, *args)
-        processes = pool.processes()
-        self._call = future  # close() during the call (Ctrl-C) kills its worker
-        try:
-            return future.result(timeout=timeout)
-        except cf.TimeoutError:
-            pool.kill()
-            self._reset_pool()
-            raise WorkerTimeout(f"no answer within {timeout:g} s; its worker was killed") \
-                from None
-        except cf.process.BrokenProcessPool:
-            # the pool's own thread reaps the dead worker too: wait (briefly) for its code
-            codes = pool.exit_codes(processes)
-            self._reset_pool()
-            raise WorkerLost(_death(codes[0] if codes else None)) from None
-
-    def _reset_pool(self) -> None:
-        # the pool is broken or its workers were killed: waiting joins its manager thread
-        # now (quick: no worker is left), where otherwise the interpreter's exit hook
-        # (concurrent.futures.process._python_exit) may race it and print a traceback
-        # after the one-line error
-        if self._pool is not None:
-            self._retire(self._pool, wait=True)
-            self._pool = None
-
-    def _retire(self, pool: _Pool, wait: bool) -> None:
-        note = pool.shutdown(wait=wait)
-        self.dropped += pool.pipe.dropped
-        if note is not None:
-            self.shutdown_notes.append(note)
-
-    def _pools(self) -> list[_Pool]:
-        return [p for p in (self._pool, *self._isolated) if p is not None]
-
-    def _wait(self, timeout: float) -> set[cf.Future]:
-        """The runs that ended within ``timeout``; returns early once a pipe has records,
-        so that a worker writing a large batch never waits long for the driver."""
+        worker = self._idle()
+        worker.job = (-1, None)  # busy: close() during the call (Ctrl-C) kills it
+        worker.send(fn, *args)
         end = time.monotonic() + timeout
-        while True:
-            done = {f for f in self._futures if f.done()}
-            left = end - time.monotonic()
-            if done or left <= 0:
-                return done
-            fds = [p.pipe.fileno() for p in self._pools()]
-            if not fds:
-                time.sleep(min(left, 0.05))
-                continue
-            readable, _, _ = select.select(fds, [], [], min(left, 0.05))
-            if readable:
-                return {f for f in self._futures if f.done()}
-
-    def _rerun_alone(self, broken: _Pool) -> list[Batch]:
-        """Rerun each run of the broken shared pool in a pool of its own; the notices."""
-        self._reset_pool()
-        notices: list[Batch] = []
-        for future, (token, spec, pool) in list(self._futures.items()):
-            if pool is broken and not _succeeded(future):
-                del self._futures[future]
-                alone = _Pool(self._ctx, 1)
-                self._isolated.append(alone)
-                self._futures[alone.submit(_run_in_worker, spec, token)] = (token, spec, alone)
-                notices.append((token, None))
-        return notices
-
-    def _lost(self, spec: RunSpec, pool: _Pool, processes: list[Any]) -> RunResult:
-        """The failed result of a run whose own worker died (an isolated pool's one)."""
-        codes = pool.exit_codes(processes)
-        return failed_result(
-            spec, f"{_death(codes[0] if codes else None)} during the run (a crash in the "
-                  "optimiser or the objective; it died again when rerun alone, and the runs "
-                  "beside it were rerun and kept)")
+        try:
+            while worker.lost is None:
+                left = end - time.monotonic()
+                if left <= 0:
+                    worker.lost = worker.end()
+                    raise WorkerTimeout(f"no answer within {timeout:g} s; its worker was "
+                                        "killed")
+                mp_connection.wait([worker.connection, worker.process.sentinel],
+                                   min(left, 1.0))
+                for kind, value in worker.read():
+                    if kind == "done":
+                        return value
+                    if kind == "raised":
+                        raise value
+            raise WorkerLost(worker.lost)
+        finally:
+            worker.job = None
 
     def poll(self, timeout: float) -> tuple[list[Batch], list[tuple[int, RunResult]]]:
-        """Streamed batches and ended runs; a ``(token, None)`` batch: that run restarts."""
-        done = self._wait(timeout)
-        batches = [b for p in self._pools() for b in p.pipe.drain()]
-        batches, self._notices = self._notices + batches, []
-        results = []
-        for future in done:
-            if future not in self._futures:  # already moved to a pool of its own
-                continue
-            token, spec, pool = self._futures[future]
-            try:
-                result = future.result()
-            except cf.process.BrokenProcessPool:
-                if pool is self._pool:  # a run of the shared pool killed it: which one?
-                    batches += self._rerun_alone(pool)
-                    continue
-                result = self._lost(spec, pool, pool.processes())
-            except Exception as exc:  # noqa: BLE001 - e.g. a result that cannot be pickled
-                result = failed_result(spec, exc)
-            del self._futures[future]
-            results.append((token, result))
-            if pool in self._isolated:
-                self._isolated.remove(pool)
-                self._retire(pool, wait=True)  # its one worker is idle or dead: quick
+        """Streamed ``(token, records)`` batches and ``(token, result)`` of ended runs."""
+        busy = [w for w in self._workers if w.job is not None]
+        if not busy:
+            time.sleep(timeout)
+            return [], []
+        mp_connection.wait([w.connection for w in busy]
+                           + [w.process.sentinel for w in busy], timeout)
+        batches: list[Batch] = []
+        results: list[tuple[int, RunResult]] = []
+        for worker in busy:
+            token, spec = worker.job
+            for kind, value in worker.read():
+                if kind == "records":
+                    batches.append(value)
+                elif kind == "done":
+                    results.append((token, value))
+                    worker.job = None
+                elif kind == "raised":  # e.g. a result that could not be pickled
+                    results.append((token, failed_result(spec, value)))
+                    worker.job = None
+            if worker.job is not None and worker.lost is not None:
+                results.append((token, failed_result(
+                    spec, f"{worker.lost} during the run (a crash in the optimiser or the "
+                          "objective; the runs in the other workers went on)")))
+                worker.job = None
         return batches, results
 
     def close(self) -> None:
-        """Shut the pools down; with runs still in flight (an abort) kill the workers first."""
-        abort = any(not f.done() for f in self._futures) or (
-            self._call is not None and not self._call.done())
-        for pool in self._pools():
-            if abort:
-                pool.kill()
-            self._retire(pool, wait=True)
-        self._pool, self._isolated = None, []
-        self._futures.clear()
-        self._call = None
+        """Stop the workers: idle ones are told to exit, busy ones (an abort) are killed."""
+        for worker in self._workers:
+            if worker.job is not None or worker.lost is not None:
+                worker.kill()
+            else:
+                worker.stop()
+        end = time.monotonic() + SHUTDOWN_SECONDS
+        alive = [w for w in self._workers if w.process.exitcode is None]
+        while alive and time.monotonic() < end:
+            for worker in alive:  # what is read here belongs to no run any more
+                worker.read()
+            mp_connection.wait([w.process.sentinel for w in alive], 0.05)
+            alive = [w for w in alive if w.process.exitcode is None]
+        for worker in self._workers:
+            worker.kill()
+            worker.close()
+        self._workers = []
+
+
+class _WorkerSink:
+    """Stands for the worker's own record writer in a job sent from the driver."""
+
+    def __reduce__(self) -> tuple:
+        return (_sink_of_this_worker, ())
+
+
+def _sink_of_this_worker() -> RecordWriter | None:
+    return _SINK
+
+
+_WORKER_SINK = _WorkerSink()
+
