@@ -45,6 +45,7 @@ def alias(archive: Path, source: str, target: str, dims: list[int], command: str
     if same is None or not all(same(d) for d in dims):
         raise ReachError(f"--dims {dims}: {source} and {target} are not known to be one "
                          "optimiser there (SAME_OPTIMIZER)")
+    commit = git_commit()  # before this script changes the tree
     store = ArchiveStore(archive)
     info = store.manifest()
     proto = get_protocol(info["protocol"]["name"])
@@ -61,7 +62,7 @@ def alias(archive: Path, source: str, target: str, dims: list[int], command: str
         digests[task] = digest(data)
         write_whole(board_file(archive, task), data, "archive")
     build = {"command": command, "created": time.time(), "added": len(added),
-             "commit": git_commit(),
+             "commit": commit,
              "derived": f"{len(added)} runs of {source} at d = {dims} copied as {target}'s: "
                         f"the same optimiser there (more.maps.by_dim, "
                         f"tests/more/test_map_by_dim.py)"}
