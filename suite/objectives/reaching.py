@@ -28,7 +28,7 @@ Choices (documented defaults):
   attractor by one radian gated by the phase (``dmp.core.DEFAULT_WEIGHT_SCALE``), so the
   first samples move joints by fractions of a radian to about a radian, the scale of the
   via-point task's solutions (CMA-ES from there reached 1 cm in about 4,500 episodes).
-* tasks with a demonstration (:mod:`suite.objectives.demonstrations`: the hole task) start
+* tasks with a demonstration (:mod:`suite.tasks.demonstrations`: the hole task) start
   from its DMP imitation instead, with ``initial_sigma`` 0.1 (the hole leaves 7.5 cm of
   clearance on each side of the last link: wider samples nearly all collide);
   ``start="rest"`` forces the zero-weight start.
@@ -50,12 +50,12 @@ from mujoco import rollout
 
 import dmp
 from suite.errors import ReachError, as_finite_array, boolean, bounded_int, seed_value
-from suite.objectives.demonstrations import DEMONSTRATIONS
 from suite.objectives.episode import Episode
 from suite.objectives.evaluation import Evaluation
 from suite.objectives.targets import TargetLadder, reaching_ladder
 from suite.tasks import get_spec, scene
 from suite.tasks.arm import search_scale
+from suite.tasks.families import FAMILIES
 from suite.tasks.ids import task_id
 from suite.tasks.spec import MAX_JOINT_SPEED, UNSTABLE_RETURN, step_terms, waypoint_errors
 
@@ -152,17 +152,11 @@ class ReachingObjective:
             raise ReachError(f"start: expected 'demonstration' or 'rest', got {start!r}")
         scale = search_scale(self.spec.links)  # 1.0 for the 5-link arm
         self._initial_mean, self._initial_sigma = np.zeros(self.dim), 1.0 * scale
-        demonstrate = DEMONSTRATIONS.get(task) or DEMONSTRATIONS.get(self._published(task))
+        demonstrate = FAMILIES[task_id(task).base].demonstration
         if start == "demonstration" and demonstrate is not None:
             demo = demonstrate(self.spec)
             # with learn_goal, imitate() also sets the goal offsets to the demo's end posture
             self._initial_mean, self._initial_sigma = self.dmp.imitate(demo), 0.1 * scale
-
-    @staticmethod
-    def _published(task: str) -> str | None:
-        """The published task of a member of the arm family (``hole-10x5`` -> ``hole``)."""
-        tid = task_id(task)
-        return None if tid.published_size else tid.published
 
     # -- the objective interface ---------------------------------------------------------
     @property

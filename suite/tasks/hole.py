@@ -14,6 +14,8 @@ With the arm held at its start posture the tip stays at (0, 5) and the return is
 
 from __future__ import annotations
 
+import numpy as np
+
 from suite.tasks.spec import ReachingSpec, Waypoint
 
 HOLE_CENTRE_X = 2.0
@@ -22,6 +24,11 @@ HOLE_DEPTH = 1.0
 FLOOR_THICKNESS = 2.5  # visual and collision depth of the floor slab below y = 0
 FLOOR_HALF_LENGTH = 7.0  # the floor spans x in [-7, 7]
 TARGET_CLEARANCE = 0.1
+
+# the instances' draws (suite.tasks.instances), in m
+DRAWN_X = (1.6, 2.8)
+DRAWN_WIDTH = (0.22, 0.32)
+DRAWN_DEPTH = (0.85, 1.0)
 
 
 def floor_geometry(centre_x: float, width: float, depth: float) -> dict:
@@ -66,3 +73,10 @@ def hole_spec(centre_x: float, width: float, depth: float, instance: int = 1) ->
 
 SPEC = hole_spec(HOLE_CENTRE_X, HOLE_WIDTH, HOLE_DEPTH)
 TARGET = SPEC.waypoints[0]
+
+
+def draw(rng: np.random.Generator, instance: int) -> ReachingSpec:
+    """A drawn instance (:mod:`suite.tasks.instances`): the hole's centre, width and depth
+    from :data:`DRAWN_X`, :data:`DRAWN_WIDTH`, :data:`DRAWN_DEPTH`."""
+    x, width, depth = (round(rng.uniform(*r), 4) for r in (DRAWN_X, DRAWN_WIDTH, DRAWN_DEPTH))
+    return hole_spec(x, width, depth, instance=instance)

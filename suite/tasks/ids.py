@@ -15,9 +15,9 @@ from dataclasses import dataclass
 
 from suite.errors import unknown_name
 from suite.tasks.arm import BASIS, LINKS
+from suite.tasks.families import NOISY_SUFFIX, PUBLISHED_SPECS
 
-PUBLISHED_NAMES = ("viapoint", "viapoint-noisy", "hole")  # the tasks as published
-NOISY_SUFFIX = "-noisy"
+PUBLISHED_NAMES = tuple(PUBLISHED_SPECS)  # the tasks as published (suite.tasks.families)
 _SIZED = re.compile(r"^(?P<published>.+)-(?P<links>\d+)x(?P<basis>\d+)$")
 
 

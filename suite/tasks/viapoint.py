@@ -18,12 +18,21 @@ With the arm held at its start posture the tip stays at (0, 5): the return is
 from __future__ import annotations
 
 import dataclasses
+import math
+
+import numpy as np
 
 from suite.tasks.spec import ReachingSpec, Waypoint
 
 VIA_POINT = Waypoint(step=100, target=(1.0, 1.0), weight=1e4)
 GOAL = Waypoint(step=200, target=(5.0, 0.0), weight=1e4)
 
+# the instances' draws (suite.tasks.instances): polar coordinates about the arm's base,
+# angles in degrees from +x
+VIA_RADIUS = (1.0, 2.5)
+VIA_ANGLE = (15.0, 75.0)
+GOAL_RADIUS = (4.0, 4.8)
+GOAL_ANGLE = (-40.0, 10.0)
 
 
 def viapoint_spec(via: tuple[float, float], goal: tuple[float, float],
@@ -46,6 +55,22 @@ def viapoint_spec(via: tuple[float, float], goal: tuple[float, float],
 SPEC = viapoint_spec(VIA_POINT.target, GOAL.target)
 
 
+def _polar(rng: np.random.Generator, radius: tuple[float, float],
+           angle: tuple[float, float]) -> tuple[float, float]:
+    r = rng.uniform(*radius)
+    a = math.radians(rng.uniform(*angle))
+    return (round(r * math.cos(a), 4), round(r * math.sin(a), 4))  # 0.1 mm: readable
+
+
+def draw(rng: np.random.Generator, instance: int) -> ReachingSpec:
+    """A drawn instance (:mod:`suite.tasks.instances`): the via-point at radius
+    :data:`VIA_RADIUS` and angle :data:`VIA_ANGLE`, the goal at :data:`GOAL_RADIUS`,
+    :data:`GOAL_ANGLE`."""
+    via = _polar(rng, VIA_RADIUS, VIA_ANGLE)
+    goal = _polar(rng, GOAL_RADIUS, GOAL_ANGLE)
+    return viapoint_spec(via, goal, instance=instance)
+
+
 def noisy(spec: ReachingSpec) -> ReachingSpec:
     """``spec`` with the actuation noise of ``viapoint-noisy``."""
     return dataclasses.replace(
@@ -58,5 +83,3 @@ def noisy(spec: ReachingSpec) -> ReachingSpec:
         # with 0.02 rad 0.5 %, mean -586 (too noisy to rank anything)
         action_noise_std=0.005,
     )
-
-NOISY_SPEC = noisy(SPEC)

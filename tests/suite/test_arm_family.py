@@ -20,8 +20,8 @@ from threadpoolctl import threadpool_info
 import suite
 from suite import kinematics, tasks
 from suite.errors import ReachError
-from suite.objectives.demonstrations import hole_demonstration
 from suite.tasks import arm, instances, scene
+from suite.tasks.demonstrations import hole_demonstration
 from suite.tasks.reachability import waypoint_postures
 from suite.tasks.spec import EPISODE_STEPS
 

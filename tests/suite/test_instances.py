@@ -13,7 +13,7 @@ from threadpoolctl import threadpool_info
 import suite
 from suite import kinematics, tasks
 from suite.errors import ReachError
-from suite.tasks import instances, scene
+from suite.tasks import hole, instances, scene, viapoint
 from suite.tasks.reachability import waypoint_postures
 
 OFFERED = range(1, 16)  # the instances the docs measure and the main job draws from
@@ -70,8 +70,8 @@ def test_instances_are_reproducible_distinct_and_inside_their_ranges(name):
     for s in specs[1:]:
         if name == "viapoint":
             for wp, (radius, angle) in zip(s.waypoints, [
-                    (instances.VIA_RADIUS, instances.VIA_ANGLE),
-                    (instances.GOAL_RADIUS, instances.GOAL_ANGLE)], strict=True):
+                    (viapoint.VIA_RADIUS, viapoint.VIA_ANGLE),
+                    (viapoint.GOAL_RADIUS, viapoint.GOAL_ANGLE)], strict=True):
                 r = math.hypot(*wp.target)
                 a = math.degrees(math.atan2(wp.target[1], wp.target[0]))
                 assert radius[0] - 1e-3 <= r <= radius[1] + 1e-3
@@ -79,9 +79,9 @@ def test_instances_are_reproducible_distinct_and_inside_their_ranges(name):
         else:
             x, y = s.waypoints[0].target
             width = 2 * s.scene_edits["hole_bottom"]["size"][0]
-            assert instances.HOLE_X[0] <= x <= instances.HOLE_X[1]
-            assert instances.HOLE_WIDTH[0] <= width <= instances.HOLE_WIDTH[1] + 1e-9
-            assert instances.HOLE_DEPTH[0] <= -(y - 0.1) <= instances.HOLE_DEPTH[1] + 1e-9
+            assert hole.DRAWN_X[0] <= x <= hole.DRAWN_X[1]
+            assert hole.DRAWN_WIDTH[0] <= width <= hole.DRAWN_WIDTH[1] + 1e-9
+            assert hole.DRAWN_DEPTH[0] <= -(y - 0.1) <= hole.DRAWN_DEPTH[1] + 1e-9
 
 
 @pytest.mark.parametrize("name", ["viapoint", "hole"])

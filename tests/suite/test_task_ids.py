@@ -33,3 +33,25 @@ def test_by_hand():
     assert family_of("rosenbrock-15-noisy") == "rosenbrock-noisy"
     with pytest.raises(ReachError, match="unknown task 'hole-3x5'; did you mean"):
         task_id("hole-3x5")
+
+
+def test_the_families_table_gives_the_published_names_and_their_parts():
+    """One row per published task (suite/tasks/families.py): its name, its noisy variant's
+    ``<name>-noisy``, its draw and its demonstration are what the suite uses."""
+    import numpy as np
+
+    from suite.tasks import hole, viapoint
+    from suite.tasks.demonstrations import hole_demonstration
+    from suite.tasks.families import FAMILIES, NOISY_SUFFIX
+
+    assert list(FAMILIES) == ["viapoint", "hole"]
+    assert PUBLISHED_NAMES == ("viapoint", "viapoint-noisy", "hole")
+    for name, family in FAMILIES.items():
+        if family.noisy is not None:
+            assert family.noisy(family.published).name == name + NOISY_SUFFIX
+        drawn = family.draw(np.random.default_rng(2), 2)
+        assert (drawn.name, drawn.instance) == (name, 2)
+    assert FAMILIES["viapoint"].draw is viapoint.draw and FAMILIES["hole"].draw is hole.draw
+    assert FAMILIES["hole"].demonstration is hole_demonstration
+    assert FAMILIES["viapoint"].demonstration is None  # starts from rest
+    assert task_id("hole-10x5").base == "hole" and task_id("viapoint-noisy").base == "viapoint"

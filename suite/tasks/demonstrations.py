@@ -106,7 +106,3 @@ def _hole_demonstration(x: float, target_y: float) -> np.ndarray:
     path.setflags(write=False)
     return path
 
-
-DEMONSTRATIONS = {"hole": hole_demonstration}
-"""Task name -> function of the task's spec returning its demonstration (tasks not listed
-start from rest)."""
