@@ -87,6 +87,7 @@ def test_a_manifest_of_the_wrong_type_is_named(v1_copy):
     ("budget", 123, ["field 'budget'", "123"]),
     ("optimizer", "mine", ["field 'optimizer'", "not a registered optimiser"]),
     ("instance", 99, ["field 'instance'", "99"]),
+    ("best_return", float("nan"), ["field 'best_return'", "NaN where a number is due"]),
 ])
 def test_a_wrong_field_names_file_line_and_field(v1_copy, field, value, words):
     board = v1_copy / "viapoint.jsonl.gz"

@@ -6,7 +6,7 @@ round trip), lines sorted by run key, gzip with a zero time stamp: the same runs
 same bytes, so a board's SHA-256 in the manifest names its content.
 
 Reading is strict: every damage (a truncated gzip, a line that is no JSON object, a field
-missing or of the wrong type, a row of another board) is one :class:`ReachError` naming
+missing or of the wrong type or NaN, a row of another board) is one :class:`ReachError` naming
 the file, the line and the field.
 """
 
@@ -15,6 +15,7 @@ from __future__ import annotations
 import gzip
 import hashlib
 import json
+import math
 import types
 import typing
 import zlib
@@ -95,6 +96,8 @@ def row_of(line: str, where: str, row_id: int = 0) -> RunRow:
         if name not in data:
             raise ReachError(f"{where}: field {name!r} is missing")
         value = data[name]
+        if isinstance(value, float) and math.isnan(value):  # json reads NaN; no run writes it
+            raise ReachError(f"{where}: field {name!r}: NaN where a number is due")
         if not _typed(value, kinds):
             raise ReachError(f"{where}: field {name!r}: expected {_expected(kinds)}, "
                              f"got {value!r}")
@@ -111,7 +114,8 @@ def row_of(line: str, where: str, row_id: int = 0) -> RunRow:
     for i, hit in enumerate(hits_list):
         if (not isinstance(hit, list) or len(hit) != 3 or not _typed(hit[0], (float,))
                 or not _typed(hit[1], (int, type(None)))
-                or not _typed(hit[2], (float, type(None)))):
+                or not _typed(hit[2], (float, type(None)))
+                or any(isinstance(v, float) and math.isnan(v) for v in hit)):
             raise ReachError(f"{where}: field 'hits', entry {i}: expected [target, episodes "
                              f"or null, seconds or null], got {hit!r}")
         hits[float(hit[0])], times[float(hit[0])] = hit[1], hit[2]
