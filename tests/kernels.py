@@ -1,8 +1,8 @@
 """The BLAS kernels of this machine: what bit-for-bit pins are keyed by.
 
 Numbers repeat bit for bit on one machine, not across CPUs (OpenBLAS picks kernels by CPU:
-``SkylakeX`` on the Intel Xeons the project's first pins were made on, ``Haswell`` on AMD
-EPYC); a pinned value is checked bit for bit on the kernels it was recorded with."""
+``SkylakeX`` on the Intel Xeons the project's first pins were made on and on AMD EPYCs with
+AVX-512, ``Haswell`` on AMD EPYCs without); a pinned value is checked bit for bit on the kernels it was recorded with."""
 
 from __future__ import annotations
 

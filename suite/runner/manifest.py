@@ -30,6 +30,7 @@ import hashlib
 import json
 import os
 import platform
+import re
 import subprocess
 import time
 from dataclasses import asdict, dataclass, field
@@ -76,6 +77,15 @@ def same_blas(a: str | None, b: str | None) -> bool:
     """Whether two :func:`machine` BLAS descriptions name the same libraries and kernels (in
     any order: a manifest of an older reach kept the load order)."""
     return sorted((a or "").split("; ")) == sorted((b or "").split("; "))
+
+
+def blas_kernels(blas: str | None) -> str:
+    """The kernel families a :func:`machine` BLAS description names, e.g. ``SkylakeX``
+    (sorted, ``+``-joined where the libraries chose different ones); ``unknown`` where it
+    names none. What bit-for-bit pins are keyed by: OpenBLAS picks its kernels by the
+    CPU's instruction set, and the same instruction set gives the same rounding."""
+    found = sorted(set(re.findall(r"\((\S+) kernels", blas or "")))
+    return "+".join(found) or "unknown"
 
 
 MACHINE_FIELDS = ("CPU", "BLAS")  # what comparable() names beside the libraries

@@ -14,7 +14,8 @@ or the first collision). Its fingerprint is 16 hex digits of SHA-256 over the jo
 angles and velocities of every step (float64, little-endian): equal fingerprints mean
 the simulation repeated bit for bit. A sweep records the fingerprint of each reaching task
 it ran in its folder's manifest (``physics``); a protocol records its boards' (recorded
-with the library versions of ``constraints-v1.txt``), and ``reach leaderboard DIR
+with the library versions of ``constraints-v1.txt``, by BLAS kernels: another instruction
+set rounds otherwise), and ``reach leaderboard DIR
 --reference v1`` says "physics identical" or names the boards where it differs
 (:func:`physics_notes`). Test functions have no physics and no fingerprint.
 """

@@ -38,8 +38,9 @@ Version 1 (:data:`V1`):
   the headline target at 1 cm; test functions 10 to 1e-8 (ten targets) with the headline at 1e-8;
 * objective options: none (each task as the suite defines it);
 * physics: each reaching board's physics fingerprint (:mod:`suite.runner.physics`: one
-  fixed episode's states, hashed), recorded with the pinned library versions; ``reach
-  leaderboard DIR --reference v1`` compares a folder's with them.
+  fixed episode's states, hashed), recorded with the pinned library versions on each BLAS
+  kernel family it was measured on; ``reach leaderboard DIR --reference v1`` compares a
+  folder's with the fingerprints of its own kernels.
 """
 
 from __future__ import annotations
@@ -68,7 +69,10 @@ class ProtocolBoard:
         headline: the target that ranks the board.
         physics: the fingerprint of the task's fixed episode
             (:func:`suite.runner.physics.physics_fingerprint`) with the protocol's library
-            versions; None for a test function.
+            versions, by the BLAS kernels of the machine it was recorded on (the CPU's
+            floating point decides the last bits of an episode, as it decides every
+            pinned number: ``Haswell`` and ``SkylakeX`` episodes differ); None for a
+            test function.
     """
 
     task: str
@@ -76,7 +80,7 @@ class ProtocolBoard:
     instances: tuple[int, ...]
     ladder: tuple[float, ...]
     headline: float
-    physics: str | None = field(default=None, compare=False)
+    physics: dict[str, str] | None = field(default=None, compare=False)
 
     @property
     def dim(self) -> int:
@@ -104,11 +108,15 @@ class Protocol:
     boards: tuple[ProtocolBoard, ...]
     seeds: tuple[int, ...] = (0,)
     objective_options: dict[str, Any] = field(default_factory=dict, hash=False)
-    physics_recorded_with: str = ""  # the versions and machine of the boards' ``physics``
+    # per BLAS kernels, the versions and machine the boards' ``physics`` were recorded with
+    physics_recorded_with: dict[str, str] = field(default_factory=dict, hash=False)
 
-    def physics(self) -> dict[str, str]:
-        """``{task: physics fingerprint}`` of the boards that have one."""
-        return {b.task: b.physics for b in self.boards if b.physics is not None}
+    def physics(self, kernels: str) -> dict[str, str]:
+        """``{task: physics fingerprint}`` on the BLAS kernels ``kernels``
+        (:func:`suite.runner.manifest.blas_kernels`) of the boards pinned there; empty where
+        the protocol pins none on those kernels."""
+        return {b.task: b.physics[kernels] for b in self.boards
+                if b.physics and kernels in b.physics}
 
     def board(self, task: str) -> ProtocolBoard:
         """The board of ``task`` (ReachError naming close matches if none)."""
@@ -160,17 +168,28 @@ V1 = Protocol(
     description="protocol v1: viapoint, viapoint-noisy, hole at d = 25 (instances 11-25), the "
                 "arm family at d = 50 and 100 (11-15), rosenbrock-8 (11-25); seed 0",
     boards=(
-        ProtocolBoard("viapoint", 10000, _D25, _REACHING, 0.01, "27a9c0cecdb58786"),
-        ProtocolBoard("viapoint-noisy", 10000, _D25, _REACHING, 0.01, "a9c9651160481ab8"),
-        ProtocolBoard("hole", 4000, _D25, _REACHING, 0.01, "b4e6bcd1818e75d6"),
-        ProtocolBoard("viapoint-10x5", 20000, _D50, _REACHING, 0.01, "4f4fa23f21fe8b20"),
-        ProtocolBoard("hole-10x5", 4000, _D50, _REACHING, 0.01, "4664e6cbbd6a609d"),
-        ProtocolBoard("viapoint-20x5", 50000, _D100, _REACHING, 0.01, "89e699ab3cfdb514"),
-        ProtocolBoard("hole-20x5", 4000, _D100, _REACHING, 0.01, "74e9f2fd17b2ae09"),
+        ProtocolBoard("viapoint", 10000, _D25, _REACHING, 0.01,
+                      {"SkylakeX": "cdef61b63202f7a4", "Haswell": "27a9c0cecdb58786"}),
+        ProtocolBoard("viapoint-noisy", 10000, _D25, _REACHING, 0.01,
+                      {"SkylakeX": "5584c0a6809b4862", "Haswell": "a9c9651160481ab8"}),
+        ProtocolBoard("hole", 4000, _D25, _REACHING, 0.01,
+                      {"SkylakeX": "54fe58578d3c3fe5", "Haswell": "b4e6bcd1818e75d6"}),
+        ProtocolBoard("viapoint-10x5", 20000, _D50, _REACHING, 0.01,
+                      {"SkylakeX": "7e69f3b1332496f0", "Haswell": "4f4fa23f21fe8b20"}),
+        ProtocolBoard("hole-10x5", 4000, _D50, _REACHING, 0.01,
+                      {"SkylakeX": "3a0c63d4d4d1cafd", "Haswell": "4664e6cbbd6a609d"}),
+        ProtocolBoard("viapoint-20x5", 50000, _D100, _REACHING, 0.01,
+                      {"SkylakeX": "f7a0540ad1d0d8e2", "Haswell": "89e699ab3cfdb514"}),
+        ProtocolBoard("hole-20x5", 4000, _D100, _REACHING, 0.01,
+                      {"SkylakeX": "813931de9df768c4", "Haswell": "74e9f2fd17b2ae09"}),
         ProtocolBoard("rosenbrock-8", 10000, _D25, _FUNCTION, 1e-8),
     ),
-    physics_recorded_with="mujoco 4.1.0 and dm-control 1.0.53 (constraints-v1.txt), numpy "
-                          "2.4.6, on an AMD EPYC (x86_64)",
+    physics_recorded_with={
+        "SkylakeX": "mujoco 4.1.0 and dm-control 1.0.53 (constraints-v1.txt), numpy 2.4.6, on "
+                    "an AMD EPYC with AVX-512, where the archive's cells (Intel Xeon) rerun "
+                    "bit for bit",
+        "Haswell": "mujoco 4.1.0 and dm-control 1.0.53 (constraints-v1.txt), numpy 2.4.6, on "
+                   "an AMD EPYC without AVX-512"},
 )
 
 PROTOCOLS: dict[str, Protocol] = {"v1": V1}

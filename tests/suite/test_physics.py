@@ -11,7 +11,7 @@ import pytest
 from suite.cli import main
 from suite.objectives import reaching
 from suite.runner import RunSpec, run_sweep
-from suite.runner.manifest import machine, versions
+from suite.runner.manifest import blas_kernels, machine, versions
 from suite.runner.physics import physics_fingerprint, physics_notes
 from suite.runner.protocol import V1
 from suite.runner.store import ResultsStore, open_results
@@ -44,21 +44,32 @@ def test_another_time_step_is_another_physics(monkeypatch):
 
 def test_the_protocol_pins_what_this_code_simulates_with_its_versions():
     """With the protocol's library versions, every reaching board's fixed episode repeats
-    its recorded fingerprint (recorded on the machine ``V1.physics_recorded_with`` names);
-    elsewhere the test names the versions that differ."""
+    the fingerprint recorded on this machine's BLAS kernels (``V1.physics_recorded_with``
+    names where); on kernels it pins none on, or with other versions, the test says so."""
     here = versions()
     differ = [f"{k} {here.get(k)} (pinned {v})" for k, v in PINNED.items() if here.get(k) != v]
     if differ:
         pytest.skip("the protocol's physics was recorded with other versions: "
                     + ", ".join(differ))
-    got = {b.task: physics_fingerprint(b.task) for b in V1.boards if b.physics}
-    assert set(got) == {b.task for b in V1.boards if b.task != "rosenbrock-8"}
-    mismatched = {t: (f, V1.board(t).physics) for t, f in got.items()
-                  if f != V1.board(t).physics}
-    if mismatched and machine()["cpu"] not in V1.physics_recorded_with:
-        pytest.skip(f"recorded on another CPU ({V1.physics_recorded_with}), this is "
-                    f"{machine()['cpu']}: {mismatched}")
-    assert not mismatched, mismatched
+    reaching = {b.task for b in V1.boards if b.task != "rosenbrock-8"}
+    for kernels in V1.physics_recorded_with:  # each family pins every reaching board
+        assert set(V1.physics(kernels)) == reaching, kernels
+    kernels = blas_kernels(machine()["blas"])
+    pinned = V1.physics(kernels)
+    if not pinned:
+        pytest.skip(f"no physics pinned on this machine's BLAS kernels ({kernels}); pinned on "
+                    f"{', '.join(V1.physics_recorded_with)}")
+    got = {task: physics_fingerprint(task) for task in pinned}
+    assert got == pinned
+
+
+def test_blas_kernels_by_hand():
+    assert blas_kernels("openblas 0.3.30 (SkylakeX kernels, 2 threads); openblas 0.3.31.188.0 "
+                        "(SkylakeX kernels, 2 threads)") == "SkylakeX"
+    assert blas_kernels("openblas 0.3.30 (Haswell kernels, 2 threads); mkl 2024 (Zen "
+                        "kernels, 2 threads)") == "Haswell+Zen"
+    assert blas_kernels("unknown") == blas_kernels(None) == "unknown"
+    assert blas_kernels(machine()["blas"]) != "unknown"
 
 
 def test_notes_and_warnings_by_hand():
@@ -90,19 +101,37 @@ def test_a_sweep_records_its_physics_and_the_merge_checks_it(tmp_path, capsys):
     with open_results(out) as store:
         assert store.manifest()["physics"] == {}  # rosenbrock-8 has none
     capsys.readouterr()
-    # as if the folder had also run hole and viapoint, viapoint with other physics
-    store = ResultsStore(out / "results.sqlite")
-    try:
-        store.write_manifest({**store.manifest(), "physics": {
-            "hole": V1.board("hole").physics, "viapoint": "0" * 16}})
-    finally:
-        store.close()
-    assert main(["leaderboard", str(out), "--reference", "v1", "--tasks", "rosenbrock-8",
-                 "--page", str(tmp_path / "page")]) == 0
-    err = capsys.readouterr().err
+
+    def merged_as_if(physics: dict[str, str], blas: str) -> tuple[str, str]:
+        """stderr and leaderboard.md of the merge, as if the folder had run ``physics``'s
+        boards on a machine of the BLAS ``blas``."""
+        store = ResultsStore(out / "results.sqlite")
+        try:
+            manifest = store.manifest()
+            store.write_manifest({**manifest, "physics": physics,
+                                  "machine": {**manifest["machine"], "blas": blas}})
+        finally:
+            store.close()
+        assert main(["leaderboard", str(out), "--reference", "v1", "--tasks", "rosenbrock-8",
+                     "--page", str(tmp_path / "page")]) == 0
+        return (capsys.readouterr().err,
+                (tmp_path / "page" / "leaderboard.md").read_text(encoding="utf-8"))
+
+    # hole and viapoint on Haswell kernels, viapoint with other physics
+    err, page = merged_as_if({"hole": V1.physics("Haswell")["hole"], "viapoint": "0" * 16},
+                             "openblas 0.3.30 (Haswell kernels, 2 threads)")
     assert (f"reach: warning: The physics of the folder {out} differs from protocol v1's on "
             "board viapoint: ") in err
-    page = (tmp_path / "page" / "leaderboard.md").read_text(encoding="utf-8")
     assert "> **Warning.** The physics of the folder" in page and "identical on hole" in page
     assert "differs from protocol v1's on board viapoint" in html.unescape(
         (tmp_path / "page" / "index.html").read_text(encoding="utf-8"))
+    # the same fingerprints on SkylakeX kernels: both differ from that family's pins
+    err, page = merged_as_if({"hole": V1.physics("Haswell")["hole"], "viapoint": "0" * 16},
+                             "openblas 0.3.30 (SkylakeX kernels, 2 threads)")
+    assert "on boards hole, viapoint: " in err
+    # on kernels the protocol pins nothing on: a note, not a warning
+    err, page = merged_as_if({"hole": "0" * 16}, "openblas 0.3.30 (Zen kernels, 2 threads)")
+    assert "reach: warning: The physics" not in err
+    assert (f"> **Note.** The folder {out} ran on Zen BLAS kernels, where protocol v1 pins no "
+            "physics (it pins SkylakeX, Haswell): whether its episodes repeat the "
+            "protocol's to the bit is not known.") in page

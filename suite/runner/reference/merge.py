@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from suite.errors import ReachError
-from suite.runner.manifest import MACHINE_FIELDS, comparable
+from suite.runner.manifest import MACHINE_FIELDS, blas_kernels, comparable
 from suite.runner.physics import physics_notes
 from suite.runner.protocol import PROTOCOLS, get_protocol
 from suite.runner.reference.roster import reference_dir
@@ -77,9 +77,10 @@ def open_reference(out_dir: str | Path, references: list[str | Path]
     The folder and every archive must be of one protocol (the folder's manifest names it),
     and an instance both record must be the same problem; one ReachError line otherwise.
     The folder's physics fingerprints, and a contributed archive's, are compared with the
-    protocol's (:func:`~suite.runner.physics.physics_notes`): a difference is a warning,
-    agreement a note. The merged store's manifest holds both (``warnings``, ``notes``), for
-    the page and ``leaderboard.md``."""
+    protocol's on the BLAS kernels each ran on (:func:`~suite.runner.physics.physics_notes`):
+    a difference is a warning, agreement a note, kernels the protocol pins none on a note.
+    The merged store's manifest holds both (``warnings``, ``notes``), for the page and
+    ``leaderboard.md``."""
     store = open_results(out_dir)
     try:
         ran = store.manifest().get("protocol")
@@ -106,8 +107,17 @@ def open_reference(out_dir: str | Path, references: list[str | Path]
             (a.manifest(), f"the contributed archive {contributor(a.manifest())!r}")
             for a in archives if contributor(a.manifest())]
         for manifest, whose in sources:
-            more_notes, more_warnings = physics_notes(manifest.get("physics"),
-                                                      protocol.physics(), whose, against)
+            kernels = blas_kernels(manifest.get("machine", {}).get("blas"))
+            expected = protocol.physics(kernels)
+            if not expected and manifest.get("physics"):
+                notes.append(f"{whose[:1].upper()}{whose[1:]} ran on {kernels} BLAS "
+                             f"kernels, where {against} pins no physics (it pins "
+                             f"{', '.join(protocol.physics_recorded_with) or 'none'}): "
+                             "whether its episodes repeat the protocol's to the bit is not "
+                             "known.")
+                continue
+            more_notes, more_warnings = physics_notes(manifest.get("physics"), expected,
+                                                      whose, against)
             notes += more_notes
             warnings += more_warnings
         merged = ReferenceStore(store, archives, warnings, notes)
