@@ -2,7 +2,8 @@
 
 Numbers repeat bit for bit on one machine, not across CPUs (OpenBLAS picks kernels by CPU:
 ``SkylakeX`` on the Intel Xeons the project's first pins were made on and on AMD EPYCs with
-AVX-512, ``Haswell`` on AMD EPYCs without); a pinned value is checked bit for bit on the kernels it was recorded with."""
+AVX-512, ``Haswell`` on AMD EPYCs without); a pinned value is checked bit for bit on the
+kernels it was recorded with."""
 
 from __future__ import annotations
 
