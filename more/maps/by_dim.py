@@ -14,8 +14,9 @@ d > 50 it is the same optimiser as ``more-rls-lowrank`` (bit for bit:
 
 The threshold is the largest dimension of the protocol at which the full model's runs were
 afforded (v1's boards at d = 50 hold them). A least-change update (the previous model as
-the prior, the Frobenius norm of the change as the penalty: Powell 2004) is the other form
-issue 37 names for large d; it is not measured here.
+the prior, the Frobenius norm of the change as the penalty: Powell 2004), the other form
+issue 37 names for large d, was measured at d = 50 and rejected: it took 1.7 times
+more-rls's episodes to 1 cm on viapoint-10x5 (``docs/lab/step-control.md``).
 """
 
 from __future__ import annotations
