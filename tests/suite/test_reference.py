@@ -45,11 +45,16 @@ def v1_archive() -> ArchiveStore:
 
 
 def test_reference_cells_rerun_bit_for_bit(v1_archive, tmp_path):
-    """Reruns the cells of RERUN_CELLS (one sweep) where the CPU model, the BLAS kernels and
-    the versions of the libraries that decide the numbers are the archive's; skips, naming
-    the differences, elsewhere (a fresh install may take newer releases)."""
+    """Reruns the cells of RERUN_CELLS (one sweep) where the BLAS (libraries and kernels)
+    and the versions of the libraries that decide the numbers are the archive's; skips, naming the
+    differences, elsewhere (a fresh install may take newer releases). The CPU's name is
+    not asked: the kernels follow its instruction set, which decides the rounding (the
+    archive was built on an Intel Xeon; its cells repeat on an AMD EPYC with AVX-512, as
+    the SkylakeX pins of tests/more/test_pinned_iterations.py do)."""
     here = {"versions": versions(), "machine": machine()}
-    if differ := differences(here, v1_archive.manifest()):
+    differ = [line for line in differences(here, v1_archive.manifest())
+              if not line.startswith("The CPU ")]
+    if differ:
         pytest.skip("; ".join(differ))
     stored = {}
     for task, instance, optimizer in RERUN_CELLS:
