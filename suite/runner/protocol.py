@@ -163,25 +163,36 @@ _FUNCTION = (10.0, 1.0, 0.1, 0.01, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8)  # f - f*
 _D25 = tuple(range(11, 26))  # 15 reporting instances
 _D50 = _D100 = tuple(range(11, 16))  # 5: runs of the larger arms cost 2-10 times more
 
+# each reaching board's physics fingerprint on the SkylakeX and the Haswell BLAS kernels
+# (ProtocolBoard.physics; V1.physics_recorded_with says where they were recorded)
+_V1_KERNELS = ("SkylakeX", "Haswell")
+_V1_PHYSICS = {
+    "viapoint": ("cdef61b63202f7a4", "27a9c0cecdb58786"),
+    "viapoint-noisy": ("5584c0a6809b4862", "a9c9651160481ab8"),
+    "hole": ("54fe58578d3c3fe5", "b4e6bcd1818e75d6"),
+    "viapoint-10x5": ("7e69f3b1332496f0", "4f4fa23f21fe8b20"),
+    "hole-10x5": ("3a0c63d4d4d1cafd", "4664e6cbbd6a609d"),
+    "viapoint-20x5": ("f7a0540ad1d0d8e2", "89e699ab3cfdb514"),
+    "hole-20x5": ("813931de9df768c4", "74e9f2fd17b2ae09"),
+}
+
+
+def _pins(task: str) -> dict[str, str]:
+    return dict(zip(_V1_KERNELS, _V1_PHYSICS[task], strict=True))
+
+
 V1 = Protocol(
     name="v1",
     description="protocol v1: viapoint, viapoint-noisy, hole at d = 25 (instances 11-25), the "
                 "arm family at d = 50 and 100 (11-15), rosenbrock-8 (11-25); seed 0",
     boards=(
-        ProtocolBoard("viapoint", 10000, _D25, _REACHING, 0.01,
-                      {"SkylakeX": "cdef61b63202f7a4", "Haswell": "27a9c0cecdb58786"}),
-        ProtocolBoard("viapoint-noisy", 10000, _D25, _REACHING, 0.01,
-                      {"SkylakeX": "5584c0a6809b4862", "Haswell": "a9c9651160481ab8"}),
-        ProtocolBoard("hole", 4000, _D25, _REACHING, 0.01,
-                      {"SkylakeX": "54fe58578d3c3fe5", "Haswell": "b4e6bcd1818e75d6"}),
-        ProtocolBoard("viapoint-10x5", 20000, _D50, _REACHING, 0.01,
-                      {"SkylakeX": "7e69f3b1332496f0", "Haswell": "4f4fa23f21fe8b20"}),
-        ProtocolBoard("hole-10x5", 4000, _D50, _REACHING, 0.01,
-                      {"SkylakeX": "3a0c63d4d4d1cafd", "Haswell": "4664e6cbbd6a609d"}),
-        ProtocolBoard("viapoint-20x5", 50000, _D100, _REACHING, 0.01,
-                      {"SkylakeX": "f7a0540ad1d0d8e2", "Haswell": "89e699ab3cfdb514"}),
-        ProtocolBoard("hole-20x5", 4000, _D100, _REACHING, 0.01,
-                      {"SkylakeX": "813931de9df768c4", "Haswell": "74e9f2fd17b2ae09"}),
+        ProtocolBoard("viapoint", 10000, _D25, _REACHING, 0.01, _pins("viapoint")),
+        ProtocolBoard("viapoint-noisy", 10000, _D25, _REACHING, 0.01, _pins("viapoint-noisy")),
+        ProtocolBoard("hole", 4000, _D25, _REACHING, 0.01, _pins("hole")),
+        ProtocolBoard("viapoint-10x5", 20000, _D50, _REACHING, 0.01, _pins("viapoint-10x5")),
+        ProtocolBoard("hole-10x5", 4000, _D50, _REACHING, 0.01, _pins("hole-10x5")),
+        ProtocolBoard("viapoint-20x5", 50000, _D100, _REACHING, 0.01, _pins("viapoint-20x5")),
+        ProtocolBoard("hole-20x5", 4000, _D100, _REACHING, 0.01, _pins("hole-20x5")),
         ProtocolBoard("rosenbrock-8", 10000, _D25, _FUNCTION, 1e-8),
     ),
     physics_recorded_with={
