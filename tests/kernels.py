@@ -7,10 +7,10 @@ kernels it was recorded with."""
 
 from __future__ import annotations
 
-from threadpoolctl import threadpool_info
+from suite.runner import manifest
 
 
 def blas_kernels() -> str:
-    """The kernel family of every loaded BLAS, e.g. ``SkylakeX`` (``+``-joined if several)."""
-    return "+".join(sorted({str(i.get("architecture")) for i in threadpool_info()
-                            if i.get("user_api") == "blas"}))
+    """The kernel family of every loaded BLAS, e.g. ``SkylakeX`` (``+``-joined if several):
+    :func:`suite.runner.manifest.blas_kernels` of this machine."""
+    return manifest.blas_kernels(manifest.machine()["blas"])

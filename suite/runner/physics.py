@@ -63,16 +63,24 @@ def physics_fingerprints(tasks: list[str]) -> dict[str, str]:
 
 
 def physics_notes(recorded: dict[str, Any] | None, expected: dict[str, str], whose: str,
-                  against: str) -> tuple[list[str], list[str]]:
+                  against: str, kernels: str | None = None,
+                  pinned_on: tuple[str, ...] = ()) -> tuple[list[str], list[str]]:
     """``(notes, warnings)``: whether the fingerprints ``recorded`` (a manifest's
     ``physics``, of ``whose``) equal ``expected`` (``against``'s) on the tasks both have.
 
     One note "physics identical" when they all agree; a warning naming each board where
     they differ; a note when ``recorded`` is None (a folder of an older reach, whose
-    manifest has no ``physics``); nothing when no reaching board is shared."""
+    manifest has no ``physics``); nothing when no reaching board is shared. ``expected``
+    is ``against``'s pins on the BLAS ``kernels`` ``recorded`` was made on; where it has
+    none there while ``recorded`` has boards, a note names the kernels it is pinned on
+    (``pinned_on``)."""
     if recorded is None:
         return [f"The physics of {whose} was not fingerprinted (made by an older reach): "
                 "whether its episodes repeat the protocol's to the bit is not known."], []
+    if kernels is not None and recorded and not expected:
+        return [f"The physics of {whose} ran on {kernels} BLAS kernels, where {against} "
+                f"pins none (it pins {', '.join(pinned_on) or 'none'}): whether its "
+                "episodes repeat the protocol's to the bit is not known."], []
     shared = sorted(set(recorded) & set(expected))
     differ = [t for t in shared if recorded[t] != expected[t]]
     if not differ:

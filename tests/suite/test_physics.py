@@ -88,6 +88,14 @@ def test_notes_and_warnings_by_hand():
     assert physics_notes({}, expected, "F", "v1") == ([], [])  # no reaching board shared
     notes, warnings = physics_notes(None, expected, "the folder F", "protocol v1")
     assert warnings == [] and "was not fingerprinted" in notes[0]
+    # kernels the protocol pins nothing on: a note naming the families it pins
+    notes, warnings = physics_notes({"hole": "a" * 16}, {}, "the folder F", "protocol v1",
+                                    "Zen", ("SkylakeX", "Haswell"))
+    assert warnings == [] and notes == [
+        "The physics of the folder F ran on Zen BLAS kernels, where protocol v1 pins none (it "
+        "pins SkylakeX, Haswell): whether its episodes repeat the protocol's to the bit is "
+        "not known."]
+    assert physics_notes({}, {}, "F", "v1", "Zen", ("SkylakeX",)) == ([], [])
 
 
 def test_a_sweep_records_its_physics_and_the_merge_checks_it(tmp_path, capsys):
@@ -132,6 +140,6 @@ def test_a_sweep_records_its_physics_and_the_merge_checks_it(tmp_path, capsys):
     # on kernels the protocol pins nothing on: a note, not a warning
     err, page = merged_as_if({"hole": "0" * 16}, "openblas 0.3.30 (Zen kernels, 2 threads)")
     assert "reach: warning: The physics" not in err
-    assert (f"> **Note.** The folder {out} ran on Zen BLAS kernels, where protocol v1 pins no "
-            "physics (it pins SkylakeX, Haswell): whether its episodes repeat the "
-            "protocol's to the bit is not known.") in page
+    assert (f"> **Note.** The physics of the folder {out} ran on Zen BLAS kernels, where "
+            "protocol v1 pins none (it pins SkylakeX, Haswell): whether its episodes repeat "
+            "the protocol's to the bit is not known.") in page

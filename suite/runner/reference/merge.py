@@ -108,16 +108,9 @@ def open_reference(out_dir: str | Path, references: list[str | Path]
             for a in archives if contributor(a.manifest())]
         for manifest, whose in sources:
             kernels = blas_kernels(manifest.get("machine", {}).get("blas"))
-            expected = protocol.physics(kernels)
-            if not expected and manifest.get("physics"):
-                notes.append(f"{whose[:1].upper()}{whose[1:]} ran on {kernels} BLAS "
-                             f"kernels, where {against} pins no physics (it pins "
-                             f"{', '.join(protocol.physics_recorded_with) or 'none'}): "
-                             "whether its episodes repeat the protocol's to the bit is not "
-                             "known.")
-                continue
-            more_notes, more_warnings = physics_notes(manifest.get("physics"), expected,
-                                                      whose, against)
+            more_notes, more_warnings = physics_notes(
+                manifest.get("physics"), protocol.physics(kernels), whose, against, kernels,
+                tuple(protocol.physics_recorded_with))
             notes += more_notes
             warnings += more_warnings
         merged = ReferenceStore(store, archives, warnings, notes)
