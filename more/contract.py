@@ -1,16 +1,18 @@
 """The bookkeeping of the optimiser contract (``ask``, ``tell``, ``stop``, ``mean``,
 ``cov``: :class:`more.registry.Optimizer`), written once for MORE and every baseline:
 
-* :class:`TellRecord`: the record (``_start_record``: asked, ``evaluations``, the best so
-  far ``best_return``, ``best_x``), ``_checked`` (a told batch checked: after an ``ask``,
-  finite, of the right shape), ``_told`` (checked, then counted) and ``mean``;
+* :class:`TellRecord`: the start (``_start``: the contract's ``dim``, ``mean``, ``sigma``
+  and ``seed`` checked, then the record; ``_samples``, the batch; ``_start_stagnation``,
+  the convergence tests), the record (``_start_record``: asked, ``evaluations``, the best
+  so far ``best_return``, ``best_x``), ``_checked`` (a told batch checked: after an
+  ``ask``, finite, of the right shape), ``_told`` (checked, then counted) and ``mean``;
 * :func:`count`: the record brought up to date after a batch (the library's own record
   for a user of ``more``; a sweep keeps the best of a run once, in its loop,
   :mod:`suite.runner.loop`);
 * :class:`Stagnation`: the convergence tests of MORE and the field's baselines.
 
-It stands on :mod:`more._validate` and numpy only: the baselines and the MORE core both
-stand on it, and it knows neither.
+It stands on :mod:`more._validate`, :mod:`more.sampling` and numpy only: the baselines and
+the MORE core both stand on it, and it knows neither.
 """
 
 from __future__ import annotations
@@ -21,7 +23,19 @@ from typing import Any
 
 import numpy as np
 
-from more._validate import check_asked, finite_array
+from more._validate import (
+    check_asked,
+    finite_array,
+    integer,
+    positive,
+    seed_generator,
+    start_distribution,
+)
+from more.sampling import default_samples
+
+Seed = int | np.random.Generator | None
+"""An optimiser's ``seed``: an integer, a generator (drawn on, as a restarted search does)
+or None (fresh entropy); :func:`more._validate.seed_generator`."""
 
 
 def count(record: Any, X: np.ndarray, returns: np.ndarray) -> None:
@@ -37,12 +51,35 @@ def count(record: Any, X: np.ndarray, returns: np.ndarray) -> None:
 
 
 class TellRecord:
-    """The record every optimiser keeps beside its distribution (module doc); a subclass
-    sets ``dim`` (and ``_mean``, or its own ``mean``) and calls :meth:`_start_record` in
-    its constructor."""
+    """The start and the record every optimiser keeps beside its distribution (module
+    doc); a subclass calls :meth:`_start` (or sets ``dim``, ``_mean`` and calls
+    :meth:`_start_record`) in its constructor."""
 
     dim: int
+    samples: int
     _mean: np.ndarray
+
+    def _start(self, dim: int, mean: np.ndarray | None, sigma: float, seed: Seed) -> None:
+        """The contract's four arguments checked: ``dim``, the initial mean
+        (``_start_mean``, and ``_mean``, a copy), ``sigma0`` and the one generator ``rng``;
+        then the record (:meth:`_start_record`)."""
+        self.dim, self._start_mean, self.sigma0 = start_distribution(dim, mean, sigma)
+        self._mean = self._start_mean.copy()
+        self.rng = seed_generator(seed)
+        self._start_record()
+
+    def _samples(self, samples: int | None, least: int = 2) -> int:
+        """``samples`` per batch checked (an integer >= ``least``); None: CMA-ES's
+        ``4 + floor(3 ln d)`` (:func:`more.sampling.default_samples`)."""
+        return default_samples(self.dim) if samples is None else integer(samples, "samples",
+                                                                          least)
+
+    def _start_stagnation(self, tol_std: float | None, tol_fun: float) -> None:
+        """The convergence tests (:class:`Stagnation`) at ``tol_std`` (None: ``1e-13``
+        times the initial ``sigma``) and ``tol_fun``, for ``samples`` per batch."""
+        self.tol_std = 1e-13 * self.sigma0 if tol_std is None else positive(tol_std, "tol_std")
+        self.tol_fun = positive(tol_fun, "tol_fun")
+        self._stagnation = Stagnation(self.dim, self.samples, self.tol_std, self.tol_fun)
 
     def _start_record(self) -> None:
         self._asked = False

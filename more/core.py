@@ -40,16 +40,10 @@ from typing import Any
 
 import numpy as np
 
-from more._validate import (
-    integer,
-    positive,
-    seed_generator,
-    start_distribution,
-)
-from more.contract import Stagnation, TellRecord
+from more._validate import integer, positive
+from more.contract import Seed, TellRecord
 from more.features import Quadratic
 from more.pool import SamplePool
-from more.sampling import default_samples
 from more.surrogate import Surrogate
 from more.updates import Update, UpdateFailed
 from more.whitening import Whitening
@@ -79,11 +73,7 @@ class MORE(TellRecord):
     """
 
     def __init__(
-        self,
-        dim: int,
-        mean: np.ndarray | None = None,
-        sigma: float = 1.0,
-        seed: int | np.random.Generator | None = None,
+        self, dim: int, mean: np.ndarray | None = None, sigma: float = 1.0, seed: Seed = None,
         *,
         surrogate: Surrogate,
         update: Update,
@@ -94,13 +84,10 @@ class MORE(TellRecord):
         tol_std: float | None = None,
         tol_fun: float = 1e-12,
     ) -> None:
-        self.dim, self._start_mean, self.sigma0 = start_distribution(dim, mean, sigma)
-        self.rng = seed_generator(seed)
+        self._start(dim, mean, sigma, seed)  # and the record: evaluations, the best so far
         self.surrogate = surrogate
         self.update = update
-        self.samples = (
-            default_samples(self.dim) if samples is None else integer(samples, "samples", 2)
-        )
+        self.samples = self._samples(samples)
         need = surrogate.min_samples(self.dim)
         self.pool_size = (
             max(self.samples, need) if pool_size is None else integer(pool_size, "pool_size")
@@ -116,20 +103,16 @@ class MORE(TellRecord):
             )
         self.epsilon = positive(epsilon, "epsilon")
         self.evaluate_mean = bool(evaluate_mean)
-        self.tol_std = 1e-13 * self.sigma0 if tol_std is None else positive(tol_std, "tol_std")
-        self.tol_fun = positive(tol_fun, "tol_fun")
+        self._start_stagnation(tol_std, tol_fun)
         self.iteration = 0
-        self._start_record()  # evaluations, the best so far (more.contract)
         self.dual_fallbacks = 0  # updates whose dual nlopt failed on (more.updates.dual, fallback)
         self.last_update_info: dict[str, Any] = {}
-        self._mean = self._start_mean.copy()
         self._cov = self.sigma0**2 * np.eye(self.dim)
         self._chol = self.sigma0 * np.eye(self.dim)
         self.update.reset(self.dim, self.sigma0)
         self.failures = 0
         self.pool = SamplePool(self.dim, self.pool_size)
         self.last_model: Quadratic | None = None
-        self._stagnation = Stagnation(self.dim, self.samples, self.tol_std, self.tol_fun)
 
     @property
     def cov(self) -> np.ndarray:

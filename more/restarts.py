@@ -26,7 +26,7 @@ restarts remain (``max_restarts``; None: until the budget ends), replaces the se
 which one began (``restart``, ``restart_reason``). Once they are used up (or with
 ``max_restarts=0``) the search goes on until its own ``stop()``. Attributes the wrapper
 does not have are the current search's (``opt.samples``, ``opt.surrogate``,
-``opt.population_size``, ...).
+``opt.popsize``, ...).
 """
 
 from __future__ import annotations

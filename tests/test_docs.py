@@ -202,3 +202,21 @@ def test_no_page_names_a_machines_paths():
              for n, line in enumerate(p.read_text(encoding="utf-8").splitlines(), 1)
              if machine.search(line)]
     assert found == []
+
+
+def _documented_options() -> set[str]:
+    """The option names of the optimisers page's 'Options' table (its first column)."""
+    text = (ROOT / "docs" / "optimizers.md").read_text(encoding="utf-8")
+    section = text.split("\n## Options\n", 1)[1].split("\n## ", 1)[0]
+    firsts = [line.split("|")[1] for line in section.splitlines() if line.startswith("| `")]
+    return {name for cell in firsts for name in re.findall(r"`([a-z_]+)`", cell)}
+
+
+def test_every_option_of_every_built_in_is_documented_on_the_optimizers_page():
+    from more.registry import optimizer_names, resolve
+
+    options = {o for name in optimizer_names() for o in resolve(name).options}
+    documented = _documented_options()
+    assert not options - documented, f"not on docs/optimizers.md: {options - documented}"
+    assert not documented - options, f"gone, still on docs/optimizers.md: {documented - options}"
+    assert len(options) <= 40  # issue 40: the option names of the built-ins

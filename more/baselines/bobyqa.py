@@ -54,8 +54,7 @@ from typing import Any
 import nlopt
 import numpy as np
 
-from more._validate import seed_generator, start_distribution
-from more.contract import TellRecord, count
+from more.contract import Seed, TellRecord, count
 
 _RESULTS = {
     nlopt.SUCCESS: "SUCCESS",
@@ -156,18 +155,13 @@ class BOBYQA(TellRecord):
     """nlopt's BOBYQA as an ask/tell optimiser (maximises ``returns``; see the module doc)."""
 
     def __init__(
-        self,
-        dim: int,
-        mean: np.ndarray | None = None,
-        sigma: float = 1.0,
-        seed: int | np.random.Generator | None = None,
+        self, dim: int, mean: np.ndarray | None = None, sigma: float = 1.0, seed: Seed = None,
         *,
         lower: float | list[float] | None = None,
         upper: float | list[float] | None = None,
     ) -> None:
-        self.dim, x0, self.sigma = start_distribution(dim, mean, sigma)
-        seed_generator(seed)  # checked; unused (module doc)
-        self.seed = seed
+        self._start(dim, mean, sigma, seed)  # its generator unused (module doc)
+        self.seed, self.sigma, x0 = seed, self.sigma0, self._start_mean
         self.lower = _bounds(lower, "lower", self.dim, -math.inf)
         self.upper = _bounds(upper, "upper", self.dim, math.inf)
         if np.any(self.lower >= self.upper):
@@ -192,7 +186,7 @@ class BOBYQA(TellRecord):
         self._run: _NloptRun | None = None
         self._holder: list[_NloptRun | None] = [None]  # what the finaliser closes
         weakref.finalize(self, _close_holder, self._holder)
-        self._start(x0)
+        self._start_nlopt(x0)
 
     # -- the contract ----------------------------------------------------------------------
     @property
@@ -259,7 +253,7 @@ class BOBYQA(TellRecord):
         _close_holder(self._holder)
 
     # -- the bridge ------------------------------------------------------------------------
-    def _start(self, x0: np.ndarray) -> None:
+    def _start_nlopt(self, x0: np.ndarray) -> None:
         opt = nlopt.opt(nlopt.LN_BOBYQA, self.dim)
         if np.any(np.isfinite(self.lower)):
             opt.set_lower_bounds(self.lower)

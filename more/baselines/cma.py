@@ -1,9 +1,9 @@
 """CMA-ES (Hansen 2006) from the ``cmaes`` package behind the optimiser interface.
 
-``cmaes.CMA`` minimises and asks one candidate at a time: a batch ``ask`` is
-``population_size`` single asks and ``tell`` passes ``-returns``.  ``cmaes`` draws from
-its own ``numpy.random.RandomState``, seeded from this optimiser's Generator, so one seed
-still fixes the run.  ``cov`` is ``sigma^2 C`` read from the CMA state.
+``cmaes.CMA`` minimises and asks one candidate at a time: a batch ``ask`` is ``samples``
+single asks (``cmaes.CMA``'s ``population_size``) and ``tell`` passes ``-returns``.
+``cmaes`` draws from its own ``numpy.random.RandomState``, seeded from this optimiser's
+Generator, so one seed still fixes the run.  ``cov`` is ``sigma^2 C`` read from the CMA state.
 
 Restarts: IPOP-CMA-ES (Auger and Hansen 2005) by the wrapper every restartable
 optimiser shares (:class:`more.restarts.Restarts`, registered as ``cmaes`` with
@@ -20,39 +20,27 @@ import math
 import numpy as np
 from cmaes import CMA
 
-from more._validate import integer, seed_generator, start_distribution
-from more.contract import TellRecord, count
-from more.sampling import default_samples
+from more.contract import Seed, TellRecord, count
 
 
 class CMAES(TellRecord):
     """CMA-ES adapter (maximises ``returns``)."""
 
     def __init__(
-        self,
-        dim: int,
-        mean: np.ndarray | None = None,
-        sigma: float = 1.0,
-        seed: int | np.random.Generator | None = None,
+        self, dim: int, mean: np.ndarray | None = None, sigma: float = 1.0, seed: Seed = None,
         *,
-        population_size: int | None = None,
+        samples: int | None = None,
     ) -> None:
-        self.dim, self._start_mean, self.sigma0 = start_distribution(dim, mean, sigma)
-        self.population_size = (
-            default_samples(self.dim)
-            if population_size is None
-            else integer(population_size, "population_size", 2)
-        )
-        self.rng = seed_generator(seed)
+        self._start(dim, mean, sigma, seed)
+        self.samples = self._samples(samples)
         self._cma = self._new_cma()
-        self._start_record()
 
     def _new_cma(self) -> CMA:
         return CMA(
             mean=np.array(self._start_mean, dtype=np.float64),
             sigma=self.sigma0,
             seed=int(self.rng.integers(2**31 - 1)),
-            population_size=self.population_size,
+            population_size=self.samples,
         )
 
     @property
@@ -66,11 +54,11 @@ class CMAES(TellRecord):
     def ask(self) -> np.ndarray:
         """This iteration's candidates, ``(n, dim)`` (see :class:`more.registry.Optimizer`)."""
         self._asked = True
-        return np.stack([self._cma.ask() for _ in range(self.population_size)])
+        return np.stack([self._cma.ask() for _ in range(self.samples)])
 
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
         """Update on the asked ``X`` and their returns (higher is better)."""
-        X, returns = self._checked(X, returns, "cmaes", self.population_size)
+        X, returns = self._checked(X, returns, "cmaes", self.samples)
         self._cma.tell([(x, -float(y)) for x, y in zip(X, returns, strict=True)])
         count(self, X, returns)
 
@@ -81,7 +69,7 @@ class CMAES(TellRecord):
     def restarted(self, growth: float) -> CMAES:
         """IPOP's next search: the initial distribution, ``growth`` times the population."""
         return CMAES(self.dim, self._start_mean, self.sigma0, self.rng,
-                     population_size=math.ceil(self.population_size * growth))
+                     samples=math.ceil(self.samples * growth))
 
     def stop(self) -> str | None:
         """Why the search should stop, or None."""

@@ -38,17 +38,18 @@ Conventions of the adapter:
   wrapper; asked again after that, the search goes on as pycma's ``ask`` would;
 * BLAS: pycma's model fits are small dense linear algebra; with several BLAS threads on a
   loaded machine they were measured up to 40x slower (issue 20), so ``ask`` and ``tell``
-  run with ``blas_threads`` (default 1) BLAS threads (``threadpoolctl``); None leaves the
-  process's setting;
-* ``mean`` is pycma's distribution mean, ``cov`` is ``sigma^2 D C D`` (``D`` the diagonal
-  ``sigma_vec`` scaling, ``sigma_scaling`` at the start);
-* pycma's options are its defaults except ``popsize`` (``population_size``),
-  ``CMA_stds`` (``sigma_scaling``), ``randn`` (above) and no output or log files.
+  run with :data:`BLAS_THREADS` = 1 BLAS thread (``threadpoolctl``) and give the process
+  its setting back;
+* ``mean`` is pycma's distribution mean, ``cov`` is ``sigma^2 D C D`` (``D`` pycma's
+  diagonal ``sigma_vec`` scaling, 1 at the start);
+* pycma's options are its defaults except ``popsize`` (``samples``; None: pycma's
+  ``4 + floor(3 ln d)``), ``randn`` (above) and no output or log files.  The start is the
+  contract's ``mean`` and ``sigma``: pycma's ``CMA_stds`` (a standard deviation per
+  coordinate) is not an option of the suite's optimisers.
 """
 
 from __future__ import annotations
 
-import contextlib
 import math
 from collections.abc import Generator, Sequence
 from typing import Any
@@ -56,8 +57,11 @@ from typing import Any
 import numpy as np
 from threadpoolctl import ThreadpoolController
 
-from more._validate import finite_array, integer, positive, start_distribution
-from more.contract import TellRecord, count
+from more._validate import finite_array, integer
+from more.contract import Seed, TellRecord, count
+
+BLAS_THREADS = 1
+"""BLAS threads during lq-CMA-ES's ``ask`` and ``tell`` (module doc, 'BLAS')."""
 
 
 def _import_cma() -> Any:
@@ -68,18 +72,15 @@ def _import_cma() -> Any:
     return cma
 
 
-def cma_options(population_size: int | None = None, sigma_scaling: Any = None,
-                seed: int | None = None) -> dict[str, Any]:
+def cma_options(samples: int | None = None, seed: int | None = None) -> dict[str, Any]:
     """pycma's options for this adapter (without ``randn``); ``seed`` for a direct call.
 
     With ``seed`` these are the options under which ``cma.fmin_lq_surr2`` proposes the
     adapter's points (it then draws from numpy's global ``RandomState`` seeded with it).
     """
     opts: dict[str, Any] = {"verbose": -9, "verb_disp": 0, "verb_log": 0}
-    if population_size is not None:
-        opts["popsize"] = population_size
-    if sigma_scaling is not None:
-        opts["CMA_stds"] = sigma_scaling
+    if samples is not None:
+        opts["popsize"] = samples
     if seed is not None:
         opts["seed"] = seed
     return opts
@@ -175,51 +176,27 @@ class LQCMAES(TellRecord):
     """lq-CMA-ES (pycma) as an ask/tell optimiser (maximises ``returns``; see the module doc)."""
 
     def __init__(
-        self,
-        dim: int,
-        mean: np.ndarray | None = None,
-        sigma: float = 1.0,
-        seed: int | np.random.Generator | None = None,
+        self, dim: int, mean: np.ndarray | None = None, sigma: float = 1.0, seed: Seed = None,
         *,
-        population_size: int | None = None,
-        sigma_scaling: float | Sequence[float] | None = None,
-        blas_threads: int | None = 1,
+        samples: int | None = None,
     ) -> None:
-        self.dim, x0, self.sigma0 = start_distribution(dim, mean, sigma)
-        self._x0 = np.array(x0, dtype=np.float64)
-        self.population_size = (
-            None if population_size is None else integer(population_size, "population_size", 2)
-        )
-        if sigma_scaling is not None:
-            if np.ndim(sigma_scaling) == 0:
-                sigma_scaling = positive(sigma_scaling, "sigma_scaling")
-            else:
-                sigma_scaling = finite_array(sigma_scaling, "sigma_scaling", (self.dim,))
-                if np.any(sigma_scaling <= 0):
-                    raise ValueError(
-                        f"sigma_scaling: expected positive numbers, got {sigma_scaling.tolist()}"
-                    )
-        self.sigma_scaling = sigma_scaling
-        self.blas_threads = None if blas_threads is None else integer(blas_threads, "blas_threads")
-        self.rng = np.random.default_rng(seed)
+        self._start(dim, mean, sigma, seed)
+        self.samples = None if samples is None else integer(samples, "samples", 2)
         self.cma_seed = int(self.rng.integers(1, 2**31 - 1))
         cma = _import_cma()
-        self._blas = None if self.blas_threads is None else ThreadpoolController()
-        opts = cma_options(self.population_size, self.sigma_scaling)
+        self._blas = ThreadpoolController()
+        opts = cma_options(self.samples)
         opts["randn"] = np.random.RandomState(self.cma_seed).randn
         self.generations = 0
         with self._limits():
-            self._es = cma.CMAEvolutionStrategy(x0, self.sigma0, opts)
+            self._es = cma.CMAEvolutionStrategy(self._start_mean.copy(), self.sigma0, opts)
             self._surrogate = cma.fitness_models.SurrogatePopulation(_unused_fitness)
             self._stop = self._stop_reason()  # fmin_lq_surr2 checks before its first ask
             self._loop = self._generations()
             self._pending: list[np.ndarray] = next(self._loop)
-        self._start_record()
 
     def _limits(self) -> Any:
-        if self._blas is None:
-            return contextlib.nullcontext()
-        return self._blas.limit(limits=self.blas_threads)
+        return self._blas.limit(limits=BLAS_THREADS)
 
     def _stop_reason(self) -> str | None:
         stop = self._es.stop()
@@ -241,7 +218,7 @@ class LQCMAES(TellRecord):
 
     @property
     def popsize(self) -> int:
-        """pycma's population size (``4 + floor(3 ln d)`` unless ``population_size``)."""
+        """pycma's population size (``4 + floor(3 ln d)`` unless ``samples``)."""
         return int(self._es.sp.popsize)
 
     @property
@@ -290,30 +267,6 @@ class LQCMAES(TellRecord):
     def restarted(self, growth: float) -> LQCMAES:
         """IPOP's next search, as for CMA-ES: the initial distribution, ``growth`` times
         pycma's population, the same generator (so one seed still fixes the whole run)."""
-        return LQCMAES(self.dim, self._x0, self.sigma0, self.rng,
-                       population_size=math.ceil(self.popsize * growth),
-                       sigma_scaling=self.sigma_scaling, blas_threads=self.blas_threads)
+        return LQCMAES(self.dim, self._start_mean, self.sigma0, self.rng,
+                       samples=math.ceil(self.popsize * growth))
 
-
-def lq_cmaes(
-    dim: int,
-    mean: np.ndarray | None = None,
-    sigma: float = 1.0,
-    seed: int | np.random.Generator | None = None,
-    population_size: int | None = None,
-    sigma_scaling: float | None = None,
-    blas_threads: int | None = 1,
-) -> LQCMAES:
-    """lq-CMA-ES (Hansen 2019, pycma): CMA-ES with a linear-quadratic global surrogate.
-
-    Args:
-        dim, mean, sigma, seed: the search space, initial distribution and seed.
-        population_size: pycma's ``popsize``; None: its default ``4 + floor(3 ln dim)``.
-        sigma_scaling: pycma's ``CMA_stds``, the initial standard deviation of each
-            coordinate in units of ``sigma`` (a number, or one per coordinate through
-            :class:`LQCMAES`); None: 1.
-        blas_threads: BLAS threads during ask and tell (``threadpoolctl``); None: the
-            process's setting.
-    """
-    return LQCMAES(dim, mean, sigma, seed, population_size=population_size,
-                   sigma_scaling=sigma_scaling, blas_threads=blas_threads)

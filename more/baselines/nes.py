@@ -47,14 +47,8 @@ import math
 import numpy as np
 from scipy.linalg import expm
 
-from more._validate import (
-    integer,
-    positive,
-    seed_generator,
-    start_distribution,
-)
-from more.contract import Stagnation, TellRecord
-from more.sampling import default_samples
+from more._validate import positive
+from more.contract import Seed, TellRecord
 
 
 def nes_utilities(returns: np.ndarray) -> np.ndarray:
@@ -68,25 +62,39 @@ def nes_utilities(returns: np.ndarray) -> np.ndarray:
 
 
 class _NES(TellRecord):
-    """What xNES and SNES share: samples, best tracking, convergence and restarts."""
+    """What xNES and SNES share: the start, the samples, the rates, convergence and
+    restarts.  ``eta_mean`` = 1 is both papers' rate of the mean (a constant of the
+    class); ``eta_sigma`` the rate of the step size (xNES: and of the shape ``B``, the
+    paper's ``eta_B = eta_sigma``), None: the paper's rate of the dimension."""
 
     name = "nes"
+    eta_mean = 1.0
 
-    def __init__(self, dim, mean, sigma, seed, samples, eta_mean, eta_sigma, tol_std,
-                 tol_fun) -> None:
-        self.dim, self._start_mean, self.sigma0 = start_distribution(dim, mean, sigma)
-        self.samples = (default_samples(self.dim) if samples is None
-                        else integer(samples, "samples", 2))
-        self.eta_mean = positive(eta_mean, "eta_mean")
+    def __init__(
+        self, dim: int, mean: np.ndarray | None = None, sigma: float = 1.0, seed: Seed = None,
+        *,
+        samples: int | None = None,
+        eta_sigma: float | None = None,
+        tol_std: float | None = None,
+        tol_fun: float = 1e-12,
+    ) -> None:
+        self._start(dim, mean, sigma, seed)
+        self.samples = self._samples(samples)
+        self._eta_sigma_option = eta_sigma
         self.eta_sigma = (self.default_eta_sigma(self.dim) if eta_sigma is None
                           else positive(eta_sigma, "eta_sigma"))
-        self.tol_std = 1e-13 * self.sigma0 if tol_std is None else positive(tol_std, "tol_std")
-        self.tol_fun = positive(tol_fun, "tol_fun")
-        self.rng = seed_generator(seed)
-        self._mean = self._start_mean.copy()
-        self._stagnation = Stagnation(self.dim, self.samples, self.tol_std, self.tol_fun)
-        self._start_record()
+        self._start_stagnation(tol_std, tol_fun)
         self._s: np.ndarray | None = None
+        self._start_shape()
+
+    @staticmethod
+    def default_eta_sigma(d: int) -> float:
+        """The paper's step-size rate at dimension ``d``."""
+        raise NotImplementedError
+
+    def _start_shape(self) -> None:
+        """The initial shape of the search distribution."""
+        raise NotImplementedError
 
     def _utilities(self, X: np.ndarray, returns: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         X, returns = self._told(X, returns, self.name, self.samples)
@@ -100,11 +108,10 @@ class _NES(TellRecord):
     def restarted(self, growth: float):
         """IPOP's next search: the initial distribution, ``growth`` times the samples;
         the rates of the paper for the grown batch are the same (they depend on d only)."""
-        eta_sigma = None if self._eta_sigma_default else self.eta_sigma
         return type(self)(self.dim, self._start_mean, self.sigma0, self.rng,
-                          samples=math.ceil(self.samples * growth), eta_mean=self.eta_mean,
-                          eta_sigma=eta_sigma, tol_std=self.tol_std, tol_fun=self.tol_fun,
-                          **self._own_options())
+                          samples=math.ceil(self.samples * growth),
+                          eta_sigma=self._eta_sigma_option, tol_std=self.tol_std,
+                          tol_fun=self.tol_fun)
 
     def stop(self) -> str | None:
         if not np.all(np.isfinite(self.cov)):
@@ -117,36 +124,14 @@ class XNES(_NES):
 
     name = "xnes"
 
-    def __init__(
-        self,
-        dim: int,
-        mean: np.ndarray | None = None,
-        sigma: float = 1.0,
-        seed: int | np.random.Generator | None = None,
-        *,
-        samples: int | None = None,
-        eta_mean: float = 1.0,
-        eta_sigma: float | None = None,
-        eta_shape: float | None = None,
-        tol_std: float | None = None,
-        tol_fun: float = 1e-12,
-    ) -> None:
-        self._eta_sigma_default = eta_sigma is None
-        super().__init__(dim, mean, sigma, seed, samples, eta_mean, eta_sigma, tol_std,
-                         tol_fun)
-        self._eta_shape_option = eta_shape
-        self.eta_shape = (self.default_eta_sigma(self.dim) if eta_shape is None
-                          else positive(eta_shape, "eta_shape"))
-        self.sigma = self.sigma0
-        self.B = np.eye(self.dim)
-
     @staticmethod
     def default_eta_sigma(d: int) -> float:
         """``eta_sigma = eta_B = 3 (3 + ln d) / (5 d sqrt d)`` (Glasmachers et al. 2010)."""
         return 3 * (3 + math.log(d)) / (5 * d * math.sqrt(d))
 
-    def _own_options(self) -> dict:
-        return {"eta_shape": self._eta_shape_option}
+    def _start_shape(self) -> None:
+        self.sigma = self.sigma0
+        self.B = np.eye(self.dim)
 
     @property
     def cov(self) -> np.ndarray:
@@ -168,7 +153,7 @@ class XNES(_NES):
         g_b = g_m - g_sigma * np.eye(d)
         self._mean = self._mean + self.eta_mean * self.sigma * self.B @ g_delta
         self.sigma *= math.exp(0.5 * self.eta_sigma * g_sigma)
-        self.B = self.B @ expm(0.5 * self.eta_shape * g_b)
+        self.B = self.B @ expm(0.5 * self.eta_sigma * g_b)  # eta_B = eta_sigma
 
 
 class SNES(_NES):
@@ -176,31 +161,13 @@ class SNES(_NES):
 
     name = "snes"
 
-    def __init__(
-        self,
-        dim: int,
-        mean: np.ndarray | None = None,
-        sigma: float = 1.0,
-        seed: int | np.random.Generator | None = None,
-        *,
-        samples: int | None = None,
-        eta_mean: float = 1.0,
-        eta_sigma: float | None = None,
-        tol_std: float | None = None,
-        tol_fun: float = 1e-12,
-    ) -> None:
-        self._eta_sigma_default = eta_sigma is None
-        super().__init__(dim, mean, sigma, seed, samples, eta_mean, eta_sigma, tol_std,
-                         tol_fun)
-        self.sigmas = np.full(self.dim, self.sigma0)
-
     @staticmethod
     def default_eta_sigma(d: int) -> float:
         """``eta_sigma = (3 + ln d) / (5 sqrt d)`` (Schaul et al. 2011)."""
         return (3 + math.log(d)) / (5 * math.sqrt(d))
 
-    def _own_options(self) -> dict:
-        return {}
+    def _start_shape(self) -> None:
+        self.sigmas = np.full(self.dim, self.sigma0)
 
     @property
     def cov(self) -> np.ndarray:

@@ -38,9 +38,9 @@ from typing import Any
 
 import numpy as np
 
-from more._validate import integer, seed_generator, start_distribution
+from more._validate import integer
 from more.baselines.bobyqa import recent_spread
-from more.contract import TellRecord, count
+from more.contract import Seed, TellRecord, count
 
 INSTALL_HINT = "pip install reach-bench[nevergrad]"
 
@@ -74,21 +74,16 @@ class NGOpt(TellRecord):
     """nevergrad's NGOpt as an ask/tell optimiser (maximises ``returns``; see the module doc)."""
 
     def __init__(
-        self,
-        dim: int,
-        mean: np.ndarray | None = None,
-        sigma: float = 1.0,
-        seed: int | np.random.Generator | None = None,
+        self, dim: int, mean: np.ndarray | None = None, sigma: float = 1.0, seed: Seed = None,
         *,
         budget: int | None = None,
         samples: int = 1,
     ) -> None:
-        self.dim, x0, self.sigma = start_distribution(dim, mean, sigma)
+        self._start(dim, mean, sigma, seed)
+        self.sigma, x0 = self.sigma0, self._start_mean
         self.budget = 1000 * self.dim if budget is None else integer(budget, "budget")
         self.samples = integer(samples, "samples")
         ng = _import_nevergrad()
-        self.rng = seed_generator(seed)
-        self._asked = False
         param = ng.p.Array(init=np.array(x0, dtype=np.float64)).set_mutation(sigma=self.sigma)
         param.random_state = np.random.RandomState(int(self.rng.integers(2**31 - 1)))
         self._ng = ng.optimizers.NGOpt(
@@ -96,7 +91,6 @@ class NGOpt(TellRecord):
         )
         self._pending: list[Any] = []
         self._recent: deque = deque(maxlen=2 * self.dim + 1)
-        self._start_record()
 
     @property
     def algorithm(self) -> str:

@@ -15,10 +15,11 @@ then (the paper's reward-weighted averaging, with covariance matrix adaptation a
     theta' = sum_k P_k theta_k,
     Sigma' = sum_k P_k (theta_k - theta)(theta_k - theta)^T,
 
-low-pass filtered, ``Sigma' <- (1 - c) Sigma + c Sigma'`` (``c = covar_learning_rate``),
-and bounded below, every eigenvalue at least ``covar_lower_bound`` times the largest
-(the paper's lower bound against premature convergence, relative so that the search
-can still converge).
+low-pass filtered, ``Sigma' <- (1 - c) Sigma + c Sigma'`` (``c`` =
+:attr:`PIBB.covar_learning_rate`), and bounded below, every eigenvalue at least
+:attr:`PIBB.covar_lower_bound` times the largest (the paper's lower bound against
+premature convergence, relative so that the search can still converge).  The two are
+constants of the class, not options (a subclass may set others).
 
 Defaults: those of Stulp's reference implementation (dmp_bbo, ``UpdaterPIBB``):
 eliteness ``h = 10``, the diagonal of ``Sigma'`` only (``diagonal=True``), learning rate
@@ -34,14 +35,8 @@ import math
 
 import numpy as np
 
-from more._validate import (
-    in_unit_interval,
-    integer,
-    positive,
-    seed_generator,
-    start_distribution,
-)
-from more.contract import Stagnation, TellRecord
+from more._validate import positive
+from more.contract import Seed, TellRecord
 
 
 def pibb_weights(returns: np.ndarray, eliteness: float) -> np.ndarray:
@@ -64,38 +59,26 @@ def bound_eigenvalues(cov: np.ndarray, relative: float) -> np.ndarray:
 class PIBB(TellRecord):
     """PI^BB (module doc); maximises ``returns``."""
 
+    covar_learning_rate = 1.0
+    covar_lower_bound = 0.01
+
     def __init__(
-        self,
-        dim: int,
-        mean: np.ndarray | None = None,
-        sigma: float = 1.0,
-        seed: int | np.random.Generator | None = None,
+        self, dim: int, mean: np.ndarray | None = None, sigma: float = 1.0, seed: Seed = None,
         *,
         samples: int = 10,
         eliteness: float = 10.0,
         diagonal: bool = True,
-        covar_learning_rate: float = 1.0,
-        covar_lower_bound: float = 0.01,
         tol_std: float | None = None,
         tol_fun: float = 1e-12,
     ) -> None:
-        self.dim, self._start_mean, self.sigma0 = start_distribution(dim, mean, sigma)
-        self.samples = integer(samples, "samples", 2)
+        self._start(dim, mean, sigma, seed)
+        self.samples = self._samples(samples)
         self.eliteness = positive(eliteness, "eliteness")
         if not isinstance(diagonal, (bool, np.bool_)):
             raise ValueError(f"diagonal: expected true or false, got {diagonal!r}")
         self.diagonal = bool(diagonal)
-        self.covar_learning_rate = in_unit_interval(covar_learning_rate, "covar_learning_rate")
-        if self.covar_learning_rate == 0.0:
-            raise ValueError("covar_learning_rate: expected a number in (0, 1], got 0")
-        self.covar_lower_bound = in_unit_interval(covar_lower_bound, "covar_lower_bound")
-        self.tol_std = 1e-13 * self.sigma0 if tol_std is None else positive(tol_std, "tol_std")
-        self.tol_fun = positive(tol_fun, "tol_fun")
-        self.rng = seed_generator(seed)
-        self._mean = self._start_mean.copy()
+        self._start_stagnation(tol_std, tol_fun)
         self._cov = self.sigma0**2 * np.eye(self.dim)
-        self._stagnation = Stagnation(self.dim, self.samples, self.tol_std, self.tol_fun)
-        self._start_record()
 
     @property
     def cov(self) -> np.ndarray:
@@ -127,11 +110,9 @@ class PIBB(TellRecord):
 
     def restarted(self, growth: float) -> PIBB:
         """IPOP's next search: the initial distribution, ``growth`` times the samples."""
-        return PIBB(self.dim, self._start_mean, self.sigma0, self.rng,
+        return type(self)(self.dim, self._start_mean, self.sigma0, self.rng,
                     samples=math.ceil(self.samples * growth), eliteness=self.eliteness,
-                    diagonal=self.diagonal, covar_learning_rate=self.covar_learning_rate,
-                    covar_lower_bound=self.covar_lower_bound, tol_std=self.tol_std,
-                    tol_fun=self.tol_fun)
+                    diagonal=self.diagonal, tol_std=self.tol_std, tol_fun=self.tol_fun)
 
     def stop(self) -> str | None:
         if not np.all(np.isfinite(self._cov)):

@@ -38,13 +38,8 @@ import math
 
 import numpy as np
 
-from more._validate import (
-    integer,
-    positive,
-    seed_generator,
-    start_distribution,
-)
-from more.contract import Stagnation, TellRecord
+from more._validate import integer
+from more.contract import Seed, TellRecord
 
 
 def power_weights(returns: np.ndarray) -> np.ndarray:
@@ -57,36 +52,26 @@ def power_weights(returns: np.ndarray) -> np.ndarray:
 
 
 class PoWER(TellRecord):
-    """Episodic PoWER (module doc); maximises ``returns``."""
+    """Episodic PoWER (module doc); maximises ``returns``.  :attr:`adapt_variance`: the
+    paper's variance update (a constant of the class; a subclass may fix the exploration)."""
+
+    adapt_variance = True
 
     def __init__(
-        self,
-        dim: int,
-        mean: np.ndarray | None = None,
-        sigma: float = 1.0,
-        seed: int | np.random.Generator | None = None,
+        self, dim: int, mean: np.ndarray | None = None, sigma: float = 1.0, seed: Seed = None,
         *,
         samples: int = 1,
         n_best: int = 10,
-        adapt_variance: bool = True,
         tol_std: float | None = None,
         tol_fun: float = 1e-12,
     ) -> None:
-        self.dim, self._start_mean, self.sigma0 = start_distribution(dim, mean, sigma)
-        self.samples = integer(samples, "samples")
+        self._start(dim, mean, sigma, seed)
+        self.samples = self._samples(samples, 1)
         self.n_best = integer(n_best, "n_best", 2)
-        if not isinstance(adapt_variance, (bool, np.bool_)):
-            raise ValueError(f"adapt_variance: expected true or false, got {adapt_variance!r}")
-        self.adapt_variance = bool(adapt_variance)
-        self.tol_std = 1e-13 * self.sigma0 if tol_std is None else positive(tol_std, "tol_std")
-        self.tol_fun = positive(tol_fun, "tol_fun")
-        self.rng = seed_generator(seed)
-        self._mean = self._start_mean.copy()
+        self._start_stagnation(tol_std, tol_fun)
         self._var = np.full(self.dim, self.sigma0**2)
         self._X = np.empty((0, self.dim))  # the best rollouts so far, best first
         self._R = np.empty(0)
-        self._stagnation = Stagnation(self.dim, self.samples, self.tol_std, self.tol_fun)
-        self._start_record()
 
     @property
     def cov(self) -> np.ndarray:
@@ -120,10 +105,9 @@ class PoWER(TellRecord):
     def restarted(self, growth: float) -> PoWER:
         """IPOP's next search: the initial distribution, an empty store, ``growth`` times
         the samples per iteration."""
-        return PoWER(self.dim, self._start_mean, self.sigma0, self.rng,
-                     samples=math.ceil(self.samples * growth), n_best=self.n_best,
-                     adapt_variance=self.adapt_variance, tol_std=self.tol_std,
-                     tol_fun=self.tol_fun)
+        return type(self)(self.dim, self._start_mean, self.sigma0, self.rng,
+                          samples=math.ceil(self.samples * growth), n_best=self.n_best,
+                          tol_std=self.tol_std, tol_fun=self.tol_fun)
 
     def stop(self) -> str | None:
         if not np.all(np.isfinite(self._var)):

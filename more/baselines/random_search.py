@@ -4,36 +4,28 @@ from __future__ import annotations
 
 import numpy as np
 
-from more._validate import integer, seed_generator, start_distribution
-from more.contract import TellRecord
-from more.sampling import default_samples
+from more.contract import Seed, TellRecord
 
 
 class RandomSearch(TellRecord):
     """The floor every optimiser should beat: the distribution never moves."""
 
     def __init__(
-        self,
-        dim: int,
-        mean: np.ndarray | None = None,
-        sigma: float = 1.0,
-        seed: int | np.random.Generator | None = None,
+        self, dim: int, mean: np.ndarray | None = None, sigma: float = 1.0, seed: Seed = None,
         *,
         samples: int | None = None,
     ) -> None:
-        self.dim, self._mean, self.sigma = start_distribution(dim, mean, sigma)
-        self.samples = default_samples(self.dim) if samples is None else integer(samples, "samples")
-        self.rng = seed_generator(seed)
-        self._start_record()
+        self._start(dim, mean, sigma, seed)
+        self.samples = self._samples(samples, 1)
 
     @property
     def cov(self) -> np.ndarray:
-        return self.sigma**2 * np.eye(self.dim)
+        return self.sigma0**2 * np.eye(self.dim)
 
     def ask(self) -> np.ndarray:
         """This iteration's candidates, ``(n, dim)`` (see :class:`more.registry.Optimizer`)."""
         self._asked = True
-        return self._mean + self.sigma * self.rng.standard_normal((self.samples, self.dim))
+        return self._mean + self.sigma0 * self.rng.standard_normal((self.samples, self.dim))
 
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
         """Update on the asked ``X`` and their returns (higher is better)."""

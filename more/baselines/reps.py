@@ -53,15 +53,8 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 from scipy.special import logsumexp
 
-from more._validate import (
-    integer,
-    non_negative,
-    positive,
-    seed_generator,
-    start_distribution,
-)
-from more.contract import Stagnation, TellRecord
-from more.sampling import default_samples
+from more._validate import integer, non_negative, positive
+from more.contract import Seed, TellRecord
 
 LOG_ETA_BOUNDS = (math.log(1e-8), math.log(1e8))
 """The search interval of ``log eta`` for returns scaled to the unit range."""
@@ -93,11 +86,7 @@ class REPS(TellRecord):
     """Episode-based REPS (module doc); maximises ``returns``."""
 
     def __init__(
-        self,
-        dim: int,
-        mean: np.ndarray | None = None,
-        sigma: float = 1.0,
-        seed: int | np.random.Generator | None = None,
+        self, dim: int, mean: np.ndarray | None = None, sigma: float = 1.0, seed: Seed = None,
         *,
         samples: int | None = None,
         pool_size: int | None = None,
@@ -106,23 +95,18 @@ class REPS(TellRecord):
         tol_std: float | None = None,
         tol_fun: float = 1e-12,
     ) -> None:
-        self.dim, self._start_mean, self.sigma0 = start_distribution(dim, mean, sigma)
+        self._start(dim, mean, sigma, seed)
         d = self.dim
-        self.samples = default_samples(d) if samples is None else integer(samples, "samples", 2)
+        self.samples = self._samples(samples)
         self._pool_option = pool_size
         self.pool_size = (self.samples * math.ceil(2 * (d + 1) / self.samples)
                           if pool_size is None else integer(pool_size, "pool_size", 2))
         self.epsilon = positive(epsilon, "epsilon")
         self.ridge = non_negative(ridge, "ridge")
-        self.tol_std = 1e-13 * self.sigma0 if tol_std is None else positive(tol_std, "tol_std")
-        self.tol_fun = positive(tol_fun, "tol_fun")
-        self.rng = seed_generator(seed)
-        self._mean = self._start_mean.copy()
+        self._start_stagnation(tol_std, tol_fun)
         self._cov = self.sigma0**2 * np.eye(d)
         self._X = np.empty((0, d))
         self._R = np.empty(0)
-        self._stagnation = Stagnation(d, self.samples, self.tol_std, self.tol_fun)
-        self._start_record()
         self.last_update_info: dict = {}
 
     @property

@@ -9,7 +9,7 @@ the best point so far, of side lengths
     L_i = lambda_i L / (prod_j lambda_j)^(1/d)                               (sec. 2, TR)
 
 (``lambda`` the GP's ARD length scales, scaled to mean 1 as the authors' code does). Each
-batch of ``batch_size`` points is chosen by Thompson sampling: joint draws of the GP
+batch of ``samples`` points is chosen by Thompson sampling: joint draws of the GP
 posterior on ``n_candidates = min(100 d, 5000)`` candidates in the region (a scrambled
 Sobol set, each coordinate of the centre replaced with probability ``min(20/d, 1)``), the
 minimiser of each draw taken. After a batch, ``success_tolerance = 3`` successes in a row
@@ -33,12 +33,13 @@ Decisions, and why (said here):
   of scikit-learn (the ``bo`` extra, ``reach-bench[bo]``), which needs no PyTorch. The
   departures from the authors' code: the GP hyperparameters by L-BFGS-B instead of 50 Adam
   steps, and exact Cholesky draws on every candidate set (their code switches to Lanczos
-  above 2,000 points; here the candidate set is at most ``n_candidates``).
+  above 2,000 points; here the candidate set is at most ``n_candidates``, 5,000).
 * **The domain.** BO searches a box; the contract gives a Gaussian ``N(mean, sigma^2 I)``:
-  the box is ``mean +- box_width * sigma`` per coordinate, ``box_width = 3`` (99.7 % of
-  the initial distribution's mass per coordinate).
+  the box is ``mean +- BOX_WIDTH * sigma`` per coordinate, :data:`BOX_WIDTH` = 3 (99.7 % of
+  the initial distribution's mass per coordinate).  The box and the candidates' number
+  are constants of the method here, not options.
 * **Defaults**: the authors' README runs ``n_init = 20, batch_size = 10`` on a 10-d
-  problem; here ``n_init = 2 d`` (the same at d = 10) and ``batch_size = 10``.
+  problem; here ``n_init = 2 d`` (the same at d = 10) and ``samples = 10`` (the batch).
 * **Restarts** are TuRBO-1's own (a new design when ``L < length_min``), made by the one
   restart wrapper (:class:`more.restarts.Restarts`, registered without growth).
 
@@ -55,16 +56,13 @@ import warnings
 
 import numpy as np
 
-from more._validate import (
-    integer,
-    positive,
-    seed_generator,
-    start_distribution,
-)
-from more.contract import TellRecord
+from more._validate import integer
+from more.contract import Seed, TellRecord
 
 LENGTH_INIT, LENGTH_MIN, LENGTH_MAX = 0.8, 0.5**7, 1.6
 SUCCESS_TOLERANCE = 3
+BOX_WIDTH = 3.0
+MAX_CANDIDATES = 5000
 LENGTHSCALE_BOUNDS, OUTPUTSCALE_BOUNDS, NOISE_BOUNDS = (0.005, 2.0), (0.05, 20.0), (5e-4, 0.2)
 
 
@@ -81,37 +79,27 @@ class TuRBO(TellRecord):
     """TuRBO-1 (module doc); maximises ``returns``."""
 
     def __init__(
-        self,
-        dim: int,
-        mean: np.ndarray | None = None,
-        sigma: float = 1.0,
-        seed: int | np.random.Generator | None = None,
+        self, dim: int, mean: np.ndarray | None = None, sigma: float = 1.0, seed: Seed = None,
         *,
         n_init: int | None = None,
-        batch_size: int = 10,
-        n_candidates: int | None = None,
-        box_width: float = 3.0,
+        samples: int = 10,
     ) -> None:
         if importlib.util.find_spec("sklearn") is None:
             raise ValueError("optimiser 'turbo': needs the scikit-learn package, which is not "
                              "installed (pip install 'reach-bench[bo]')")
-        self.dim, self._start_mean, self.sigma0 = start_distribution(dim, mean, sigma)
+        self._start(dim, mean, sigma, seed)
         d = self.dim
         self.n_init = 2 * d if n_init is None else integer(n_init, "n_init", 2)
-        self.batch_size = integer(batch_size, "batch_size")
-        self.n_candidates = (min(100 * d, 5000) if n_candidates is None
-                             else integer(n_candidates, "n_candidates", 2))
-        self.box_width = positive(box_width, "box_width")
-        self.rng = seed_generator(seed)
-        self._lower = self._start_mean - self.box_width * self.sigma0
-        self._span = 2 * self.box_width * self.sigma0
-        self.failure_tolerance = math.ceil(max(4 / self.batch_size, d / self.batch_size))
+        self.samples = integer(samples, "samples")
+        self.n_candidates = min(100 * d, MAX_CANDIDATES)
+        self._lower = self._start_mean - BOX_WIDTH * self.sigma0
+        self._span = 2 * BOX_WIDTH * self.sigma0
+        self.failure_tolerance = math.ceil(max(4 / self.samples, d / self.samples))
         self.length = LENGTH_INIT
         self._successes = self._failures = 0
         self._U = np.empty((0, d))  # this run's points in the unit cube
         self._f = np.empty(0)  # and their f = -return
         self._lengthscales = np.full(d, 0.5)
-        self._start_record()
 
     # -- the contract --------------------------------------------------------------------
     @property
@@ -164,8 +152,7 @@ class TuRBO(TellRecord):
     def restarted(self, growth: float) -> TuRBO:
         """TuRBO-1's restart: a new design, this run's data left behind (``growth`` unused)."""
         return TuRBO(self.dim, self._start_mean, self.sigma0, self.rng, n_init=self.n_init,
-                     batch_size=self.batch_size, n_candidates=self.n_candidates,
-                     box_width=self.box_width)
+                     samples=self.samples)
 
     def stop(self) -> str | None:
         return None
@@ -219,9 +206,9 @@ class TuRBO(TellRecord):
         else:
             vals, vecs = np.linalg.eigh(cov)
             chol = vecs * np.sqrt(np.maximum(vals, 0.0))
-        draws = mu[:, None] + chol @ self.rng.standard_normal((n, self.batch_size))
-        chosen = np.empty((self.batch_size, d))
-        for i in range(self.batch_size):  # each draw's minimiser, without repeats
+        draws = mu[:, None] + chol @ self.rng.standard_normal((n, self.samples))
+        chosen = np.empty((self.samples, d))
+        for i in range(self.samples):  # each draw's minimiser, without repeats
             j = int(np.argmin(draws[:, i]))
             chosen[i] = cand[j]
             draws[j, :] = np.inf

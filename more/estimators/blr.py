@@ -4,7 +4,9 @@ Abdolmaleki et al. (2015) fit the quadratic model in random low-dimensional proj
 of the parameters and average the models weighted by their evidence (thesis 2.4.2).  For
 ``k = 1..K`` a projection ``U_k`` (p x d, orthonormal rows, drawn at random) maps whitened
 samples to ``u = U_k z``; Bayesian linear regression on ``phi(u)`` (prior
-``N(0, alpha^-1 I)``, noise variance ``sigma^2``) gives the posterior mean ``b_k`` and the
+``N(0, alpha^-1 I)``, ``alpha = 1 / prior_var``, the name and meaning of the recursive
+surrogates' prior, :class:`~more.estimators.rls.RLS`; noise variance ``sigma^2``,
+``noise_var``) gives the posterior mean ``b_k`` and the
 log marginal likelihood
 
     log p(y | U_k) = D_p/2 log alpha - n/2 log sigma^2 - n/2 log 2 pi
@@ -49,7 +51,7 @@ class BLR(Surrogate):
         *,
         projection_dim: int | None = None,
         n_projections: int = 1,
-        prior_precision: float = 1e-3,
+        prior_var: float = 1e3,
         noise_var: float = 0.1,
         seed: int | np.random.Generator | None = None,
     ) -> None:
@@ -58,7 +60,7 @@ class BLR(Surrogate):
             None if projection_dim is None else integer(projection_dim, "projection_dim")
         )
         self.n_projections = integer(n_projections, "n_projections")
-        self.prior_precision = positive(prior_precision, "prior_precision")
+        self.prior_var = positive(prior_var, "prior_var")
         self.noise_var = positive(noise_var, "noise_var")
         self.rng = np.random.default_rng(seed)
         self.last_weights: np.ndarray | None = None
@@ -88,7 +90,7 @@ class BLR(Surrogate):
         n = len(y)
         Phi = np.stack([quadratic_features(Z @ Uk.T) for Uk in U])  # (K, n, Dp)
         Dp = Phi.shape[2]
-        alpha, s2 = self.prior_precision, self.noise_var
+        alpha, s2 = 1.0 / self.prior_var, self.noise_var  # prior precision, noise variance
         # Phi^T Phi as a batched matmul (BLAS); np.einsum here ran ~10x slower at d = 25
         A = np.matmul(Phi.transpose(0, 2, 1), Phi) / s2 + alpha * np.eye(Dp)
         L = np.linalg.cholesky(A)

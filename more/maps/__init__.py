@@ -20,7 +20,7 @@ samples starts from (:meth:`MapRule.at`) and the fewest samples a fit on the poo
 the signatures): :class:`~more.maps.full.Full`; :class:`~more.maps.block.Linear`,
 :class:`~more.maps.block.Diagonal`, :class:`~more.maps.block.Block` (``block_size``);
 :class:`~more.maps.lowrank.LowRank` (``rank``); :class:`~more.maps.block.Growing`
-(``data_ratio``: CAS-MORE's linear, diagonal, full as the pool grows).
+(CAS-MORE's linear, diagonal, full as the pool grows).
 
 The implementations: :class:`~more.maps.full.FullMap` (the full quadratic, dense exact
 carry-over), :class:`~more.maps.block.BlockMap` (blocks of ``b`` consecutive coordinates:

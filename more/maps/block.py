@@ -52,7 +52,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy import sparse
 
-from more._validate import integer, positive
+from more._validate import integer
 from more.features import Quadratic, affine_feature_map
 from more.maps import MapRule
 from more.whitening import Whitening
@@ -124,13 +124,14 @@ class Block(MapRule):
 class Growing(MapRule):
     """CAS-MORE's incrementally completed quadratic (Hüttenrauch and Neumann 2024): the
     richest of linear, diagonal and full whose features ``D`` the pool covers ``data_ratio``
-    times (1.1, as the authors' code), each in its own whitening (full Cholesky for linear
-    and full, the diagonal for diagonal).  ``choices`` counts the maps taken."""
+    times (1.1, as the authors' code: a constant of the class), each in its own whitening
+    (full Cholesky for linear and full, the diagonal for diagonal).  ``choices`` counts the
+    maps taken."""
 
     name = "growing"
+    data_ratio = 1.1
 
-    def __init__(self, *, data_ratio: float = 1.1) -> None:
-        self.data_ratio = positive(data_ratio, "data_ratio")
+    def __init__(self) -> None:
         self.choices: Counter[str] = Counter()
 
     def structure(self, dim: int, n: int) -> BlockMap | None:

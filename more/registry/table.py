@@ -23,7 +23,7 @@ import numpy as np
 
 from more.baselines.bobyqa import BOBYQA
 from more.baselines.cma import CMAES
-from more.baselines.lq_cmaes import lq_cmaes
+from more.baselines.lq_cmaes import LQCMAES
 from more.baselines.nes import SNES, XNES
 from more.baselines.ngopt import NGOpt
 from more.baselines.pibb import PIBB
@@ -259,7 +259,7 @@ OPTIMIZERS: dict[str, OptimizerSpec] = {
                      "diagonal, full with the pool", LS, Growing, _cas_more, split=True),
         restartable("cmaes", "CMA-ES (cmaes.CMA) with IPOP restarts", CMAES),
         restartable("lq-cmaes", "lq-CMA-ES (Hansen 2019, pycma): CMA-ES with a "
-                    "linear-quadratic global surrogate, with IPOP restarts", lq_cmaes,
+                    "linear-quadratic global surrogate, with IPOP restarts", LQCMAES,
                     cost=20.0),
         plain("random", "random search from the fixed initial distribution", RandomSearch),
         restartable("bobyqa", "BOBYQA (Powell 2009, nlopt): model-based trust region, one "

@@ -24,15 +24,17 @@ by coordinate ascent on the two:
   radius ``sqrt(2 epsilon_mean)``, enter an evolution path ``p <- (1 - c) p + sqrt(c (2 -
   c)) dz / sqrt(2 epsilon_mean)``; its length is compared with the length ``L`` a path of
   steps at the bound would have if successive steps had the correlation ``rho_c``
-  (``correlation``): ``L <- |(1 - c) L u + sqrt(c (2 - c)) v|`` with ``u . v = cos((1 -
-  rho_c) pi / 2)``, from ``L = 0`` at the start, so that ``L`` grows with the path.  The
-  entropy then changes by ``-beta``, ``beta = clip(1 - |p| / L, -max_change, max_change)``
-  nats: the covariance is scaled by ``exp(-2 beta / d)``.  A path longer than expected
-  (steps that keep their direction) grows the distribution, a shorter one shrinks it.
+  (:attr:`SplitUpdate.correlation`): ``L <- |(1 - c) L u + sqrt(c (2 - c)) v|`` with
+  ``u . v = cos((1 - rho_c) pi / 2)``, from ``L = 0`` at the start, so that ``L`` grows
+  with the path.  The entropy then changes by ``-beta``, ``beta = clip(1 - |p| / L,
+  -max_change, max_change)`` nats: the covariance is scaled by ``exp(-2 beta / d)``.  A
+  path longer than expected (steps that keep their direction) grows the distribution, a
+  shorter one shrinks it.
 
 Defaults (CAS-MORE's, as in the authors' code, ALRhub/cas-more, ``get_default_config``):
 ``epsilon_mean = 0.5`` (the core's ``epsilon``), ``epsilon_cov = 1.5 / (10 + d^1.5)``,
-``c = 1 / (2 + d^0.7)``, ``correlation = 0.25``, ``max_change = 1``.
+``c = 1 / (2 + d^0.7)``, ``correlation = 0.25``, ``max_change = 1`` (the last two
+constants of the class, not options: the authors give them no rule).
 Departure, decided here: CAS-MORE adapts the step size only once its model is the full
 quadratic (before, ``p`` decays); here it adapts from the first update, because the
 structured and auto surrogates of this package may never be full (d >= 32), and the
@@ -51,7 +53,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import brentq
 
-from more._validate import in_unit_interval, positive
+from more._validate import positive
 from more.updates import Proposal, UpdateFailed
 from more.whitening import Whitening
 
@@ -130,21 +132,17 @@ def cov_step(lam: np.ndarray, epsilon: float) -> tuple[np.ndarray, float]:
 
 class SplitUpdate:
     """CAS-MORE's update (module doc): ``epsilon_cov``, ``path_c`` (None: the defaults of the
-    dimension), ``correlation`` and ``max_change`` (nats per update)."""
+    dimension); the path's expected correlation and the largest entropy change per update
+    (nats) are the authors' constants, :attr:`correlation` and :attr:`max_change`."""
 
-    def __init__(
-        self,
-        epsilon_cov: float | None = None,
-        path_c: float | None = None,
-        correlation: float = 0.25,
-        max_change: float = 1.0,
-    ) -> None:
+    correlation = 0.25
+    max_change = 1.0
+
+    def __init__(self, epsilon_cov: float | None = None, path_c: float | None = None) -> None:
         self._epsilon_cov = None if epsilon_cov is None else positive(epsilon_cov, "epsilon_cov")
         self._c = None if path_c is None else positive(path_c, "path_c")
         if self._c is not None and self._c > 1.0:
             raise ValueError(f"path_c: expected a number in (0, 1], got {path_c!r}")
-        self.correlation = in_unit_interval(correlation, "correlation")
-        self.max_change = positive(max_change, "max_change")
         self.dim = 0
         self.epsilon_cov = math.nan
         self.c = math.nan

@@ -25,7 +25,7 @@ def options_label(optimizer: str, options: dict[str, Any]) -> str:
 
 
 def source_label(optimizer: str, options: dict[str, Any], source: str = "") -> str:
-    """``cmaes [ref v1] (population_size=8)``: :func:`options_label` with the source of an
+    """``cmaes [ref v1] (samples=8)``: :func:`options_label` with the source of an
     archive's row (``ref v1``, a contributor's name) marked after the name."""
     return options_label(f"{optimizer} [{source}]" if source else optimizer, options)
 

@@ -14,7 +14,7 @@ def rosenbrock(x):
     return float(np.sum(100.0 * (x[1:] - x[:-1] ** 2) ** 2 + (1 - x[:-1]) ** 2))
 
 
-def direct(f, x0, sigma, seed, population_size=None, sigma_scaling=None):
+def direct(f, x0, sigma, seed, samples=None):
     """Every point pycma's lq-CMA-ES evaluates when it drives the loop itself."""
     points = []
 
@@ -22,7 +22,7 @@ def direct(f, x0, sigma, seed, population_size=None, sigma_scaling=None):
         points.append(np.array(x, dtype=np.float64))
         return f(x)
 
-    opts = cma_options(population_size, sigma_scaling, seed=seed)
+    opts = cma_options(samples, seed=seed)
     _, es = cma.fmin_lq_surr2(recorded, np.array(x0, dtype=np.float64), sigma, opts)
     return points, es
 
@@ -57,12 +57,10 @@ def test_same_points_as_fmin_lq_surr2_called_directly():
     assert opt.best_return == -min(rosenbrock(x) for x in ref)
 
 
-def test_same_points_with_options():
+def test_same_points_with_another_population():
     x0 = np.zeros(3)
-    scaling = 0.5
-    opt = LQCMAES(3, x0, 0.8, seed=11, population_size=9, sigma_scaling=scaling)
-    ref, _ = direct(rosenbrock, x0, 0.8, opt.cma_seed, population_size=9,
-                    sigma_scaling=scaling)
+    opt = LQCMAES(3, x0, 0.8, seed=11, samples=9)
+    ref, _ = direct(rosenbrock, x0, 0.8, opt.cma_seed, samples=9)
     points, _ = bridged(opt, rosenbrock, len(ref))
     for a, b in zip(points, ref, strict=True):
         assert np.array_equal(a, b)
@@ -120,12 +118,8 @@ def test_other_points_are_refused():
         ({"dim": 0}, r"dim: expected an integer >= 1"),
         ({"dim": 3, "mean": np.zeros(4)}, r"mean: expected shape \(3,\), got \(4,\)"),
         ({"dim": 3, "sigma": 0.0}, r"sigma: expected a positive finite number"),
-        ({"dim": 3, "population_size": 1}, r"population_size: expected an integer >= 2"),
-        ({"dim": 3, "population_size": 4.5}, r"population_size: expected an integer"),
-        ({"dim": 3, "sigma_scaling": -1.0}, r"sigma_scaling: expected a positive finite"),
-        ({"dim": 3, "sigma_scaling": [1.0, 0.0, 1.0]}, r"sigma_scaling: expected positive"),
-        ({"dim": 3, "sigma_scaling": [1.0, 1.0]}, r"sigma_scaling: expected shape \(3,\)"),
-        ({"dim": 3, "blas_threads": 0}, r"blas_threads: expected an integer >= 1"),
+        ({"dim": 3, "samples": 1}, r"samples: expected an integer >= 2"),
+        ({"dim": 3, "samples": 4.5}, r"samples: expected an integer"),
     ],
 )
 def test_bad_input_is_refused(kwargs, message):
@@ -135,11 +129,10 @@ def test_bad_input_is_refused(kwargs, message):
 
 def test_mean_and_cov():
     x0 = np.array([0.5, -1.0, 2.0])
-    scaling = np.array([1.0, 2.0, 0.5])
-    opt = LQCMAES(3, x0, 0.3, seed=0, sigma_scaling=scaling)
+    opt = LQCMAES(3, x0, 0.3, seed=0)
     assert np.array_equal(opt.mean, x0)
-    # pycma's C starts near I (diagonal within 1e-4), sigma_vec at the scaling
-    assert np.allclose(opt.cov, np.diag((0.3 * scaling) ** 2), rtol=1e-3, atol=0)
+    # pycma's C starts near I (diagonal within 1e-4), sigma_vec at 1
+    assert np.allclose(opt.cov, np.diag(np.full(3, 0.3**2)), rtol=1e-3, atol=0)
     assert np.allclose(np.sqrt(np.diag(opt.cov)), opt._es.result.stds, rtol=1e-12)
     bridged(opt, rosenbrock, 80)
     m, C = opt.mean, opt.cov
@@ -189,17 +182,15 @@ def test_single_threaded_blas_inside_ask_and_tell_only():
     bridged(opt, rosenbrock, 10)
     assert seen and all(set(s.values()) == {1} for s in seen if s)
     assert _blas_threads() == before
-    free = LQCMAES(6, seed=0, blas_threads=None)
-    assert free._blas is None
 
 
 def test_registered_with_its_options():
     from more import make_optimizer
 
     opt = make_optimizer("lq-cmaes", dim=3, mean=np.zeros(3), sigma=0.5, seed=2,
-                         population_size=8)
+                         samples=8)
     assert isinstance(opt.search, LQCMAES) and opt.popsize == 8  # in the IPOP wrapper
-    ref = LQCMAES(3, np.zeros(3), 0.5, seed=2, population_size=8)
+    ref = LQCMAES(3, np.zeros(3), 0.5, seed=2, samples=8)
     assert np.array_equal(opt.ask(), ref.ask())
 
 
@@ -223,7 +214,7 @@ def test_restarts_as_for_cmaes_start_again_with_a_grown_population():
         X = none.ask()
         none.tell(X, f(X))
     assert none.restarts == 0 and none.stop().startswith("converged: pycma")
-    with pytest.raises(ValueError, match=r"option 'population_size' of lq-cmaes: expected an"):
-        make_optimizer("lq-cmaes", dim=3, population_size="8")
+    with pytest.raises(ValueError, match=r"option 'samples' of lq-cmaes: expected an"):
+        make_optimizer("lq-cmaes", dim=3, samples="8")
     with pytest.raises(ValueError, match=r"unknown option for lq-cmaes 'popsize'"):
         make_optimizer("lq-cmaes", dim=3, popsize=8)

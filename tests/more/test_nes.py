@@ -62,7 +62,6 @@ def test_restart_keeps_given_rates_and_grows_the_batch(cls):
 
 @pytest.mark.parametrize("cls", [XNES, SNES])
 @pytest.mark.parametrize(("options", "message"), [
-    ({"eta_mean": 0.0}, "eta_mean: expected a positive"),
     ({"eta_sigma": -1.0}, "eta_sigma: expected a positive"),
     ({"samples": 1}, "samples: expected an integer >= 2"),
 ])

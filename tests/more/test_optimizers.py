@@ -173,8 +173,8 @@ def test_sample_count_below_surrogate_needs():
         make_optimizer("more-ls", dim=15, samples=10, pool_size=50)
     with pytest.raises(ValueError, match=r"samples: expected an integer >= 2, got 1"):
         make_optimizer("more-rls", dim=5, samples=1)
-    with pytest.raises(ValueError, match=r"population_size: expected an integer >= 2, got 1"):
-        make_optimizer("cmaes", dim=5, population_size=1)
+    with pytest.raises(ValueError, match=r"samples: expected an integer >= 2, got 1"):
+        make_optimizer("cmaes", dim=5, samples=1)
 
 
 def test_bad_option_values():
@@ -227,7 +227,7 @@ def test_own_arguments_given_as_options_are_refused(key):
         ("more-blr-published", {"n_projections": 1.5},
          r"'n_projections' of more-blr-published: expected an integer"),
         ("more-rls", {"reward_transform": 1}, r"'reward_transform' of more-rls: expected a string"),
-        ("cmaes", {"population_size": True}, r"'population_size' of cmaes: expected an integer or"),
+        ("cmaes", {"samples": True}, r"'samples' of cmaes: expected an integer or"),
         ("more-rls", {"epsilon": None}, r"'epsilon' of more-rls: expected a number, got None"),
     ],
 )

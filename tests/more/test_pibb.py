@@ -18,8 +18,8 @@ def test_weights_derived_by_hand():
     np.testing.assert_allclose(pibb_weights(np.ones(4), 10.0), np.full(4, 0.25))
 
 
-def told(**options):
-    opt = PIBB(2, np.zeros(2), 1.0, seed=0, samples=3, **options)
+def told(cls=PIBB, **options):
+    opt = cls(2, np.zeros(2), 1.0, seed=0, samples=3, **options)
     opt.ask()
     opt.tell(X, R)
     return opt
@@ -34,22 +34,31 @@ def test_one_update_derived_by_hand_diagonal():
     np.testing.assert_allclose(opt.cov, np.diag(var))
 
 
+class Filtered(PIBB):
+    """PI^BB with other constants of the class: a low-pass filter, no lower bound."""
+
+    covar_learning_rate, covar_lower_bound = 0.5, 0.0
+
+
+class Bounded(PIBB):
+    covar_lower_bound = 0.2
+
+
 def test_one_update_derived_by_hand_full_with_learning_rate():
-    opt = told(diagonal=False, covar_learning_rate=0.5, covar_lower_bound=0.0)
+    opt = told(Filtered, diagonal=False)
     full = np.array([[P[0] + P[2], P[2]], [P[2], P[1] + P[2]]])
     np.testing.assert_allclose(opt.cov, 0.5 * np.eye(2) + 0.5 * full)
 
 
 def test_lower_bound_raises_small_eigenvalues_relative_to_the_largest():
-    opt = told(diagonal=False, covar_lower_bound=0.2)
+    opt = told(Bounded, diagonal=False)
+    assert type(opt.restarted(2.0)) is Bounded  # a restart keeps the constants
     vals = np.linalg.eigvalsh(opt.cov)
     assert vals.min() == pytest.approx(0.2 * vals.max())
 
 
 @pytest.mark.parametrize(("options", "message"), [
     ({"eliteness": 0.0}, "eliteness: expected a positive"),
-    ({"covar_learning_rate": 0.0}, "covar_learning_rate: expected a number in \\(0, 1\\]"),
-    ({"covar_lower_bound": 2.0}, "covar_lower_bound: expected a number in \\[0, 1\\]"),
     ({"samples": 1}, "samples: expected an integer >= 2"),
     ({"diagonal": 1}, "diagonal: expected true or false"),
 ])

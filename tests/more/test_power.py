@@ -33,8 +33,15 @@ def test_updates_derived_by_hand():
     assert opt.cov == pytest.approx(np.array([[((3 - m2) ** 2 + e * (1 - m2) ** 2) / (1 + e)]]))
 
 
+class FixedExploration(PoWER):
+    """PoWER with the class's other constant: the exploration variance not adapted."""
+
+    adapt_variance = False
+
+
 def test_fixed_exploration_keeps_the_initial_variance():
-    opt = PoWER(2, sigma=0.3, seed=0, n_best=2, adapt_variance=False)
+    opt = FixedExploration(2, sigma=0.3, seed=0, n_best=2)
+    assert type(opt.restarted(2.0)) is FixedExploration
     for _ in range(5):
         X = opt.ask()
         opt.tell(X, -np.sum(X**2, axis=1))
@@ -44,7 +51,6 @@ def test_fixed_exploration_keeps_the_initial_variance():
 @pytest.mark.parametrize(("options", "message"), [
     ({"n_best": 1}, "n_best: expected an integer >= 2"),
     ({"samples": 0}, "samples: expected an integer >= 1"),
-    ({"adapt_variance": "yes"}, "adapt_variance: expected true or false"),
 ])
 def test_bad_options_are_refused(options, message):
     with pytest.raises(ValueError, match=message):

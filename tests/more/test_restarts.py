@@ -118,13 +118,13 @@ def test_restart_leaves_the_rosenbrock_local_minimum():
 def test_cmaes_restarts_with_twice_the_population():
     """IPOP-CMA-ES (more.baselines.cma): on convergence a new CMA from the initial distribution."""
     opt = make_optimizer("cmaes", dim=2, mean=np.zeros(2), sigma=1.0, seed=0)
-    n0 = opt.population_size
+    n0 = opt.samples
     while opt.restarts == 0:
         X = opt.ask()
         opt.tell(X, -np.sum((X - 3.0) ** 2, axis=1))
         assert opt.evaluations < 20000
     assert opt.stop() is None
-    assert opt.population_size == 2 * n0 and opt.ask().shape == (2 * n0, 2)
+    assert opt.samples == 2 * n0 and opt.ask().shape == (2 * n0, 2)
     assert np.array_equal(opt.mean, np.zeros(2)) and np.allclose(opt.cov, np.eye(2))
     assert np.linalg.norm(opt.best_x - 3.0) < 1e-5
 
@@ -196,7 +196,7 @@ def test_wrapper_does_not_restart_a_non_finite_search():
 def test_wrapper_has_no_update_record_where_the_search_keeps_none():
     """CMA-ES keeps no last_update_info: neither does its wrapper (suite.bench counts on it)."""
     opt = make_optimizer("cmaes", dim=2, seed=0)
-    opt.tell(opt.ask(), np.zeros(opt.population_size))
+    opt.tell(opt.ask(), np.zeros(opt.samples))
     assert getattr(opt, "last_update_info", None) is None
     more = make_optimizer("more-ls", dim=2, seed=0)
     assert more.last_update_info == {}  # the search's, before any tell

@@ -97,8 +97,8 @@ def test_path_grows_on_a_straight_course_and_shrinks_when_steps_alternate(sign, 
 def test_defaults_and_bad_options():
     assert default_epsilon_cov(25) == pytest.approx(1.5 / 135.0)
     assert default_path_c(1) == pytest.approx(1 / 3)
-    for kw, name in (({"epsilon_cov": -1}, "epsilon_cov"), ({"correlation": 1.5}, "correlation"),
-                     ({"path_c": 0.0}, "path_c"), ({"max_change": 0}, "max_change")):  # fmt: skip
+    for kw, name in (({"epsilon_cov": -1}, "epsilon_cov"), ({"path_c": 0.0}, "path_c"),
+                     ({"path_c": 1.5}, "path_c")):  # fmt: skip
         with pytest.raises(ValueError, match=name):
             SplitUpdate(**kw)
 

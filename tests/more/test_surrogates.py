@@ -52,7 +52,7 @@ def test_rls_recovers_quadratic():
 def test_blr_full_dimensional_recovers_quadratic():
     d = 3
     true, pool, mean, cov, rng = concave_problem(2, d, 3 * n_features(d))
-    blr = BLR(STANDARDIZE, projection_dim=d, n_projections=5, prior_precision=1e-12,
+    blr = BLR(STANDARDIZE, projection_dim=d, n_projections=5, prior_var=1e12,
               noise_var=1e-6, seed=0)
     assert_same_model(blr.fit(pool, mean, cov), true, rng, d)
     assert np.isclose(blr.last_weights.sum(), 1.0)

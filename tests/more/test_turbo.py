@@ -25,7 +25,7 @@ def test_trust_region_derived_by_hand():
 
 def test_length_doubles_after_three_successes_halves_after_failures_and_converges():
     """d = 2, batch 2: failure_tolerance = ceil(max(4/2, 2/2)) = 2."""
-    opt = TuRBO(2, np.zeros(2), 1.0, seed=0, n_init=2, batch_size=2)
+    opt = TuRBO(2, np.zeros(2), 1.0, seed=0, n_init=2, samples=2)
     assert opt.failure_tolerance == 2
     design = opt.ask()
     assert design.shape == (2, 2)
@@ -47,7 +47,7 @@ def test_length_doubles_after_three_successes_halves_after_failures_and_converge
 
 def test_gp_is_scikit_learns_and_the_batch_lies_in_the_trust_region():
     d = 3
-    opt = TuRBO(d, np.zeros(d), 1.0, seed=1, n_init=6, batch_size=4, n_candidates=300)
+    opt = TuRBO(d, np.zeros(d), 1.0, seed=1, n_init=6, samples=4)  # 300 candidates
     X = opt.ask()
     opt.tell(X, -np.sum((X - 0.5) ** 2, axis=1))
     batch = opt.ask()
@@ -65,7 +65,7 @@ def test_gp_is_scikit_learns_and_the_batch_lies_in_the_trust_region():
 
 def test_finds_the_sphere_minimum_region():
     """A real run: the best of 60 evaluations on a 2-d sphere is far below the design's."""
-    opt = make_optimizer("turbo", dim=2, mean=np.zeros(2), sigma=1.0, seed=0, batch_size=4)
+    opt = make_optimizer("turbo", dim=2, mean=np.zeros(2), sigma=1.0, seed=0, samples=4)
     design = None
     while opt.evaluations < 60:
         X = opt.ask()
@@ -77,8 +77,7 @@ def test_finds_the_sphere_minimum_region():
 
 @pytest.mark.parametrize(("options", "message"), [
     ({"n_init": 1}, "n_init: expected an integer >= 2"),
-    ({"batch_size": 0}, "batch_size: expected an integer >= 1"),
-    ({"box_width": 0.0}, "box_width: expected a positive"),
+    ({"samples": 0}, "samples: expected an integer >= 1"),
 ])
 def test_bad_options_are_refused(options, message):
     with pytest.raises(ValueError, match=message):

@@ -58,7 +58,7 @@ def test_a_contributed_archive_from_another_machine_merges_beside_the_repository
     _sweep([OptimizerChoice("cmaes"), OptimizerChoice("random")], tiny / "ref")
     build_archive(tiny / "ref", tiny / "repo", "t1")
     mine = tiny / "mine"
-    _sweep([OptimizerChoice("greedy39:make"), OptimizerChoice("cmaes", {"population_size": 8})],
+    _sweep([OptimizerChoice("greedy39:make"), OptimizerChoice("cmaes", {"samples": 8})],
            mine)
     _edit_manifest(mine, machine=OTHER_MACHINE)
     # the repository's kind of archive takes one machine's runs and registered defaults only
@@ -82,7 +82,7 @@ def test_a_contributed_archive_from_another_machine_merges_beside_the_repository
     with merged, open_results(mine) as own:
         board = compute_leaderboard(merged)
         labels = sorted(e.label for e in board.boards[0].entries)
-        assert labels == ["cmaes [alice] (population_size=8)", "cmaes [ref t1]",
+        assert labels == ["cmaes [alice] (samples=8)", "cmaes [ref t1]",
                           "greedy39:make [alice]", "more-ls-block", "random [ref t1]"]
         # the contributed rows are the contributor's runs, number for number
         theirs = {(r.key.task, r.key.instance, r.key.optimizer): r.summary.best_return

@@ -98,7 +98,7 @@ def results(tmp_path_factory):
     specs = [RunSpec(task, opt, seed, budget, options)
              for task, budget in (("sphere-2", 500), ("sphere-2", 250), ("rosenbrock-3", 300))
              for opt, options in (("cmaes", {}), ("random", {}), ("more-rls", {}),
-                                  ("cmaes", {"population_size": 12}))
+                                  ("cmaes", {"samples": 12}))
              for seed in range(3)]
     report = run_sweep(specs, out, workers=2, progress=False)
     assert report.finished == len(specs)
@@ -135,7 +135,7 @@ def test_leaderboard_equals_a_recomputation_by_hand_and_groups_by_budget(results
     seen = 0
     for b in board.boards:
         for e in b.entries:
-            options = '{"population_size":12}' if e.options else "{}"
+            options = '{"samples":12}' if e.options else "{}"
             for k, t in enumerate(b.ladder.targets):
                 assert e.art[k] == pytest.approx(
                     expected[(b.task, b.budget, e.optimizer, options, t)], rel=1e-12)

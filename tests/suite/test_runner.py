@@ -141,8 +141,8 @@ def test_objective_options_are_part_of_the_run_and_reach_the_objective():
 
 
 def test_failure_becomes_a_failed_summary():
-    result = execute_run(RunSpec("sphere-4", "cmaes", 0, 100, {"population_size": 1}))
-    assert result.summary.status == "failed" and "population_size" in result.summary.error
+    result = execute_run(RunSpec("sphere-4", "cmaes", 0, 100, {"samples": 1}))
+    assert result.summary.status == "failed" and "samples" in result.summary.error
 
 
 @pytest.mark.parametrize("text, seeds", [
