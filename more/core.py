@@ -9,6 +9,20 @@ entropy bound, :class:`more.updates.joint.JointUpdate`, or CAS-MORE's split upda
 takes it where it is finite and positive definite.  ``epsilon`` is the KL bound the core
 hands the rule: the joint bound of the joint update, the mean's bound of the split one.
 
+The model's optimum as a candidate (``optimum_epsilon``, off by default; ``more-rls-opt``):
+at every update the best point of the fitted model within the KL ball ``1/2 |z|^2 <=
+optimum_epsilon`` of the distribution it was fitted for (``z`` its whitened coordinates;
+:func:`more.updates.trust_region.mean_step`, the trust-region step of CAS-MORE's mean
+update) becomes a candidate of the following batches, the second one (after the mean, with
+``evaluate_mean``), until the next successful fit replaces it.  It is evaluated as an
+episode of the budget and enters the pool like any sample; the update itself is MORE's.
+lq-CMA-ES injects its model's optimum in the same way (Hansen 2019, "A global surrogate
+assisted CMA-ES", GECCO).  The reason here: the KL bound keeps MORE's mean within about
+``sqrt(2 epsilon)`` standard deviations of the last one, while the model often knows a
+better point a little further on; one episode per batch asks it.  Where the model's
+optimum lies inside MORE's own step (a concave model close to its optimum) it repeats the
+new mean.
+
 Convergence (:meth:`MORE.converged`, what the restart wrapper :class:`more.restarts.Restarts`
 asks): every standard deviation below ``tol_std`` (default ``1e-13 sigma``), or CMA-ES's
 TolFun (Hansen 2016, "The CMA Evolution Strategy: A Tutorial", appendix B.3): the range of
@@ -46,6 +60,7 @@ from more.features import Quadratic
 from more.pool import SamplePool
 from more.surrogate import Surrogate
 from more.updates import Update, UpdateFailed
+from more.updates.trust_region import mean_step
 from more.whitening import Whitening
 
 MAX_FAILURES = 30
@@ -67,6 +82,8 @@ class MORE(TellRecord):
         pool_size: samples the pool keeps (default the larger of ``samples`` and what the
             surrogate needs).
         epsilon: the KL bound handed to the update rule (module doc).
+        optimum_epsilon: the KL ball within which the model's optimum is a candidate of
+            every batch (module doc); None: no such candidate.
         evaluate_mean: the first candidate of every batch is the mean itself (the policy
             one would deploy), the others are drawn as usual.
         tol_std, tol_fun: convergence (module doc; ``tol_std`` default ``1e-13 sigma``).
@@ -80,6 +97,7 @@ class MORE(TellRecord):
         samples: int | None = None,
         pool_size: int | None = None,
         epsilon: float = 0.5,
+        optimum_epsilon: float | None = None,
         evaluate_mean: bool = True,
         tol_std: float | None = None,
         tol_fun: float = 1e-12,
@@ -102,6 +120,9 @@ class MORE(TellRecord):
                 f"pool_size: expected at least samples={self.samples}, got {self.pool_size}"
             )
         self.epsilon = positive(epsilon, "epsilon")
+        self.optimum_epsilon = (None if optimum_epsilon is None
+                                else positive(optimum_epsilon, "optimum_epsilon"))
+        self.optimum: np.ndarray | None = None  # the model's optimum, the next candidate
         self.evaluate_mean = bool(evaluate_mean)
         self._start_stagnation(tol_std, tol_fun)
         self.iteration = 0
@@ -119,12 +140,17 @@ class MORE(TellRecord):
         return self._cov.copy()
 
     def ask(self) -> np.ndarray:
-        """``samples`` candidates, (n, dim); the mean first with ``evaluate_mean``."""
+        """``samples`` candidates, (n, dim); the mean first with ``evaluate_mean``, then the
+        model's optimum with ``optimum_epsilon`` (module doc)."""
         Z = self.rng.standard_normal((self.samples, self.dim))
         if self.evaluate_mean:
             Z[0] = 0.0  # the first candidate is the mean itself (class docstring)
         self._asked = True
-        return self._mean + Z @ self._chol.T
+        X = self._mean + Z @ self._chol.T
+        k = int(self.evaluate_mean)
+        if self.optimum is not None and self.samples > k:
+            X[k] = self.optimum  # the model's optimum (module doc), after the mean
+        return X
 
     def tell(self, X: np.ndarray, returns: np.ndarray) -> None:
         """Add the evaluated candidates to the pool and update the search distribution."""
@@ -162,6 +188,8 @@ class MORE(TellRecord):
         Rz, rz, _ = wh.model_to_whitened(model)
         lam, V = np.linalg.eigh(Rz)
         rho = V.T @ rz
+        if self.optimum_epsilon is not None:
+            self.optimum = self._model_optimum(lam, rho, V)
         try:
             proposal = self.update.propose(lam, rho, V, wh, self._cov, self.epsilon, info)
         except UpdateFailed as exc:
@@ -172,6 +200,17 @@ class MORE(TellRecord):
         old_mean, old_chol = self._mean, self._chol
         if self._accept(V, proposal.mean, proposal.var, info):
             self.update.accepted(proposal, np.linalg.solve(old_chol, self._mean - old_mean), info)
+
+    def _model_optimum(self, lam: np.ndarray, rho: np.ndarray, V: np.ndarray
+                       ) -> np.ndarray | None:
+        """The model's best point within ``optimum_epsilon`` of the current distribution
+        (module doc), from its whitened eigenbasis; None where it is not finite."""
+        try:
+            m, _ = mean_step(lam, rho, self.optimum_epsilon)
+        except (ValueError, ArithmeticError):  # no root of the secular equation
+            return None
+        x = self._mean + self._chol @ (V @ m)
+        return x if np.all(np.isfinite(x)) else None
 
     def _accept(self, V: np.ndarray, mean_z: np.ndarray, var_z: np.ndarray,
                 info: dict[str, Any]) -> bool:
@@ -209,7 +248,8 @@ class MORE(TellRecord):
             surrogate=self.surrogate, update=self.update,
             samples=math.ceil(self.samples * growth),
             pool_size=math.ceil(self.pool_size * growth),
-            epsilon=self.epsilon, evaluate_mean=self.evaluate_mean,
+            epsilon=self.epsilon, optimum_epsilon=self.optimum_epsilon,
+            evaluate_mean=self.evaluate_mean,
             tol_std=self.tol_std, tol_fun=self.tol_fun,
         )  # fmt: skip
         nxt.best_x, nxt.best_return = self.best_x, self.best_return

@@ -118,6 +118,15 @@ def recursive_samples(d: int) -> int:
     return max(4, math.ceil(d / 2))
 
 
+OPTIMUM_EPSILON = 2.0
+"""The KL ball of ``more-rls-opt``'s model optimum (the candidate after the mean, within
+``sqrt(2 * 2) = 2`` standard deviations): on viapoint-10x5 tuning instances 6-8 (seed 0),
+more-rls reached 1 cm in 5,101 episodes, with the optimum in a ball of 2 in 3,585 and of 8
+in 3,759; at d = 25 (instances 6-10) viapoint 2,041 -> 1,471 and hole 456 -> 375, and on
+Rosenbrock-8 (seeds 0-4) 1,275 -> 1,364 episodes to 1e-8 (``docs/lab/step-control.md``,
+section 'The model's optimum as a candidate')."""
+
+
 def _rls(d: int) -> dict[str, Any]:
     """more-rls: a small batch, a pool of five batches, the smaller KL bound; its model is
     the full quadratic up to d = 50 and more-rls-lowrank's above
@@ -178,6 +187,12 @@ def _map_pool(maps: type[MapRule]) -> Callable[[int], dict[str, Any]]:
     return lambda d: {"pool_size": pool_of(LS, d, maps), **SELECTED_TRANSFORM}
 
 
+def _rls_opt(d: int) -> dict[str, Any]:
+    """more-rls-opt: more-rls, and its model's optimum within :data:`OPTIMUM_EPSILON` as
+    the second candidate of every batch (:class:`more.core.MORE`, ``optimum_epsilon``)."""
+    return {**_rls(d), "optimum_epsilon": OPTIMUM_EPSILON}
+
+
 def _rls_lowrank(d: int) -> dict[str, Any]:
     """more-rls-lowrank: more-rls's batch, pool and KL bound, and rank
     :data:`~more.maps.lowrank.RECURSIVE_RANK` (15) where the pool-based form has 5: the
@@ -235,6 +250,9 @@ OPTIMIZERS: dict[str, OptimizerSpec] = {
         more_variant("more-rls", "MORE with the recursive least-squares (Kalman) surrogate, "
                      "thesis Alg. 2: the full quadratic up to d = 50, low-rank above",
                      RLS, FullOrLowRank, _rls),
+        more_variant("more-rls-opt", "more-rls that also evaluates its model's optimum (within "
+                     "2 standard deviations) as the second candidate of every batch",
+                     RLS, FullOrLowRank, _rls_opt),
         more_variant("more-ls", "MORE with a ridge-regression surrogate on the sample pool",
                      LS, Full, _ls),
         more_variant("more-blr-published", "original MORE with the surrogate as published "

@@ -41,7 +41,8 @@ structured and auto surrogates of this package may never be full (d >= 32), and 
 path is a statement about the mean's steps, whatever the model.
 
 Both one-dimensional problems are solved by Brent's method in ``log eta`` / ``log nu``
-(:func:`scipy.optimize.brentq`), to a relative tolerance of 1e-10 on the bound.
+(:func:`more.updates.trust_region.solve_multiplier`), to a relative tolerance of 1e-10 on
+the bound.
 """
 
 from __future__ import annotations
@@ -51,13 +52,11 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy.optimize import brentq
 
 from more._validate import positive
 from more.updates import Proposal, UpdateFailed
+from more.updates.trust_region import mean_step, solve_multiplier
 from more.whitening import Whitening
-
-BOUND_RTOL = 1e-10
 
 
 def default_epsilon_cov(dim: int) -> float:
@@ -85,36 +84,6 @@ class SplitStep:
     expected_length: float
 
 
-def _solve_multiplier(kl, lower: float, bound: float) -> float:
-    """The multiplier ``x > lower`` with ``kl(x) = bound`` (``kl`` decreasing); ``lower``
-    itself (plus a hair) where even that is within the bound."""
-    lo = lower * (1.0 + 1e-12) + 1e-300 if lower > 0 else 1e-300
-    if kl(lo) <= bound:
-        return lo
-    hi = max(2.0 * lo, 1.0)
-    while kl(hi) > bound:
-        hi *= 4.0
-    # kl is decreasing and continuous on (lower, inf): bracket [lo, hi], solve in log space
-    t = brentq(lambda s: kl(math.exp(s)) - bound, math.log(lo), math.log(hi),
-               rtol=BOUND_RTOL, xtol=1e-14)  # fmt: skip
-    return math.exp(t)
-
-
-def mean_step(lam: np.ndarray, rho: np.ndarray, epsilon: float) -> tuple[np.ndarray, float]:
-    """``m = rho / (eta - 2 lam)`` with ``1/2 |m|^2 <= epsilon`` (module doc); ``(m, eta)``."""
-    lam, rho = np.asarray(lam, float), np.asarray(rho, float)
-
-    def kl(eta: float) -> float:
-        with np.errstate(over="ignore", divide="ignore"):  # inf at the pole is the answer
-            return 0.5 * float(np.sum((rho / (eta - 2.0 * lam)) ** 2))
-
-    top = float(lam.max())
-    if top < 0 and kl(0.0) <= epsilon:
-        return rho / (-2.0 * lam), 0.0  # the concave model's optimum lies inside the bound
-    eta = _solve_multiplier(kl, max(2.0 * top, 0.0), epsilon)
-    return rho / (eta - 2.0 * lam), eta
-
-
 def cov_step(lam: np.ndarray, epsilon: float) -> tuple[np.ndarray, float]:
     """``s = nu / (nu - 2 lam)`` with ``KL(N(0, diag s) || N(0, I)) <= epsilon``; ``(s, nu)``."""
     lam = np.asarray(lam, float)
@@ -126,7 +95,7 @@ def cov_step(lam: np.ndarray, epsilon: float) -> tuple[np.ndarray, float]:
             s = nu / (nu - 2.0 * lam)
             return 0.5 * float(np.sum(s - 1.0 - np.log(s)))
 
-    nu = _solve_multiplier(kl, max(2.0 * float(lam.max()), 0.0), epsilon)
+    nu = solve_multiplier(kl, max(2.0 * float(lam.max()), 0.0), epsilon)
     return nu / (nu - 2.0 * lam), nu
 
 

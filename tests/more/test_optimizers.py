@@ -42,7 +42,7 @@ def minimise(name, function, dim, mean, sigma, budget, seed=0, **options):
 
 def test_registry_names():
     assert set(OPTIMIZERS) == {
-        "more-rls", "more-ls", "more-blr-published", "more-kf",
+        "more-rls", "more-rls-opt", "more-ls", "more-blr-published", "more-kf",
         "cmaes", "lq-cmaes", "random", "bobyqa", "ngopt",
         "more-ls-block", "more-ls-auto",
         "more-rls-auto", "cas-more", "more-ls-lowrank", "more-rls-lowrank",

@@ -9,7 +9,8 @@ from test_variant_bounds import random_quadratic
 from more import make_optimizer
 from more.core import MORE
 from more.maps.block import Growing
-from more.updates.split import SplitUpdate, cov_step, default_epsilon_cov, default_path_c, mean_step
+from more.updates.split import SplitUpdate, cov_step, default_epsilon_cov, default_path_c
+from more.updates.trust_region import mean_step
 
 
 def test_mean_step_by_hand():
