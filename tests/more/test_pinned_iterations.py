@@ -11,7 +11,9 @@ rank scores replaced the log warp in ``"auto"`` (every name that does not take `
 cas-more and the baselines, was bit for bit before); and again on top of f720f44 when the
 pool-fitted variants took the ``"select"`` transform (more-ls, more-ls-block and
 more-ls-lowrank moved; the other 18 names, more-ls-auto among them, whose first updates
-keep the rank scores, were bit for bit before).  Each name runs on
+keep the rank scores, were bit for bit before); and at 67f6f6d when issue 37 added
+more-rls-opt (the 21 other names bit for bit before; the Haswell file does not pin it
+yet).  Each name runs on
 the pure-numpy Rosenbrock below (``-f``: the optimisers maximise) from ``N(0, 0.5^2 I)``,
 seed 0, until its distribution has changed :data:`UPDATES` times (a pool-based surrogate
 waits for its pool to hold its features first) or :data:`MAX_ITERATIONS` iterations.
@@ -26,9 +28,11 @@ in their last bits at first and, for a few names (more-rls-lowrank's rank choice
 more later: a tolerance would not make them comparable.
 
 Regenerate (only where a change of the numbers is intended, and say so in the commit; it
-writes the file of the machine it runs on)::
+writes the file of the machine it runs on; ``tests`` goes last on the path, after the
+package ``more``, since ``tests/more`` would shadow it)::
 
-    .venv/bin/python tests/more/test_pinned_iterations.py
+    .venv/bin/python -c "import sys, runpy, more; sys.path.append('tests'); \
+        runpy.run_path('tests/more/test_pinned_iterations.py', run_name='__main__')"
 
 A name removed from the registry is dropped from the data on regeneration; a name added is
 pinned from then on (a registered name missing from the data, or a pinned name no longer
