@@ -11,9 +11,14 @@ are there, checked row by row) and removes the temporaries that the killed build
 Two kinds of archive:
 
 - **the repository's** (``suite/reference/<protocol>/``, :func:`reference_dir`): every
-  registered optimiser with its defaults, from one machine and one set of library
-  versions (a folder made elsewhere is refused: numbers repeat bit for bit only on one
-  machine), built from committed code;
+  registered optimiser with its defaults, from one set of library versions and one BLAS
+  (libraries and the kernels they chose), built from committed code. A folder made with
+  other versions or another BLAS is refused: the numbers would not repeat bit for bit.
+  Another CPU model with the same kernels is taken, its machine recorded in the build's
+  entry of the manifest: the archive's cells rerun bit for bit on an AMD EPYC with
+  SkylakeX kernels as on the Intel Xeon that built them
+  (``tests/suite/test_reference.py`` reruns them wherever versions and BLAS match), and
+  protocol v1's physics pins are the same on both;
 - **contributed** (``contributor="NAME"``, ``reach archive --contributed NAME``): anyone's
   protocol runs, of any optimiser (a plug-in too) with any options, from any machine. Each
   build's CPU, BLAS and library versions are recorded in its entry of the manifest, and
@@ -217,8 +222,8 @@ def _build_locked(proto: Protocol, folder: dict[str, Any], rows: list[RunRow], i
                          + (f"give --contributed {contributor(info)} to add to it"
                             if contributor(info) else "it takes no --contributed runs")
                          + ", or build into an empty folder")
-    if old and built_in:
-        problems = differences(folder, info)
+    if old and built_in:  # the CPU model aside (module doc): versions and BLAS decide
+        problems = differences(folder, info, machine=("BLAS",))
         if problems:
             raise ReachError(f"{archive_dir}: cannot add the runs of {runs_dir}: "
                              f"{problems[0]} Build a new archive in an empty folder.")

@@ -19,10 +19,12 @@ ACROSS_MACHINES = ("Numbers repeat bit for bit only on one machine; across machi
 
 
 def differences(folder: dict[str, Any], archive: dict[str, Any],
-                whose: str = "the reference archive") -> list[str]:
+                whose: str = "the reference archive",
+                machine: tuple[str, ...] = MACHINE_FIELDS) -> list[str]:
     """Warning sentences where a folder's manifest and an archive's differ in the versions
-    of the libraries that decide the numbers, the CPU model or the BLAS kernels (``whose``
-    names the archive in them)."""
+    of the libraries that decide the numbers and in the ``machine`` fields of
+    :data:`~suite.runner.manifest.MACHINE_FIELDS` (the CPU model, the BLAS kernels;
+    ``whose`` names the archive in them)."""
     out = []
     differ = comparable(folder, archive)
     ours, theirs = folder.get("versions", {}), archive.get("versions", {})
@@ -31,7 +33,7 @@ def differences(folder: dict[str, Any], archive: dict[str, Any],
     if changed:
         out.append(f"The library versions differ from {whose}: {', '.join(changed)}. "
                    f"{ACROSS_MACHINES}")
-    for what in MACHINE_FIELDS:
+    for what in machine:
         if what in differ:
             a = folder.get("machine", {}).get(what.lower())
             b = archive.get("machine", {}).get(what.lower())
