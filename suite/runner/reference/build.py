@@ -270,9 +270,9 @@ def _manifest_text(proto: Protocol, folder: dict[str, Any], info: dict[str, Any]
     build = {"command": this["command"], "created": time.time(), "added": report.added,
              "commit": git_commit(), "runs_folder_sweeps": sweeps,
              **({"built_with_uncommitted_changes": True} if this["dirty"] else {})}
-    if this["contributor"] is not None:  # runs from anywhere: each build says where
-        build |= {"machine": folder.get("machine") or machine(),
-                  "versions": folder.get("versions") or versions(),
+    build["machine"] = folder.get("machine") or machine()  # each build says where it ran
+    if this["contributor"] is not None:  # runs from anywhere: and with what
+        build |= {"versions": folder.get("versions") or versions(),
                   "physics": folder.get("physics", {})}
     made_at = [s["commit"] for s in sweeps if s["commit"] != "unknown"] or [build["commit"]]
     seconds = estimated_seconds(rows)
