@@ -16,7 +16,7 @@ from suite.report.leaderboard import compute_leaderboard
 from suite.report.tables import manifest_lines
 from suite.runner import run_sweep
 from suite.runner.config import OptimizerChoice
-from suite.runner.manifest import Manifest
+from suite.runner.manifest import Manifest, machine
 from suite.runner.plan import SweepPlan
 from suite.runner.protocol import PROTOCOLS, Protocol, ProtocolBoard
 from suite.runner.reference import ArchiveStore, build_archive, open_reference
@@ -61,8 +61,8 @@ def test_a_contributed_archive_from_another_machine_merges_beside_the_repository
     _sweep([OptimizerChoice("greedy39:make"), OptimizerChoice("cmaes", {"samples": 8})],
            mine)
     _edit_manifest(mine, machine=OTHER_MACHINE)
-    # the repository's kind of archive takes one machine's runs and registered defaults only
-    with pytest.raises(ReachError, match="The CPU differs from the reference archive"):
+    # the repository's kind of archive takes runs of its own BLAS and registered defaults
+    with pytest.raises(ReachError, match="The BLAS differs from the reference archive"):
         build_archive(mine, tiny / "repo", "t1")
     report = build_archive(mine, tiny / "alice", "t1", contributor_name="alice")
     assert (report.added, report.ignored) == (6, 0)  # a plug-in and non-default options
@@ -142,3 +142,18 @@ def test_a_contributed_archive_is_read_as_strictly_as_the_repositorys(tiny):
     path.write_text(json.dumps(info))
     with pytest.raises(ReachError, match="sphere-2.jsonl.gz: 2 rows, where"):
         ArchiveStore(tiny / "alice")
+
+
+def test_the_repositorys_archive_takes_another_cpu_model_with_the_same_blas(tiny):
+    """The CPU model aside, versions and BLAS kernels decide the numbers (the archive's
+    cells rerun bit for bit on another CPU with the same kernels): such a folder is taken,
+    and its build records where it ran."""
+    _sweep([OptimizerChoice("cmaes")], tiny / "ref")
+    build_archive(tiny / "ref", tiny / "repo", "t1")
+    other = tiny / "other"
+    _sweep([OptimizerChoice("random")], other)
+    _edit_manifest(other, machine={**machine(), "cpu": "Some Other CPU"})
+    report = build_archive(other, tiny / "repo", "t1")
+    assert report.added == 3 and report.rows == {"sphere-2": 4, "rosenbrock-3": 2}
+    builds = json.loads((tiny / "repo" / "manifest.json").read_text())["builds"]
+    assert builds[-1]["machine"]["cpu"] == "Some Other CPU"
