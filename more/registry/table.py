@@ -123,8 +123,10 @@ OPTIMUM_EPSILON = 2.0
 ``sqrt(2 * 2) = 2`` standard deviations): on viapoint-10x5 tuning instances 6-8 (seed 0),
 more-rls reached 1 cm in 5,101 episodes, with the optimum in a ball of 2 in 3,585 and of 8
 in 3,759; at d = 25 (instances 6-10) viapoint 2,041 -> 1,471 and hole 456 -> 375, and on
-Rosenbrock-8 (seeds 0-4) 1,275 -> 1,364 episodes to 1e-8 (``docs/lab/step-control.md``,
-section 'The model's optimum as a candidate')."""
+Rosenbrock-8 (seeds 0-4) 1,275 -> 1,364 episodes to 1e-8.  The same ball for
+``more-ls-lowrank-opt``: viapoint-20x5 (d = 100, instances 6-7) 27,053 -> 20,119 episodes
+to 1 cm, at d = 25 viapoint 2,642 -> 2,369 and hole 383 -> 353, Rosenbrock-8 2,861 -> 2,851
+(``docs/lab/step-control.md``, section 'The model's optimum as a candidate')."""
 
 
 def _rls(d: int) -> dict[str, Any]:
@@ -191,6 +193,12 @@ def _rls_opt(d: int) -> dict[str, Any]:
     """more-rls-opt: more-rls, and its model's optimum within :data:`OPTIMUM_EPSILON` as
     the second candidate of every batch (:class:`more.core.MORE`, ``optimum_epsilon``)."""
     return {**_rls(d), "optimum_epsilon": OPTIMUM_EPSILON}
+
+
+def _ls_lowrank_opt(d: int) -> dict[str, Any]:
+    """more-ls-lowrank-opt: more-ls-lowrank's pool and transform, and its model's optimum
+    within :data:`OPTIMUM_EPSILON` as the second candidate of every batch."""
+    return {**_map_pool(LowRank)(d), "optimum_epsilon": OPTIMUM_EPSILON}
 
 
 def _rls_lowrank(d: int) -> dict[str, Any]:
@@ -267,6 +275,9 @@ OPTIMIZERS: dict[str, OptimizerSpec] = {
                      LSAuto, None, _ls_auto),
         more_variant("more-ls-lowrank", "more-ls on a low-rank-plus-diagonal quadratic "
                      "(rank principal Hessian directions)", LS, LowRank, _map_pool(LowRank)),
+        more_variant("more-ls-lowrank-opt", "more-ls-lowrank that also evaluates its model's "
+                     "optimum (within 2 standard deviations) as the second candidate of every "
+                     "batch", LS, LowRank, _ls_lowrank_opt),
         more_variant("more-rls-lowrank", "more-rls on a low-rank-plus-diagonal quadratic "
                      "(rank principal Hessian directions)", RLS, LowRank, _rls_lowrank),
         more_variant("more-rls-auto", "more-rls on a ladder (diagonal, block, full while it has "

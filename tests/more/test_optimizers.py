@@ -45,7 +45,7 @@ def test_registry_names():
         "more-rls", "more-rls-opt", "more-ls", "more-blr-published", "more-kf",
         "cmaes", "lq-cmaes", "random", "bobyqa", "ngopt",
         "more-ls-block", "more-ls-auto",
-        "more-rls-auto", "cas-more", "more-ls-lowrank", "more-rls-lowrank",
+        "more-rls-auto", "cas-more", "more-ls-lowrank", "more-rls-lowrank", "more-ls-lowrank-opt",
         "reps", "power", "pibb", "xnes", "snes", "turbo",
     }  # fmt: skip
 
