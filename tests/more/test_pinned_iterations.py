@@ -11,9 +11,9 @@ rank scores replaced the log warp in ``"auto"`` (every name that does not take `
 cas-more and the baselines, was bit for bit before); and again on top of f720f44 when the
 pool-fitted variants took the ``"select"`` transform (more-ls, more-ls-block and
 more-ls-lowrank moved; the other 18 names, more-ls-auto among them, whose first updates
-keep the rank scores, were bit for bit before); and at 67f6f6d when issue 37 added
-more-rls-opt (the 21 other names bit for bit before; the Haswell file does not pin it
-yet).  Each name runs on
+keep the rank scores, were bit for bit before); and at 67f6f6d and 425722f when issue 37 added
+more-rls-opt and more-ls-lowrank-opt (the other names bit for bit before; the Haswell file
+does not pin the two yet).  Each name runs on
 the pure-numpy Rosenbrock below (``-f``: the optimisers maximise) from ``N(0, 0.5^2 I)``,
 seed 0, until its distribution has changed :data:`UPDATES` times (a pool-based surrogate
 waits for its pool to hold its features first) or :data:`MAX_ITERATIONS` iterations.
