@@ -308,7 +308,8 @@ def test_more_variant_options_are_the_signatures_of_its_parts(name):
     assert set(OPTIMIZERS[name].options) == set().union(*parts)
     # one default per option: what the signature says, unless the variant departs from it
     defaults = describe(name, 3)
-    pool_fitted = name in ("more-ls", "more-ls-block", "more-ls-lowrank", "more-ls-auto")
+    pool_fitted = name in ("more-ls", "more-ls-block", "more-ls-lowrank", "more-ls-auto",
+                           "more-ls-lowrank-opt")
     assert defaults["path_damp"] == 4.0
     assert defaults["reward_transform"] == ("select" if pool_fitted else "auto")
     assert defaults["evaluate_mean"] is True
