@@ -9,9 +9,10 @@ entropy bound, :class:`more.updates.joint.JointUpdate`, or CAS-MORE's split upda
 takes it where it is finite and positive definite.  ``epsilon`` is the KL bound the core
 hands the rule: the joint bound of the joint update, the mean's bound of the split one.
 
-The model's optimum as a candidate (``optimum_epsilon``, off by default; ``more-rls-opt``):
-at every update the best point of the fitted model within the KL ball ``1/2 |z|^2 <=
-optimum_epsilon`` of the distribution it was fitted for (``z`` its whitened coordinates;
+The model's optimum as a candidate (``optimum_epsilon``, off by default, on in
+``more-rls-opt`` and ``more-ls-lowrank-opt``): at every update the best point of the fitted
+model within the KL ball ``1/2 |z|^2 <= optimum_epsilon`` of the distribution it was fitted
+for (``z`` its whitened coordinates;
 :func:`more.updates.trust_region.mean_step`, the trust-region step of CAS-MORE's mean
 update) becomes a candidate of the following batches, the second one (after the mean, with
 ``evaluate_mean``), until the next successful fit replaces it.  It is evaluated as an
