@@ -13,40 +13,27 @@
 from __future__ import annotations
 
 import argparse
-import ast
+import importlib.util
 from pathlib import Path
 
 
-def module_name(root: Path, path: Path) -> str:
-    parts = list(path.relative_to(root).with_suffix("").parts)
-    if parts[-1] == "__init__":
-        parts.pop()
-    return ".".join(parts)
-
-
-def imports(path: Path, module: str) -> set[str]:
-    """The absolute names ``module`` (the file ``path``) imports."""
-    tree = ast.parse(path.read_text(encoding="utf-8"))
-    package = module if path.name == "__init__.py" else module.rpartition(".")[0]
-    found: set[str] = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            found.update(a.name for a in node.names)
-        elif isinstance(node, ast.ImportFrom):
-            base = node.module or ""
-            if node.level:
-                up = package.split(".")[: len(package.split(".")) - node.level + 1]
-                base = ".".join([*up, base] if base else up)
-            found.add(base)
-            found.update(f"{base}.{a.name}" for a in node.names)
-    return found
+def layer_rules(root: Path):
+    """The tree's own import reader, ``tests/test_layers.py`` (``module_name``,
+    ``project_imports``: every import of a project module, those inside functions too),
+    loaded from ``root`` so that another tree is read by its own rules."""
+    spec = importlib.util.spec_from_file_location("house_layers", root / "tests" / "test_layers.py")
+    rules = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(rules)
+    return rules
 
 
 def levels(root: Path, package: str) -> dict[str, int]:
     """Module -> import level within ``package`` (module doc)."""
+    rules = layer_rules(root)
     folder = root.joinpath(*package.split("."))
-    files = {module_name(root, p): p for p in sorted(folder.rglob("*.py"))}
-    deps = {m: {n for n in imports(p, m) if n in files and n != m and not m.startswith(n + ".")}
+    files = {rules.module_name(p): p for p in sorted(folder.rglob("*.py"))}
+    deps = {m: {n for _, n in rules.project_imports(p)
+                if n in files and n != m and not m.startswith(n + ".")}
             for m, p in files.items()}
     done: dict[str, int] = {}
 

@@ -161,7 +161,7 @@ class BOBYQA(TellRecord):
         upper: float | list[float] | None = None,
     ) -> None:
         self._start(dim, mean, sigma, seed)  # its generator unused (module doc)
-        self.seed, self.sigma, x0 = seed, self.sigma0, self._start_mean
+        self.seed, x0 = seed, self._start_mean
         self.lower = _bounds(lower, "lower", self.dim, -math.inf)
         self.upper = _bounds(upper, "upper", self.dim, math.inf)
         if np.any(self.lower >= self.upper):
@@ -196,7 +196,7 @@ class BOBYQA(TellRecord):
     @property
     def step(self) -> float:
         """The current step size (see the module doc: spread of the recent points)."""
-        return recent_spread(self._recent, self._centre, self.sigma)
+        return recent_spread(self._recent, self._centre, self.sigma0)
 
     @property
     def cov(self) -> np.ndarray:
@@ -243,7 +243,7 @@ class BOBYQA(TellRecord):
         """A fresh nlopt run from the best point of this one, initial step ``sigma``
         (module doc; ``growth`` is unused: BOBYQA takes one point at a time)."""
         self.close()
-        nxt = BOBYQA(self.dim, self._centre, self.sigma, self.seed,
+        nxt = BOBYQA(self.dim, self._centre, self.sigma0, self.seed,
                      lower=self.lower, upper=self.upper)
         nxt.last_result = self.last_result
         return nxt
@@ -259,7 +259,7 @@ class BOBYQA(TellRecord):
             opt.set_lower_bounds(self.lower)
         if np.any(np.isfinite(self.upper)):
             opt.set_upper_bounds(self.upper)
-        opt.set_initial_step(self.sigma)
+        opt.set_initial_step(self.sigma0)
         self._centre, self._centre_return = x0.copy(), -math.inf
         self._recent.clear()
         self._run = _NloptRun(opt, x0.copy())

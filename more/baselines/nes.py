@@ -43,6 +43,7 @@ times the samples (the restart schedule of Schaul 2011's xNES/SNES comparisons o
 from __future__ import annotations
 
 import math
+from abc import ABC, abstractmethod
 
 import numpy as np
 from scipy.linalg import expm
@@ -61,7 +62,7 @@ def nes_utilities(returns: np.ndarray) -> np.ndarray:
     return raw / raw.sum() - 1.0 / n
 
 
-class _NES(TellRecord):
+class _NES(TellRecord, ABC):
     """What xNES and SNES share: the start, the samples, the rates, convergence and
     restarts.  ``eta_mean`` = 1 is both papers' rate of the mean (a constant of the
     class); ``eta_sigma`` the rate of the step size (xNES: and of the shape ``B``, the
@@ -88,13 +89,13 @@ class _NES(TellRecord):
         self._start_shape()
 
     @staticmethod
+    @abstractmethod
     def default_eta_sigma(d: int) -> float:
         """The paper's step-size rate at dimension ``d``."""
-        raise NotImplementedError
 
+    @abstractmethod
     def _start_shape(self) -> None:
-        """The initial shape of the search distribution."""
-        raise NotImplementedError
+        """The initial shape of the search distribution (``sigma`` and ``B``, or ``sigmas``)."""
 
     def _utilities(self, X: np.ndarray, returns: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         X, returns = self._told(X, returns, self.name, self.samples)

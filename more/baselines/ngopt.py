@@ -80,11 +80,10 @@ class NGOpt(TellRecord):
         samples: int = 1,
     ) -> None:
         self._start(dim, mean, sigma, seed)
-        self.sigma, x0 = self.sigma0, self._start_mean
         self.budget = 1000 * self.dim if budget is None else integer(budget, "budget")
         self.samples = integer(samples, "samples")
         ng = _import_nevergrad()
-        param = ng.p.Array(init=np.array(x0, dtype=np.float64)).set_mutation(sigma=self.sigma)
+        param = ng.p.Array(init=self._start_mean.copy()).set_mutation(sigma=self.sigma0)
         param.random_state = np.random.RandomState(int(self.rng.integers(2**31 - 1)))
         self._ng = ng.optimizers.NGOpt(
             parametrization=param, budget=self.budget, num_workers=self.samples
@@ -104,7 +103,7 @@ class NGOpt(TellRecord):
     @property
     def step(self) -> float:
         """The current step size (see the module doc: spread of the recent points)."""
-        return recent_spread(self._recent, self.mean, self.sigma)
+        return recent_spread(self._recent, self.mean, self.sigma0)
 
     @property
     def cov(self) -> np.ndarray:

@@ -163,9 +163,16 @@ _FUNCTION = (10.0, 1.0, 0.1, 0.01, 1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8)  # f - f*
 _D25 = tuple(range(11, 26))  # 15 reporting instances
 _D50 = _D100 = tuple(range(11, 16))  # 5: runs of the larger arms cost 2-10 times more
 
-# each reaching board's physics fingerprint on the SkylakeX and the Haswell BLAS kernels
-# (ProtocolBoard.physics; V1.physics_recorded_with says where they were recorded)
-_V1_KERNELS = ("SkylakeX", "Haswell")
+# where each kernel family's physics pins were recorded (V1.physics_recorded_with), and
+# each reaching board's fingerprint on those families, in that order (ProtocolBoard.physics)
+_V1_RECORDED = {
+    "SkylakeX": "mujoco 4.1.0 and dm-control 1.0.53 (constraints-v1.txt), numpy 2.4.6, on "
+                "an AMD EPYC with AVX-512, where the archive's cells (Intel Xeon) rerun "
+                "bit for bit",
+    "Haswell": "mujoco 4.1.0 and dm-control 1.0.53 (constraints-v1.txt), numpy 2.4.6, on "
+               "an AMD EPYC without AVX-512",
+}
+_V1_KERNELS = tuple(_V1_RECORDED)
 _V1_PHYSICS = {
     "viapoint": ("cdef61b63202f7a4", "27a9c0cecdb58786"),
     "viapoint-noisy": ("5584c0a6809b4862", "a9c9651160481ab8"),
@@ -195,12 +202,7 @@ V1 = Protocol(
         ProtocolBoard("hole-20x5", 4000, _D100, _REACHING, 0.01, _pins("hole-20x5")),
         ProtocolBoard("rosenbrock-8", 10000, _D25, _FUNCTION, 1e-8),
     ),
-    physics_recorded_with={
-        "SkylakeX": "mujoco 4.1.0 and dm-control 1.0.53 (constraints-v1.txt), numpy 2.4.6, on "
-                    "an AMD EPYC with AVX-512, where the archive's cells (Intel Xeon) rerun "
-                    "bit for bit",
-        "Haswell": "mujoco 4.1.0 and dm-control 1.0.53 (constraints-v1.txt), numpy 2.4.6, on "
-                   "an AMD EPYC without AVX-512"},
+    physics_recorded_with=_V1_RECORDED,
 )
 
 PROTOCOLS: dict[str, Protocol] = {"v1": V1}
