@@ -43,7 +43,6 @@ times the samples (the restart schedule of Schaul 2011's xNES/SNES comparisons o
 from __future__ import annotations
 
 import math
-from abc import ABC, abstractmethod
 
 import numpy as np
 from scipy.linalg import expm
@@ -62,11 +61,13 @@ def nes_utilities(returns: np.ndarray) -> np.ndarray:
     return raw / raw.sum() - 1.0 / n
 
 
-class _NES(TellRecord, ABC):
+class _NES(TellRecord):
     """What xNES and SNES share: the start, the samples, the rates, convergence and
     restarts.  ``eta_mean`` = 1 is both papers' rate of the mean (a constant of the
     class); ``eta_sigma`` the rate of the step size (xNES: and of the shape ``B``, the
-    paper's ``eta_B = eta_sigma``), None: the paper's rate of the dimension."""
+    paper's ``eta_B = eta_sigma``), None: the paper's rate of the dimension.  A subclass
+    gives the paper's rate, ``default_eta_sigma(d)``, and the initial shape of its search
+    distribution, ``_start_shape()`` (XNES: ``sigma`` and ``B``; SNES: ``sigmas``)."""
 
     name = "nes"
     eta_mean = 1.0
@@ -87,15 +88,6 @@ class _NES(TellRecord, ABC):
         self._start_stagnation(tol_std, tol_fun)
         self._s: np.ndarray | None = None
         self._start_shape()
-
-    @staticmethod
-    @abstractmethod
-    def default_eta_sigma(d: int) -> float:
-        """The paper's step-size rate at dimension ``d``."""
-
-    @abstractmethod
-    def _start_shape(self) -> None:
-        """The initial shape of the search distribution (``sigma`` and ``B``, or ``sigmas``)."""
 
     def _utilities(self, X: np.ndarray, returns: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         X, returns = self._told(X, returns, self.name, self.samples)
