@@ -114,8 +114,20 @@ stalled; 0.3 is the smallest bound tried that kept Rosenbrock within 3 %
 
 
 def recursive_samples(d: int) -> int:
-    """``max(4, ceil(d / 2))``: the recursive surrogates keep what earlier samples taught them."""
-    return max(4, math.ceil(d / 2))
+    """``min(max(4, ceil(d / 2)), 4 + floor(3 ln d))``: half the dimension, at least 4 and at
+    most CMA-ES's batch (:func:`~more.sampling.default_samples`).
+
+    The recursive surrogates keep what earlier samples taught them, so they need fewer new
+    samples per update than a pool-refitted model: at d <= 26 the batch is ``max(4,
+    ceil(d / 2))``, tuned at d = 8 and 25 (``docs/lab/more-tuning.md``: 7 or 5 instead of
+    13 were slower on viapoint; CMA-ES's 10 instead of 4 lost the lead on Rosenbrock-8).
+    Above, half the dimension outgrows CMA-ES's batch (25 against 15 at d = 50, 50 against
+    17 at d = 100), and there it was too large: on viapoint-20x5 tuning instances 6-7
+    (seed 0) more-rls-opt with 50 samples missed 1 cm in 50,000 episodes in both runs,
+    with 25, 17, 13 or 10 it reached it in both (``docs/lab/step-control.md``, section 'The
+    recursive variants' batch above d = 26').  The cap is CMA-ES's rule rather than a
+    constant: the batch still grows with ``ln d``, as a search distribution's does."""
+    return min(max(4, math.ceil(d / 2)), default_samples(d))
 
 
 OPTIMUM_EPSILON = 2.0

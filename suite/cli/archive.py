@@ -15,6 +15,14 @@ are listed as missing (the archive always equals what the code does)::
     reach run v1 --optimizers more-rls --out results/v1-more-rls
     reach archive results/v1-more-rls --out suite/reference/v1 --replace more-rls
 
+A change that only some dimensions see (a default that is a function of d and equal on
+the other boards) rebuilds those boards only: ``--boards TASK ...`` limits ``--replace``
+to them, and the optimiser's rows on the other boards stay::
+
+    reach run v1 --optimizers more-rls --tasks viapoint-10x5 hole-10x5 --out results/d50
+    reach archive results/d50 --out suite/reference/v1 --replace more-rls \
+        --boards viapoint-10x5 hole-10x5
+
 Anyone's v1 runs, of any optimiser and from any machine, make a *contributed* archive
 (``--contributed NAME``; its rows are marked ``[NAME]`` on a merged board), which others
 load with ``reach leaderboard DIR --reference v1 --reference ARCHIVE``::
@@ -50,6 +58,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--replace", nargs="+", metavar="NAME", default=[],
                         help="optimisers whose code or defaults changed: their archived rows "
                              "are dropped and only this folder's runs of them archived")
+    parser.add_argument("--boards", nargs="+", metavar="TASK", default=None,
+                        help="with --replace: drop and rebuild their rows on these boards "
+                             "only (a default that changed at their dimensions alone); "
+                             "their rows on the other boards are kept")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -59,12 +71,13 @@ def run(args: argparse.Namespace) -> int:
     command = shlex.join(["reach", *(args.argv or [])])
     report = build_archive(args.dir, args.out, args.protocol, command=command,
                            replace=args.replace, allow_dirty=args.allow_dirty,
-                           contributor_name=args.contributed)
+                           contributor_name=args.contributed, boards=args.boards)
     print(f"{report.path}: {report.added} runs added, {report.kept} already archived, "
           f"{report.ignored} not protocol cells or unfinished, left out"
           + (f", {report.dropped} of optimisers no longer registered dropped"
              if report.dropped else "")
           + (f", {report.replaced} old rows of {', '.join(sorted(set(args.replace)))} replaced"
+             + (f" on {', '.join(sorted(set(args.boards)))}" if args.boards else "")
              if args.replace else ""), file=sys.stderr)
     for task, n in (report.rows or {}).items():
         print(f"  {task}: {n} runs", file=sys.stderr)

@@ -1,5 +1,6 @@
 """Registry, reproducibility, convergence and input validation of every optimiser."""
 
+import math
 import os
 import subprocess
 import sys
@@ -12,7 +13,7 @@ from kernels import blas_kernels
 from more import OPTIMIZERS, make_optimizer
 from more.core import MORE
 from more.preprocessing import Preprocessing
-from more.registry import describe, is_available, keyword_options
+from more.registry import describe, is_available, keyword_options, recursive_samples
 from more.restarts import Restarts
 from more.rewards import DEFAULT_CLIP
 from more.updates.schedules import PathSchedule, default_gamma
@@ -196,6 +197,20 @@ def test_more_defaults_reward_transforms():
         assert opt.surrogate.preprocessing.reward_clip == DEFAULT_CLIP == 5.0
     opt = make_optimizer("more-rls", dim=3, seed=0, reward_transform="standardize")
     assert opt.surrogate.preprocessing.reward_transform == "standardize"
+
+
+def test_the_recursive_batch_is_half_the_dimension_up_to_cma_es_batch():
+    """``more.registry.recursive_samples``: ``max(4, ceil(d / 2))`` wherever that is at most
+    CMA-ES's ``4 + floor(3 ln d)`` (every d <= 26: the dimensions it was tuned at, bit for
+    bit), CMA-ES's batch above; values by hand: ``3 ln 27 = 9.89``, ``3 ln 50 = 11.7``,
+    ``3 ln 100 = 13.8``. The recursive rows' batch and pool (five batches) follow it."""
+    assert all(recursive_samples(d) == max(4, math.ceil(d / 2)) for d in range(1, 27))
+    assert [recursive_samples(d) for d in (8, 25, 26, 27, 50, 100)] == [4, 13, 13, 13, 15, 17]
+    for name in ("more-rls", "more-rls-opt", "more-rls-lowrank", "more-rls-auto"):
+        for d, n in ((25, 13), (50, 15), (100, 17)):
+            opt = make_optimizer(name, dim=d, seed=0).search
+            assert (opt.samples, opt.pool_size) == (n, 5 * n), (name, d)
+    assert make_optimizer("more-kf", dim=50, seed=0).search.samples == 15
 
 
 def test_every_more_variant_shares_one_entropy_schedule():

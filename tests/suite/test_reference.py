@@ -190,6 +190,34 @@ def test_replace_swaps_an_optimisers_rows_for_the_folders(tmp_path, monkeypatch)
         build_archive(tmp_path / "new", tmp_path / "archive", "t1", replace=["cmaess"])
 
 
+def test_replace_limited_to_boards_keeps_the_rows_on_the_others(tmp_path, monkeypatch):
+    """``boards``: a default that changed at some dimensions only rebuilds those boards; the
+    optimiser's rows on the other boards stay, every other optimiser's too."""
+    monkeypatch.setitem(PROTOCOLS, "t1", TINY)
+    _protocol_sweep(["cmaes", "random"], tmp_path / "ref")
+    build_archive(tmp_path / "ref", tmp_path / "archive", "t1")
+    before = {r.key: r.summary.time_total for r in ArchiveStore(tmp_path / "archive").runs()}
+    _protocol_sweep(["random"], tmp_path / "new")
+    with open_results(tmp_path / "new") as store:
+        new_times = {r.key: r.summary.time_total for r in store.runs()}
+    report = build_archive(tmp_path / "new", tmp_path / "archive", "t1", replace=["random"],
+                           boards=["sphere-2"])
+    # random's two sphere-2 rows swapped, its rosenbrock-3 row kept (the folder's is equal
+    # in key, so it counts as already archived)
+    assert (report.added, report.kept, report.replaced) == (2, 1, 2)
+    after = {r.key: r.summary.time_total for r in ArchiveStore(tmp_path / "archive").runs()}
+    assert after.keys() == before.keys()
+    for key, t in after.items():
+        swapped = key.optimizer == "random" and key.task == "sphere-2"
+        assert t == (new_times[key] if swapped else before[key]), key
+    with pytest.raises(ReachError, match=r"^--boards: limits --replace to some boards"):
+        build_archive(tmp_path / "new", tmp_path / "archive", "t1", boards=["sphere-2"])
+    with pytest.raises(ReachError, match=r"unknown board in --boards \(protocol t1\) 'sphere2'; "
+                                         r"did you mean 'sphere-2'"):
+        build_archive(tmp_path / "new", tmp_path / "archive", "t1", replace=["random"],
+                      boards=["sphere2"])
+
+
 def test_refusals_and_warnings_are_one_line(tmp_path, capsys):
     run_sweep([RunSpec("sphere-2", "cmaes", 0, 200)], tmp_path / "adhoc", workers=1,
               progress=False)

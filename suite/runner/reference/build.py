@@ -158,8 +158,8 @@ def changed_instances_here(folder: dict[str, Any]) -> list[str]:
 
 def build_archive(runs_dir: str | Path, archive_dir: str | Path, protocol: str = "v1",
                   command: str = "", replace: Iterable[str] = (),
-                  allow_dirty: bool = False, contributor_name: str | None = None
-                  ) -> ArchiveReport:
+                  allow_dirty: bool = False, contributor_name: str | None = None,
+                  boards: Iterable[str] | None = None) -> ArchiveReport:
     """Add the finished protocol runs of the folder ``runs_dir`` to the archive in
     ``archive_dir`` (created); rows already there are kept as they are, but those of an
     optimiser that has left the registry are dropped (the archive ranks what the code has).
@@ -167,6 +167,9 @@ def build_archive(runs_dir: str | Path, archive_dir: str | Path, protocol: str =
     ``replace``: registered optimisers whose code or defaults changed; their archived rows
     are all dropped and only the folder's runs of them are archived, so that the archive
     keeps equal to the code (cells the folder lacks become missing, "not built yet").
+    ``boards``: with ``replace``, only their rows on these boards are dropped (a default
+    that changed at some dimensions only, e.g. a batch rule that is the same at d = 25);
+    their rows on the other boards are kept as they are.  None: every board.
 
     Refused in one line: a folder of another protocol (or none), or one whose versions,
     CPU model or BLAS kernels differ from the archive's; another build writing there; the
@@ -184,6 +187,15 @@ def build_archive(runs_dir: str | Path, archive_dir: str | Path, protocol: str =
     for name in sorted(replace):
         if name not in OPTIMIZERS and contributor_name is None:
             raise unknown_name("optimiser in --replace", name, OPTIMIZERS)
+    if boards is not None:
+        boards = set(boards)
+        if not replace:
+            raise ReachError("--boards: limits --replace to some boards; give --replace NAME "
+                             "as well")
+        tasks = {b.task: b for b in proto.boards}
+        for task in sorted(boards):
+            if task not in tasks:
+                raise unknown_name(f"board in --boards (protocol {protocol})", task, tasks)
     folder, rows, ignored = _folder_rows(runs_dir, protocol)
     if contributor_name is not None and (changed := changed_instances_here(folder)):
         raise ReachError(f"{runs_dir}: instance {changed[0]} is another problem than this "
@@ -198,7 +210,7 @@ def build_archive(runs_dir: str | Path, archive_dir: str | Path, protocol: str =
             remove_stale_temporaries(archive_dir)
             return _build_locked(proto, folder, rows, ignored, archive_dir, runs_dir,
                                  {"command": command, "dirty": dirty,
-                                  "contributor": contributor_name}, replace)
+                                  "contributor": contributor_name}, replace, boards)
     except BaseException:
         if made:  # a build that wrote nothing leaves no folder
             remove_new_folder(archive_dir)
@@ -207,7 +219,7 @@ def build_archive(runs_dir: str | Path, archive_dir: str | Path, protocol: str =
 
 def _build_locked(proto: Protocol, folder: dict[str, Any], rows: list[RunRow], ignored: int,
                   archive_dir: Path, runs_dir: str | Path, build: dict[str, Any],
-                  replace: set[str]) -> ArchiveReport:
+                  replace: set[str], boards: set[str] | None = None) -> ArchiveReport:
     exists = (archive_dir / ARCHIVE_MANIFEST).is_file()
     # an interrupted build leaves boards its manifest does not describe: read them as they
     # are (each row still checked) and write both anew
@@ -233,7 +245,8 @@ def _build_locked(proto: Protocol, folder: dict[str, Any], rows: list[RunRow], i
     # a name that has left the registry leaves the repository's archive: it ranks what the
     # code has (a contributed archive keeps its plug-ins)
     registered = [r for r in old_rows if not built_in or r.key.optimizer in OPTIMIZERS]
-    archived = {r.key: r for r in registered if r.key.optimizer not in replace}
+    archived = {r.key: r for r in registered if r.key.optimizer not in replace
+                or (boards is not None and r.key.task not in boards)}
     report = ArchiveReport(archive_dir, ignored=ignored, dropped=len(old_rows) - len(registered),
                            replaced=len(registered) - len(archived))
     for r in cells:
