@@ -126,8 +126,19 @@ def recursive_samples(d: int) -> int:
     (seed 0) more-rls-opt with 50 samples missed 1 cm in 50,000 episodes in both runs,
     with 25, 17, 13 or 10 it reached it in both (``docs/lab/step-control.md``, section 'The
     recursive variants' batch above d = 26').  The cap is CMA-ES's rule rather than a
-    constant: the batch still grows with ``ln d``, as a search distribution's does."""
-    return min(max(4, math.ceil(d / 2)), default_samples(d))
+    constant: the batch still grows with ``ln d``, as a search distribution's does.
+    ``more-kf`` keeps half the dimension (:func:`pool_free_samples`)."""
+    return min(pool_free_samples(d), default_samples(d))
+
+
+def pool_free_samples(d: int) -> int:
+    """``max(4, ceil(d / 2))`` at every d: the batch of ``more-kf``, which holds no pool (each
+    update sees the current batch alone), so that the cap of :func:`recursive_samples`
+    would cut the data of every update as well.  At d = 50 (tuning instances 6-8, seed 0)
+    CMA-ES's 15 samples took 6,980 episodes to 1 cm on viapoint-10x5 against 5,801 with 25,
+    and 1,710 against 1,369 on hole-10x5 (``docs/lab/step-control.md``, section 'The
+    recursive variants' batch above d = 26')."""
+    return max(4, math.ceil(d / 2))
 
 
 OPTIMUM_EPSILON = 2.0
@@ -189,9 +200,10 @@ def _blr_published(d: int) -> dict[str, Any]:
 
 
 def _kf(d: int) -> dict[str, Any]:
-    """more-kf: more-rls's batch and KL bound, no pool (it holds only the current batch,
-    which supplies the reward normalisation; every sample enters the filter once)."""
-    n = recursive_samples(d)
+    """more-kf: more-rls's KL bound and half the dimension as its batch
+    (:func:`pool_free_samples`, more-rls's at d <= 26), no pool (it holds only the current
+    batch, which supplies the reward normalisation; every sample enters the filter once)."""
+    n = pool_free_samples(d)
     return {"samples": n, "pool_size": n, "epsilon": RECURSIVE_EPSILON}
 
 

@@ -203,14 +203,18 @@ def test_the_recursive_batch_is_half_the_dimension_up_to_cma_es_batch():
     """``more.registry.recursive_samples``: ``max(4, ceil(d / 2))`` wherever that is at most
     CMA-ES's ``4 + floor(3 ln d)`` (every d <= 26: the dimensions it was tuned at, bit for
     bit), CMA-ES's batch above; values by hand: ``3 ln 27 = 9.89``, ``3 ln 50 = 11.7``,
-    ``3 ln 100 = 13.8``. The recursive rows' batch and pool (five batches) follow it."""
+    ``3 ln 100 = 13.8``. The recursive rows' batch and pool (five batches) follow it; more-kf
+    keeps ``max(4, ceil(d / 2))``."""
     assert all(recursive_samples(d) == max(4, math.ceil(d / 2)) for d in range(1, 27))
     assert [recursive_samples(d) for d in (8, 25, 26, 27, 50, 100)] == [4, 13, 13, 13, 15, 17]
     for name in ("more-rls", "more-rls-opt", "more-rls-lowrank", "more-rls-auto"):
         for d, n in ((25, 13), (50, 15), (100, 17)):
             opt = make_optimizer(name, dim=d, seed=0).search
             assert (opt.samples, opt.pool_size) == (n, 5 * n), (name, d)
-    assert make_optimizer("more-kf", dim=50, seed=0).search.samples == 15
+    # more-kf, pool-free, keeps half the dimension (more.registry.table.pool_free_samples)
+    for d, n in ((25, 13), (50, 25)):
+        opt = make_optimizer("more-kf", dim=d, seed=0).search
+        assert (opt.samples, opt.pool_size) == (n, n)
 
 
 def test_every_more_variant_shares_one_entropy_schedule():
