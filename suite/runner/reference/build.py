@@ -121,10 +121,11 @@ def _folder_rows(runs_dir: str | Path, protocol: str) -> tuple[dict[str, Any], l
     return folder, rows, others
 
 
-def _refuse_dirty(archive_dir: Path, allow_dirty: bool) -> bool:
+def _refuse_dirty(archive_dir: Path, allow_dirty: bool, commit: str) -> bool:
     """The repository's own archive is built from committed code: a checkout with local
-    changes is refused unless ``allow_dirty`` (then recorded). Whether the tree is dirty."""
-    dirty = git_commit().endswith("-dirty")
+    changes (``commit`` ends in ``-dirty``) is refused unless ``allow_dirty`` (then
+    recorded). Whether the tree is dirty."""
+    dirty = commit.endswith("-dirty")
     ours = archive_dir.resolve().is_relative_to(REFERENCE_ROOT.resolve())
     if dirty and ours and not allow_dirty:
         raise ReachError(f"--out {archive_dir}: the repository's archive is built from "
@@ -201,15 +202,16 @@ def build_archive(runs_dir: str | Path, archive_dir: str | Path, protocol: str =
         raise ReachError(f"{runs_dir}: instance {changed[0]} is another problem than this "
                          "code's (its fingerprint differs); its runs cannot join an archive "
                          f"of protocol {protocol}")
-    dirty = _refuse_dirty(archive_dir, allow_dirty) if contributor_name is None else (
-        git_commit().endswith("-dirty"))
+    commit = git_commit()  # before the build writes its board files into the checkout
+    dirty = (_refuse_dirty(archive_dir, allow_dirty, commit) if contributor_name is None
+             else commit.endswith("-dirty"))
     made = not archive_dir.exists()
     try:
         make_folder(archive_dir, "--out")
         with FolderLock(archive_dir, doing="archive build"):
             remove_stale_temporaries(archive_dir)
             return _build_locked(proto, folder, rows, ignored, archive_dir, runs_dir,
-                                 {"command": command, "dirty": dirty,
+                                 {"command": command, "dirty": dirty, "commit": commit,
                                   "contributor": contributor_name}, replace, boards)
     except BaseException:
         if made:  # a build that wrote nothing leaves no folder
@@ -281,7 +283,7 @@ def _manifest_text(proto: Protocol, folder: dict[str, Any], info: dict[str, Any]
     sweeps = [{"command": s.get("command"), "commit": s.get("commit", "unknown")}
               for s in folder.get("sweeps", [])]
     build = {"command": this["command"], "created": time.time(), "added": report.added,
-             "commit": git_commit(), "runs_folder_sweeps": sweeps,
+             "commit": this["commit"], "runs_folder_sweeps": sweeps,
              **({"built_with_uncommitted_changes": True} if this["dirty"] else {})}
     build["machine"] = folder.get("machine") or machine()  # each build says where it ran
     if this["contributor"] is not None:  # runs from anywhere: and with what
