@@ -7,7 +7,9 @@ where one ask+tell costs 1-50 s of CPU (``reach docs bench-scaling``) and a prot
 hours to days. Above :data:`FULL_MAX_DIM` the rule gives the structured model of
 :mod:`more.maps.lowrank` instead: a diagonal plus a rank-``rank`` part on the pool's
 principal Hessian directions, ``D = 1 + 2d + k(k+1)/2`` (321 at d = 100, rank 15), at
-about 27 ms per ask+tell there (the module doc of :mod:`more.maps.lowrank`). So
+about 17 ms per ask+tell there with its batch of 17 (``reach bench scaling --dims 100``
+on a 2-core AMD EPYC; 23 ms with the batch of 50 it had before issue 37's batch rule,
+:func:`more.registry.table.recursive_samples`). So
 ``more-rls`` at d <= 50 is the thesis's algorithm on the full quadratic, as before, and at
 d > 50 it is the same optimiser as ``more-rls-lowrank`` (bit for bit:
 ``tests/more/test_map_by_dim.py``).
