@@ -190,6 +190,27 @@ def test_replace_swaps_an_optimisers_rows_for_the_folders(tmp_path, monkeypatch)
         build_archive(tmp_path / "new", tmp_path / "archive", "t1", replace=["cmaess"])
 
 
+def test_a_build_records_the_commit_it_started_from(tmp_path, monkeypatch):
+    """The repository's archive lives in the checkout, so its own board files make the tree
+    dirty once written: the build's commit is read before (every entry said -dirty)."""
+    import json
+
+    import suite.runner.reference.build as build
+
+    monkeypatch.setitem(PROTOCOLS, "t1", TINY)
+    _protocol_sweep(["random"], tmp_path / "ref")
+    written = []  # the commit reads "-dirty" once a board file is written
+    monkeypatch.setattr(build, "git_commit", lambda: "c0ffee" + ("-dirty" if written else ""))
+    real_write = build.write_whole
+    monkeypatch.setattr(build, "write_whole",
+                        lambda *a, **k: (written.append(a[0]), real_write(*a, **k))[1])
+    build_archive(tmp_path / "ref", tmp_path / "archive", "t1")
+    assert written  # the boards were written, then the manifest
+    info = json.loads((tmp_path / "archive" / "manifest.json").read_text(encoding="utf-8"))
+    assert info["builds"][-1]["commit"] == "c0ffee"
+    assert "built_with_uncommitted_changes" not in info["builds"][-1]
+
+
 def test_replace_limited_to_boards_keeps_the_rows_on_the_others(tmp_path, monkeypatch):
     """``boards``: a default that changed at some dimensions only rebuilds those boards; the
     optimiser's rows on the other boards stay, every other optimiser's too."""
