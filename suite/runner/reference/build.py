@@ -121,17 +121,16 @@ def _folder_rows(runs_dir: str | Path, protocol: str) -> tuple[dict[str, Any], l
     return folder, rows, others
 
 
-def _refuse_dirty(archive_dir: Path, allow_dirty: bool, commit: str) -> bool:
+def _refuse_dirty(archive_dir: Path, allow_dirty: bool, commit: str) -> None:
     """The repository's own archive is built from committed code: a checkout with local
     changes (``commit`` ends in ``-dirty``) is refused unless ``allow_dirty`` (then
-    recorded). Whether the tree is dirty."""
+    recorded)."""
     dirty = commit.endswith("-dirty")
     ours = archive_dir.resolve().is_relative_to(REFERENCE_ROOT.resolve())
     if dirty and ours and not allow_dirty:
         raise ReachError(f"--out {archive_dir}: the repository's archive is built from "
                          "committed code, and this checkout has uncommitted changes; commit "
                          "them first (or give --allow-dirty, which the manifest records)")
-    return dirty
 
 
 CONTRIBUTOR_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]{0,39}")
@@ -193,25 +192,24 @@ def build_archive(runs_dir: str | Path, archive_dir: str | Path, protocol: str =
         if not replace:
             raise ReachError("--boards: limits --replace to some boards; give --replace NAME "
                              "as well")
-        tasks = {b.task: b for b in proto.boards}
-        for task in sorted(boards):
-            if task not in tasks:
-                raise unknown_name(f"board in --boards (protocol {protocol})", task, tasks)
+        known = [b.task for b in proto.boards]
+        for task in sorted(boards - set(known)):
+            raise unknown_name(f"board in --boards (protocol {protocol})", task, known)
     folder, rows, ignored = _folder_rows(runs_dir, protocol)
     if contributor_name is not None and (changed := changed_instances_here(folder)):
         raise ReachError(f"{runs_dir}: instance {changed[0]} is another problem than this "
                          "code's (its fingerprint differs); its runs cannot join an archive "
                          f"of protocol {protocol}")
     commit = git_commit()  # before the build writes its board files into the checkout
-    dirty = (_refuse_dirty(archive_dir, allow_dirty, commit) if contributor_name is None
-             else commit.endswith("-dirty"))
+    if contributor_name is None:
+        _refuse_dirty(archive_dir, allow_dirty, commit)
     made = not archive_dir.exists()
     try:
         make_folder(archive_dir, "--out")
         with FolderLock(archive_dir, doing="archive build"):
             remove_stale_temporaries(archive_dir)
             return _build_locked(proto, folder, rows, ignored, archive_dir, runs_dir,
-                                 {"command": command, "dirty": dirty, "commit": commit,
+                                 {"command": command, "commit": commit,
                                   "contributor": contributor_name}, replace, boards)
     except BaseException:
         if made:  # a build that wrote nothing leaves no folder
@@ -284,7 +282,8 @@ def _manifest_text(proto: Protocol, folder: dict[str, Any], info: dict[str, Any]
               for s in folder.get("sweeps", [])]
     build = {"command": this["command"], "created": time.time(), "added": report.added,
              "commit": this["commit"], "runs_folder_sweeps": sweeps,
-             **({"built_with_uncommitted_changes": True} if this["dirty"] else {})}
+             **({"built_with_uncommitted_changes": True} if this["commit"].endswith("-dirty")
+                else {})}
     build["machine"] = folder.get("machine") or machine()  # each build says where it ran
     if this["contributor"] is not None:  # runs from anywhere: and with what
         build |= {"versions": folder.get("versions") or versions(),
