@@ -47,7 +47,7 @@ from more.registry.options import Optimizer, OptimizerSpec, _composed, _Part, pl
 from more.restarts import Restarts
 from more.sampling import default_samples
 from more.updates.joint import JointUpdate
-from more.updates.schedules import PathSchedule
+from more.updates.schedules import PathSchedule, default_gamma
 from more.updates.split import SplitUpdate
 
 
@@ -152,12 +152,37 @@ to 1 cm, at d = 25 viapoint 2,642 -> 2,369 and hole 383 -> 353, Rosenbrock-8 2,8
 (``docs/lab/step-control.md``, section 'The model's optimum as a candidate')."""
 
 
+def recursive_gamma(d: int) -> float:
+    """The entropy pace of the recursive variants: MORE's ``1 - 0.015 / d``
+    (:func:`~more.updates.schedules.default_gamma`) up to d = 26, twice as fast above,
+    ``1 - 0.03 / d``.
+
+    The relative entropy bound lets an update remove the fraction ``1 - gamma`` of the
+    entropy above the floor; on the recursive runs at d = 50 and 100 it bound at every
+    update (the dual's ``omega > 0`` throughout a viapoint-10x5 run), so the pace, not the
+    KL bound, set how fast the search distribution could contract.  more-rls-opt, aRT in
+    episodes to 1 cm, tuning instances (seed 0), at ``k`` times the pace ``0.015 / d``:
+    viapoint-10x5 (6-8) 2,586 / 2,476 / 1,961 at k = 1 / 2 / 4, and 1.31 m in 20,000
+    episodes at k = 8 (instance 6); hole-10x5 (6-8) 770 / 678 / 685; viapoint-20x5 (6-9)
+    11,575 / 6,167 at k = 1 / 2, while k = 4 was faster on three of the four instances
+    (3,435-4,541) and 2 cm away after 50,000 episodes on the fourth (7); hole-20x5 (6-7)
+    924 / 747 / 860.  At k = 2 the other recursive names on viapoint-10x5 / hole-10x5
+    (6-8): more-rls 3,866 -> 2,710 / 469 -> 578, more-rls-lowrank 6,137 -> 5,343 / 697 ->
+    728, more-rls-auto 0/3 -> 5,811 / 773 -> 635 (``docs/lab/step-control.md``, section
+    'The recursive variants' entropy pace above d = 26').  k = 2 is the fastest pace that
+    lost no run at either dimension.  At d <= 26 the pace is the one tuned at d = 8 and
+    25, where a faster one lost Rosenbrock-8 (``docs/lab/more-tuning.md``, 'The entropy
+    schedule'), bit for bit."""
+    return default_gamma(d) if d <= 26 else 1.0 - 0.03 / d
+
+
 def _rls(d: int) -> dict[str, Any]:
-    """more-rls: a small batch, a pool of five batches, the smaller KL bound; its model is
-    the full quadratic up to d = 50 and more-rls-lowrank's above
-    (:class:`~more.maps.by_dim.FullOrLowRank`)."""
+    """more-rls: a small batch, a pool of five batches, the smaller KL bound and the
+    recursive pace (:func:`recursive_gamma`); its model is the full quadratic up to d = 50
+    and more-rls-lowrank's above (:class:`~more.maps.by_dim.FullOrLowRank`)."""
     n = recursive_samples(d)
-    return {"samples": n, "pool_size": 5 * n, "epsilon": RECURSIVE_EPSILON}
+    return {"samples": n, "pool_size": 5 * n, "epsilon": RECURSIVE_EPSILON,
+            "gamma": recursive_gamma(d)}
 
 
 def pool_of(surrogate: Any, d: int, maps: type[MapRule] | None = None) -> int:

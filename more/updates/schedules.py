@@ -56,6 +56,8 @@ def default_gamma(dim: int) -> float:
     while the number of iterations a search needs does; ``gamma`` must approach 1 as ``d``
     grows.  The pace is twice the thesis-era 0.0075 / d: the path term stops the shrink in
     a valley, which the faster pace alone did not (``docs/lab/more-tuning.md``).
+    The recursive variants depart from it above d = 26 (twice the pace:
+    :func:`more.registry.table.recursive_gamma`).
     """
     return 1.0 - 0.015 / dim
 
