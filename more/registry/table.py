@@ -153,7 +153,8 @@ to 1 cm, at d = 25 viapoint 2,642 -> 2,369 and hole 383 -> 353, Rosenbrock-8 2,8
 
 
 def recursive_gamma(d: int) -> float:
-    """The entropy pace of the recursive variants: MORE's ``1 - 0.015 / d``
+    """The entropy pace of the recursive variants (more-rls, -opt, -lowrank, -auto and
+    more-kf): MORE's ``1 - 0.015 / d``
     (:func:`~more.updates.schedules.default_gamma`) up to d = 26, twice as fast above,
     ``1 - 0.03 / d``.
 
@@ -168,7 +169,8 @@ def recursive_gamma(d: int) -> float:
     (3,435-4,541) and 2 cm away after 50,000 episodes on the fourth (7); hole-20x5 (6-7)
     924 / 747 / 860.  At k = 2 the other recursive names on viapoint-10x5 / hole-10x5
     (6-8): more-rls 3,866 -> 2,710 / 469 -> 578, more-rls-lowrank 6,137 -> 5,343 / 697 ->
-    728, more-rls-auto 0/3 -> 5,811 / 773 -> 635 (``docs/lab/step-control.md``, section
+    728, more-rls-auto 0/3 -> 5,811 / 773 -> 635, more-kf 5,801 -> 3,853 / 1,369 -> 1,424
+    (``docs/lab/step-control.md``, section
     'The recursive variants' entropy pace above d = 26').  k = 2 is the fastest pace that
     lost no run at either dimension.  At d <= 26 the pace is the one tuned at d = 8 and
     25, where a faster one lost Rosenbrock-8 (``docs/lab/more-tuning.md``, 'The entropy
@@ -225,11 +227,13 @@ def _blr_published(d: int) -> dict[str, Any]:
 
 
 def _kf(d: int) -> dict[str, Any]:
-    """more-kf: more-rls's KL bound and half the dimension as its batch
-    (:func:`pool_free_samples`, more-rls's at d <= 26), no pool (it holds only the current
-    batch, which supplies the reward normalisation; every sample enters the filter once)."""
+    """more-kf: more-rls's KL bound and pace (:func:`recursive_gamma`) and half the
+    dimension as its batch (:func:`pool_free_samples`, more-rls's at d <= 26), no pool (it
+    holds only the current batch, which supplies the reward normalisation; every sample
+    enters the filter once)."""
     n = pool_free_samples(d)
-    return {"samples": n, "pool_size": n, "epsilon": RECURSIVE_EPSILON}
+    return {"samples": n, "pool_size": n, "epsilon": RECURSIVE_EPSILON,
+            "gamma": recursive_gamma(d)}
 
 
 def _map_pool(maps: type[MapRule]) -> Callable[[int], dict[str, Any]]:

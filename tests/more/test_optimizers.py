@@ -226,17 +226,17 @@ def test_the_recursive_batch_is_half_the_dimension_up_to_cma_es_batch():
 def test_the_recursive_pace_is_twice_the_default_above_d_26():
     """``more.registry.recursive_gamma``: MORE's ``1 - 0.015 / d`` at every d <= 26 (the
     dimensions it was tuned at, bit for bit), ``1 - 0.03 / d`` above: by hand
-    ``1 - 0.03 / 50 = 0.9994`` and ``1 - 0.03 / 100 = 0.9997``. The four recursive rows'
-    schedules get it; more-kf and the pool-fitted rows keep MORE's pace."""
+    ``1 - 0.03 / 50 = 0.9994`` and ``1 - 0.03 / 100 = 0.9997``. The five recursive rows'
+    schedules get it; the pool-fitted rows keep MORE's pace."""
     assert all(recursive_gamma(d) == default_gamma(d) for d in range(1, 27))
     assert recursive_gamma(27) == 1.0 - 0.03 / 27
     assert math.isclose(recursive_gamma(50), 0.9994, rel_tol=0, abs_tol=1e-15)
     assert math.isclose(recursive_gamma(100), 0.9997, rel_tol=0, abs_tol=1e-15)
     for d in (25, 50, 100):
-        for name in ("more-rls", "more-rls-opt", "more-rls-lowrank", "more-rls-auto"):
+        for name in ("more-rls", "more-rls-opt", "more-rls-lowrank", "more-rls-auto", "more-kf"):
             opt = make_optimizer(name, dim=d, seed=0)
             assert opt.search.update.schedule.gamma == recursive_gamma(d), (name, d)
-        for name in ("more-kf", "more-ls-lowrank-opt", "more-ls-auto"):
+        for name in ("more-ls", "more-ls-lowrank-opt", "more-ls-auto"):
             opt = make_optimizer(name, dim=d, seed=0)
             assert opt.search.update.schedule.gamma == default_gamma(d), (name, d)
 
