@@ -112,6 +112,11 @@ RECURSIVE_EPSILON = 0.3
 stalled; 0.3 is the smallest bound tried that kept Rosenbrock within 3 %
 (``docs/lab/more-tuning.md``)."""
 
+RECURSIVE_TUNED_MAX_DIM = 26
+"""The largest d at which the recursive variants' batch and pace are the ones tuned at
+d = 8 and 25 (:func:`recursive_samples`: there half the dimension is at most CMA-ES's
+batch; :func:`recursive_gamma`); above, both depart, tuned at d = 50 and 100."""
+
 
 def recursive_samples(d: int) -> int:
     """``min(max(4, ceil(d / 2)), 4 + floor(3 ln d))``: half the dimension, at least 4 and at
@@ -175,7 +180,13 @@ def recursive_gamma(d: int) -> float:
     lost no run at either dimension.  At d <= 26 the pace is the one tuned at d = 8 and
     25, where a faster one lost Rosenbrock-8 (``docs/lab/more-tuning.md``, 'The entropy
     schedule'), bit for bit."""
-    return default_gamma(d) if d <= 26 else 1.0 - 0.03 / d
+    return default_gamma(d) if d <= RECURSIVE_TUNED_MAX_DIM else 1.0 - 0.03 / d
+
+
+def _recursive_step(d: int) -> dict[str, Any]:
+    """What every recursive row's update departs by: the smaller KL bound
+    (:data:`RECURSIVE_EPSILON`) and the recursive pace (:func:`recursive_gamma`)."""
+    return {"epsilon": RECURSIVE_EPSILON, "gamma": recursive_gamma(d)}
 
 
 def _rls(d: int) -> dict[str, Any]:
@@ -183,8 +194,7 @@ def _rls(d: int) -> dict[str, Any]:
     recursive pace (:func:`recursive_gamma`); its model is the full quadratic up to d = 50
     and more-rls-lowrank's above (:class:`~more.maps.by_dim.FullOrLowRank`)."""
     n = recursive_samples(d)
-    return {"samples": n, "pool_size": 5 * n, "epsilon": RECURSIVE_EPSILON,
-            "gamma": recursive_gamma(d)}
+    return {"samples": n, "pool_size": 5 * n, **_recursive_step(d)}
 
 
 def pool_of(surrogate: Any, d: int, maps: type[MapRule] | None = None) -> int:
@@ -232,8 +242,7 @@ def _kf(d: int) -> dict[str, Any]:
     holds only the current batch, which supplies the reward normalisation; every sample
     enters the filter once)."""
     n = pool_free_samples(d)
-    return {"samples": n, "pool_size": n, "epsilon": RECURSIVE_EPSILON,
-            "gamma": recursive_gamma(d)}
+    return {"samples": n, "pool_size": n, **_recursive_step(d)}
 
 
 def _map_pool(maps: type[MapRule]) -> Callable[[int], dict[str, Any]]:

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import dataclasses
 import gzip
+import json
 import math
 import shutil
 
@@ -23,6 +24,7 @@ from suite.runner.plan import SweepPlan
 from suite.runner.protocol import PROTOCOLS, V1, Protocol, ProtocolBoard
 from suite.runner.reference import (
     ArchiveStore,
+    build,
     build_archive,
     differences,
     open_reference,
@@ -193,10 +195,6 @@ def test_replace_swaps_an_optimisers_rows_for_the_folders(tmp_path, monkeypatch)
 def test_a_build_records_the_commit_it_started_from(tmp_path, monkeypatch):
     """The repository's archive lives in the checkout, so its own board files make the tree
     dirty once written: the build's commit is read before (every entry said -dirty)."""
-    import json
-
-    import suite.runner.reference.build as build
-
     monkeypatch.setitem(PROTOCOLS, "t1", TINY)
     _protocol_sweep(["random"], tmp_path / "ref")
     written = []  # the commit reads "-dirty" once a board file is written

@@ -193,8 +193,8 @@ def build_archive(runs_dir: str | Path, archive_dir: str | Path, protocol: str =
             raise ReachError("--boards: limits --replace to some boards; give --replace NAME "
                              "as well")
         known = [b.task for b in proto.boards]
-        for task in sorted(boards - set(known)):
-            raise unknown_name(f"board in --boards (protocol {protocol})", task, known)
+        if unknown := sorted(boards - set(known)):
+            raise unknown_name(f"board in --boards (protocol {protocol})", unknown[0], known)
     folder, rows, ignored = _folder_rows(runs_dir, protocol)
     if contributor_name is not None and (changed := changed_instances_here(folder)):
         raise ReachError(f"{runs_dir}: instance {changed[0]} is another problem than this "
