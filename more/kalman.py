@@ -14,9 +14,10 @@ time:
 :class:`KalmanState` holds the belief, the coordinates it is expressed in (the whitening
 and reward normalisation of the fit that left it) and the operations on it:
 
-* :meth:`KalmanState.start`: the prior ``m0``, the coefficients of ``R = -I`` on the
+* :meth:`KalmanState.start`: the prior ``m0``, the coefficients of ``R = -kappa I`` on the
   belief's feature map (:mod:`more.maps`): we *maximise*, so the prior model is concave
-  (the thesis's ``R = I`` is the minimisation convention); ``P0 = delta I``;
+  (the thesis's ``R = I``, ``kappa = 1``, is the minimisation convention; ``kappa`` is
+  the estimators' ``prior_curvature``); ``P0 = delta I``;
 * :meth:`KalmanState.carry_to`: the whitened coordinates ``z = W (x - mu)`` and the
   reward normalisation ``y_n = (y - o) / s`` change every iteration.  Both are affine, so
   the belief over the old coefficients maps *exactly* to a belief over the new ones:
@@ -81,10 +82,11 @@ class KalmanState:
         """Forget the belief; the next fit starts from the prior."""
         self.m = self.P = self.map = self.wh = self.norm = None
 
-    def start(self, fmap: FeatureMap, prior_var: float) -> None:
-        """Begin from the prior: ``m0`` the map's ``R = -I``, ``P0 = prior_var I``."""
+    def start(self, fmap: FeatureMap, prior_var: float, prior_curvature: float = 1.0) -> None:
+        """Begin from the prior: ``m0`` the map's ``R = -I`` times ``prior_curvature`` (the
+        thesis's 1; 0 the flat prior), ``P0 = prior_var I``."""
         self.map, self.prior_var = fmap, prior_var
-        self.m = fmap.prior_mean()
+        self.m = prior_curvature * fmap.prior_mean()
         self.P = prior_var * np.eye(fmap.n_features)
 
     def carry_to(

@@ -93,7 +93,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from more._validate import in_unit_interval, integer, positive
+from more._validate import in_unit_interval, integer, non_negative, positive
 from more.estimators.ridge import RidgePath
 from more.estimators.rls import RLS
 from more.features import Quadratic
@@ -256,10 +256,10 @@ class Level(RLS):
 
     def __init__(
         self, preprocessing: Preprocessing, fmap: FeatureMap, *, drift: float,
-        noise_var: float, prior_var: float, forgetting: float,
+        noise_var: float, prior_var: float, prior_curvature: float, forgetting: float,
     ) -> None:  # fmt: skip
         super().__init__(preprocessing, Given(fmap), drift=drift, noise_var=noise_var,
-                         prior_var=prior_var)  # fmt: skip
+                         prior_var=prior_var, prior_curvature=prior_curvature)  # fmt: skip
         self.map, self.name, self.forgetting = fmap, fmap.name, forgetting
         self.score = 0.0
         self.model: Quadratic | None = None
@@ -286,7 +286,8 @@ class RLSAuto(Surrogate):
     """RLS on every level of a ladder (linear, diagonal, block, full), the model of the level
     with the smallest accumulated squared innovations taken at every fit (module doc).
 
-    ``drift``, ``noise_var``, ``prior_var``: as :class:`~more.estimators.rls.RLS`, for every level;
+    ``drift``, ``noise_var``, ``prior_var``, ``prior_curvature``: as
+    :class:`~more.estimators.rls.RLS`, for every level;
     ``models``: the ladder, comma-separated names of :data:`LADDER`
     (default :data:`DEFAULT_MODELS`);
     ``block_size``: the block level's block (a divisor of ``d``; ``min(block_size, d)``;
@@ -304,6 +305,7 @@ class RLSAuto(Surrogate):
         drift: float = 1e-4,
         noise_var: float = 1.0,
         prior_var: float = 1.0,
+        prior_curvature: float = 1.0,
         models: str = DEFAULT_MODELS,
         block_size: int | None = None,
         forgetting: float = DEFAULT_FORGETTING,
@@ -311,6 +313,7 @@ class RLSAuto(Surrogate):
     ) -> None:
         super().__init__(preprocessing)
         self.drift, self.noise_var, self.prior_var = filter_options(drift, noise_var, prior_var)
+        self.prior_curvature = non_negative(prior_curvature, "prior_curvature")
         self.models = ladder_models(models)
         self.block_size = block_size
         self.forgetting = in_unit_interval(forgetting, "forgetting")
@@ -344,6 +347,7 @@ class RLSAuto(Surrogate):
         if not self.levels:
             self.levels = [Level(self.preprocessing, st, drift=self.drift,
                                  noise_var=self.noise_var, prior_var=self.prior_var,
+                                 prior_curvature=self.prior_curvature,
                                  forgetting=self.forgetting)
                            for st in self.ladder(pool.dim)]  # fmt: skip
         # one transform for every level, judged once (the rule is the ladder's, handed to

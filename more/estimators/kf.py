@@ -72,9 +72,10 @@ class KF(RLS):
         kl_noise: float = 0.1,
         noise_var: float = 1.0,
         prior_var: float = 1.0,
+        prior_curvature: float = 1.0,
     ) -> None:
         super().__init__(preprocessing, maps, drift=drift, noise_var=noise_var,
-                         prior_var=prior_var)  # fmt: skip
+                         prior_var=prior_var, prior_curvature=prior_curvature)  # fmt: skip
         self.kl_noise = non_negative(kl_noise, "kl_noise")
         self.last_step_kl = 0.0
 

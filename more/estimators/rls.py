@@ -35,6 +35,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from more._validate import non_negative
 from more.features import Quadratic
 from more.kalman import KalmanState, filter_options
 from more.maps import FeatureMap, MapRule
@@ -52,7 +53,8 @@ class RLS(Surrogate):
     quadratic), refined at every fit (module doc).
 
     ``drift``: ``Q_n = drift I`` per processed sample; ``noise_var``: the measurement noise;
-    ``prior_var``: ``P0 = prior_var I``.
+    ``prior_var``: ``P0 = prior_var I``; ``prior_curvature`` (``kappa >= 0``): the prior
+    mean's quadratic ``R0 = -kappa I`` in the whitened coordinates (module doc).
     """
 
     kind = "rls"
@@ -60,11 +62,13 @@ class RLS(Surrogate):
     def __init__(
         self, preprocessing: Preprocessing | None = None, maps: MapRule | None = None, *,
         drift: float = 1e-4, noise_var: float = 1.0, prior_var: float = 1.0,
+        prior_curvature: float = 1.0,
     ) -> None:  # fmt: skip
         super().__init__(preprocessing)
         self.maps = Full() if maps is None else maps
         self.name = "-".join(filter(None, (self.kind, self.maps.name)))
         self.drift, self.noise_var, self.prior_var = filter_options(drift, noise_var, prior_var)
+        self.prior_curvature = non_negative(prior_curvature, "prior_curvature")
         self.state = KalmanState()
 
     def min_samples(self, dim: int) -> int:
@@ -96,7 +100,7 @@ class RLS(Surrogate):
         Z, y, wh, norm = self.preprocessing.apply(pool, mean, cov, fmap.whitening, method)
         fmap = fmap.adapt(Z, y, wh, cov)
         if state.empty:
-            state.start(fmap, self.prior_var)
+            state.start(fmap, self.prior_var, self.prior_curvature)
         else:
             self.predict(wh, norm, fmap)
         rows = self.rows(pool)

@@ -65,6 +65,7 @@ from more.registry.table import (
     describe,
     more_variant,
     recursive_gamma,
+    recursive_prior_curvature,
     recursive_samples,
 )
 
@@ -73,7 +74,8 @@ __all__ = [
     "RECURSIVE_EPSILON", "RESERVED_OPTIONS", "Optimizer", "OptimizerSpec", "check_contract",
     "check_option_type", "check_optimizer", "describe", "is_available", "keyword_options",
     "kind_of", "make_optimizer", "more_variant", "optimizer_cost", "optimizer_names", "plain",
-    "plugin_entry_points", "recursive_gamma", "recursive_samples", "resolve", "restartable",
+    "plugin_entry_points", "recursive_gamma", "recursive_prior_curvature", "recursive_samples",
+    "resolve", "restartable",
     "spec_from_factory",
 ]  # fmt: skip
 

@@ -183,18 +183,57 @@ def recursive_gamma(d: int) -> float:
     return default_gamma(d) if d <= RECURSIVE_TUNED_MAX_DIM else 1.0 - 0.03 / d
 
 
+FLAT_PRIOR_MAX_DIM = 50
+"""The largest d at which the recursive models start from the flat prior above
+:data:`RECURSIVE_TUNED_MAX_DIM` (:func:`recursive_prior_curvature`): d = 50 was measured
+better with it, d = 100 not."""
+
+
+def recursive_prior_curvature(d: int) -> float:
+    """The curvature ``kappa`` of the recursive models' prior mean, ``R0 = -kappa I`` in the
+    whitened coordinates (:class:`~more.estimators.rls.RLS`, ``prior_curvature``): the
+    thesis's 1 (chapter 4: ``R = I`` in its minimisation convention) up to d = 26, the flat
+    prior 0 at ``26 < d <= 50`` (:data:`FLAT_PRIOR_MAX_DIM`), the thesis's 1 again above.
+
+    The thesis gives the prior mean without a scale.  The fit is to normalised rewards (unit
+    spread over a batch), and in whitened coordinates the prior model ``-z^T z`` varies over
+    the search distribution by ``sqrt(2 d)`` of those units (10 at d = 50): before the data
+    outweigh it, the prior tells the update to contract, and a trace of more-rls-opt on
+    viapoint-10x5 (d = 50, instance 6) showed the first updates spend 0.28 of their KL bound
+    0.3 on the covariance and 0.02 on the mean.  With the flat prior (the zero mean a ridge
+    fit has) more-rls-opt took, aRT in episodes to 1 cm on the tuning instances 6-8 (seed
+    0), 1,946 instead of 2,476 on viapoint-10x5 and 529 instead of 678 on hole-10x5;
+    more-rls 2,196 / 484 instead of 2,710 / 578, more-rls-lowrank 4,491 / 593 instead of
+    5,343 / 728, more-kf 3,852 / 1,153 instead of 3,853 / 1,424
+    (``docs/lab/step-control.md``, section 'The recursive models' flat prior at d = 50').
+    more-rls-auto keeps the thesis's prior (its ladder scores each level by the prior's
+    predictions; with the flat one it took 9,231 instead of 5,811 on viapoint-10x5).
+    At d = 100 (the low-rank model) the flat prior did not help (same section), and at
+    d <= 26 it was not measured against the boards' 60-seed stall checks: both keep 1."""
+    flat = RECURSIVE_TUNED_MAX_DIM < d <= FLAT_PRIOR_MAX_DIM
+    return 0.0 if flat else 1.0
+
+
 def _recursive_step(d: int) -> dict[str, Any]:
-    """What every recursive row's update departs by: the smaller KL bound
-    (:data:`RECURSIVE_EPSILON`) and the recursive pace (:func:`recursive_gamma`)."""
-    return {"epsilon": RECURSIVE_EPSILON, "gamma": recursive_gamma(d)}
+    """What every recursive row departs by: the smaller KL bound (:data:`RECURSIVE_EPSILON`),
+    the recursive pace (:func:`recursive_gamma`) and the prior's curvature
+    (:func:`recursive_prior_curvature`)."""
+    return {"epsilon": RECURSIVE_EPSILON, "gamma": recursive_gamma(d),
+            "prior_curvature": recursive_prior_curvature(d)}
 
 
 def _rls(d: int) -> dict[str, Any]:
-    """more-rls: a small batch, a pool of five batches, the smaller KL bound and the
-    recursive pace (:func:`recursive_gamma`); its model is the full quadratic up to d = 50
+    """more-rls: a small batch, a pool of five batches, the smaller KL bound, the recursive
+    pace and prior (:func:`_recursive_step`); its model is the full quadratic up to d = 50
     and more-rls-lowrank's above (:class:`~more.maps.by_dim.FullOrLowRank`)."""
     n = recursive_samples(d)
     return {"samples": n, "pool_size": 5 * n, **_recursive_step(d)}
+
+
+def _rls_auto(d: int) -> dict[str, Any]:
+    """more-rls-auto: more-rls's batch, pool, KL bound and pace, and the thesis's prior
+    curvature 1 at every d (:func:`recursive_prior_curvature` says why)."""
+    return {**_rls(d), "prior_curvature": 1.0}
 
 
 def pool_of(surrogate: Any, d: int, maps: type[MapRule] | None = None) -> int:
@@ -237,7 +276,7 @@ def _blr_published(d: int) -> dict[str, Any]:
 
 
 def _kf(d: int) -> dict[str, Any]:
-    """more-kf: more-rls's KL bound and pace (:func:`recursive_gamma`) and half the
+    """more-kf: more-rls's KL bound, pace and prior (:func:`_recursive_step`) and half the
     dimension as its batch (:func:`pool_free_samples`, more-rls's at d <= 26), no pool (it
     holds only the current batch, which supplies the reward normalisation; every sample
     enters the filter once)."""
@@ -344,7 +383,7 @@ OPTIMIZERS: dict[str, OptimizerSpec] = {
                      "(rank principal Hessian directions)", RLS, LowRank, _rls_lowrank),
         more_variant("more-rls-auto", "more-rls on a ladder (diagonal, block, full while it has "
                      "at most 400 coefficients), the model of the level whose predictions of the "
-                     "new batches erred least", RLSAuto, None, _rls),
+                     "new batches erred least", RLSAuto, None, _rls_auto),
         more_variant("cas-more", "CAS-MORE (Hüttenrauch and Neumann 2024): mean and covariance "
                      "updated apart, step size by an evolution path, the model grown linear, "
                      "diagonal, full with the pool", LS, Growing, _cas_more, split=True),

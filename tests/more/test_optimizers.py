@@ -18,6 +18,7 @@ from more.registry import (
     is_available,
     keyword_options,
     recursive_gamma,
+    recursive_prior_curvature,
     recursive_samples,
 )
 from more.restarts import Restarts
@@ -239,6 +240,25 @@ def test_the_recursive_pace_is_twice_the_default_above_d_26():
         for name in ("more-ls", "more-ls-lowrank-opt", "more-ls-auto"):
             opt = make_optimizer(name, dim=d, seed=0)
             assert opt.search.update.schedule.gamma == default_gamma(d), (name, d)
+
+
+def test_the_recursive_models_start_flat_at_d_27_to_50():
+    """``more.registry.recursive_prior_curvature``: the thesis's prior ``R0 = -I`` at d <= 26
+    and above 50, the flat prior (``R0 = 0``) between; the recursive rows' surrogates get it
+    (more-rls-auto keeps the thesis's at every d), and the first fit starts from it."""
+    assert [recursive_prior_curvature(d) for d in (1, 8, 25, 26, 27, 50, 51, 100)] == [
+        1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 1.0, 1.0]
+    for d in (25, 50, 100):
+        for name in ("more-rls", "more-rls-opt", "more-rls-lowrank", "more-kf"):
+            sur = make_optimizer(name, dim=d, seed=0).search.surrogate
+            assert sur.prior_curvature == recursive_prior_curvature(d), (name, d)
+        auto = make_optimizer("more-rls-auto", dim=d, seed=0).search.surrogate
+        assert auto.prior_curvature == 1.0
+    # the first fit at d = 50 starts from the flat prior: R0 = 0 before any sample
+    sur = make_optimizer("more-rls", dim=50, seed=0).search.surrogate
+    fmap = sur.maps.at(50)
+    sur.state.start(fmap, sur.prior_var, sur.prior_curvature)
+    assert not np.any(fmap.to_quadratic(sur.state.m).R)
 
 
 def test_every_more_variant_shares_one_entropy_schedule():

@@ -4,6 +4,8 @@ import numpy as np
 import pytest
 
 from more import BLR, LS, RLS, SamplePool
+from more.estimators.auto import RLSAuto
+from more.estimators.kf import KF
 from more.features import Quadratic, n_features, quadratic_features
 from more.kalman import KalmanState
 from more.maps.full import FullMap
@@ -87,6 +89,32 @@ def test_rls_without_drift_equals_batch_least_squares():
         np.testing.assert_allclose(rls.state.P, np.linalg.inv(A), rtol=1e-6, atol=1e-9)
     ols = np.linalg.lstsq(H, y, rcond=None)[0]
     np.testing.assert_allclose(rls.state.m, ols, rtol=1e-4, atol=1e-5)
+
+
+@pytest.mark.parametrize("kappa", [0.0, 0.3, 1.0])
+def test_rls_prior_curvature_is_the_prior_mean_of_the_batch_posterior(kappa):
+    """``prior_curvature`` kappa: the filter starts from ``R0 = -kappa I`` (kappa = 0 the
+    flat prior) and, without drift, ends at the batch posterior of that prior (eq. 2.6)."""
+    rng = np.random.default_rng(7)
+    d, n = 3, 40
+    H = quadratic_features(rng.standard_normal((n, d)))
+    y = rng.standard_normal(n)
+    rls = RLS(Preprocessing(whiten=False, normalize=False), drift=0.0, noise_var=1.0,
+              prior_var=2.0, prior_curvature=kappa)
+    rls.state.start(FullMap(d), rls.prior_var, rls.prior_curvature)
+    R0 = FullMap(d).to_quadratic(rls.state.m).R
+    np.testing.assert_array_equal(R0, -kappa * np.eye(d))
+    m0 = rls.state.m.copy()
+    rls.state.update(H, y, 0.0, rls.noise_var)
+    A = np.eye(len(m0)) / 2.0 + H.T @ H
+    np.testing.assert_allclose(rls.state.m, np.linalg.solve(A, H.T @ y + m0 / 2.0),
+                               rtol=1e-7, atol=1e-8)
+
+
+def test_a_negative_prior_curvature_is_refused_by_name():
+    for cls in (RLS, KF, RLSAuto):
+        with pytest.raises(ValueError, match="prior_curvature"):
+            cls(prior_curvature=-0.1)
 
 
 def test_rls_carry_over_is_exact_change_of_coordinates():
