@@ -206,8 +206,8 @@ def recursive_prior_curvature(d: int) -> float:
     more-rls 2,196 / 484 instead of 2,710 / 578, more-rls-lowrank 4,491 / 593 instead of
     5,343 / 728, more-kf 3,852 / 1,153 instead of 3,853 / 1,424
     (``docs/lab/step-control.md``, section 'The recursive models' flat prior at d = 50').
-    more-rls-auto keeps the thesis's prior (its ladder scores each level by the prior's
-    predictions; with the flat one it took 9,231 instead of 5,811 on viapoint-10x5).
+    more-rls-auto keeps the thesis's prior (with the flat one it took 9,231 instead of 5,811
+    on viapoint-10x5, and 622 instead of 635 on hole-10x5).
     At d = 100 (the low-rank model) the flat prior did not help (same section), and at
     d <= 26 it was not measured against the boards' 60-seed stall checks: both keep 1."""
     flat = RECURSIVE_TUNED_MAX_DIM < d <= FLAT_PRIOR_MAX_DIM
