@@ -208,8 +208,10 @@ def recursive_prior_curvature(d: int) -> float:
     (``docs/lab/step-control.md``, section 'The recursive models' flat prior at d = 50').
     more-rls-auto keeps the thesis's prior (with the flat one it took 9,231 instead of 5,811
     on viapoint-10x5, and 622 instead of 635 on hole-10x5).
-    At d = 100 (the low-rank model) the flat prior did not help (same section), and at
-    d <= 26 it was not measured against the boards' 60-seed stall checks: both keep 1."""
+    At d = 100 (the low-rank model) it cost more-rls-opt on every viapoint-20x5 and
+    hole-20x5 tuning instance (same section): 1 there.  At d = 25 it was faster on the
+    tuning instances in 11 of 12 (name, board) pairs, but d <= 26 also holds Rosenbrock-8
+    and -15, whose 60-seed stall checks it has not been run against: 1 there for now."""
     flat = RECURSIVE_TUNED_MAX_DIM < d <= FLAT_PRIOR_MAX_DIM
     return 0.0 if flat else 1.0
 
