@@ -54,7 +54,9 @@ class RLS(Surrogate):
 
     ``drift``: ``Q_n = drift I`` per processed sample; ``noise_var``: the measurement noise;
     ``prior_var``: ``P0 = prior_var I``; ``prior_curvature`` (``kappa >= 0``): the prior
-    mean's quadratic ``R0 = -kappa I`` in the whitened coordinates (module doc).
+    mean's quadratic ``R0 = -kappa I`` in the whitened coordinates, the thesis's 1 by
+    default, 0 the flat prior (the registry's choice by dimension and why:
+    :func:`more.registry.table.recursive_prior_curvature`).
     """
 
     kind = "rls"
