@@ -210,8 +210,9 @@ def recursive_prior_curvature(d: int) -> float:
     on viapoint-10x5, and 622 instead of 635 on hole-10x5).
     At d = 100 (the low-rank model) it cost more-rls-opt on every viapoint-20x5 and
     hole-20x5 tuning instance (same section): 1 there.  At d = 25 it was faster on the
-    tuning instances in 11 of 12 (name, board) pairs, but d <= 26 also holds Rosenbrock-8
-    and -15, whose 60-seed stall checks it has not been run against: 1 there for now."""
+    tuning instances in 11 of 12 (name, board) pairs and stalled on neither Rosenbrock-8
+    nor -15 (60 seeds each); it stays 1 at d <= 26 until the archive's d = 8 and 25
+    boards, the pinned iterations and the main job are rebuilt with it."""
     flat = RECURSIVE_TUNED_MAX_DIM < d <= FLAT_PRIOR_MAX_DIM
     return 0.0 if flat else 1.0
 
