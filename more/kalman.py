@@ -55,12 +55,15 @@ if TYPE_CHECKING:  # annotations only
     from more.maps import FeatureMap
 
 
-def filter_options(drift: float, noise_var: float, prior_var: float) -> tuple[float, float, float]:
+def filter_options(
+    drift: float, noise_var: float, prior_var: float, prior_curvature: float
+) -> tuple[float, float, float, float]:
     """The options every recursive estimator shares, validated: ``drift >= 0`` (``Q_n =
     drift I`` per sample), ``noise_var > 0`` (the measurement noise), ``prior_var > 0``
-    (``P0 = prior_var I``); a ValueError naming the option otherwise."""
+    (``P0 = prior_var I``), ``prior_curvature >= 0`` (the prior mean ``R0 = -kappa I``); a
+    ValueError naming the option otherwise."""
     return (non_negative(drift, "drift"), positive(noise_var, "noise_var"),
-            positive(prior_var, "prior_var"))
+            positive(prior_var, "prior_var"), non_negative(prior_curvature, "prior_curvature"))
 
 
 class KalmanState:

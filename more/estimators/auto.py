@@ -93,7 +93,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from more._validate import in_unit_interval, integer, non_negative, positive
+from more._validate import in_unit_interval, integer, positive
 from more.estimators.ridge import RidgePath
 from more.estimators.rls import RLS
 from more.features import Quadratic
@@ -312,8 +312,8 @@ class RLSAuto(Surrogate):
         max_full_features: int = DEFAULT_MAX_FULL_FEATURES,
     ) -> None:
         super().__init__(preprocessing)
-        self.drift, self.noise_var, self.prior_var = filter_options(drift, noise_var, prior_var)
-        self.prior_curvature = non_negative(prior_curvature, "prior_curvature")
+        self.drift, self.noise_var, self.prior_var, self.prior_curvature = filter_options(
+            drift, noise_var, prior_var, prior_curvature)
         self.models = ladder_models(models)
         self.block_size = block_size
         self.forgetting = in_unit_interval(forgetting, "forgetting")

@@ -35,7 +35,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from more._validate import non_negative
 from more.features import Quadratic
 from more.kalman import KalmanState, filter_options
 from more.maps import FeatureMap, MapRule
@@ -69,8 +68,8 @@ class RLS(Surrogate):
         super().__init__(preprocessing)
         self.maps = Full() if maps is None else maps
         self.name = "-".join(filter(None, (self.kind, self.maps.name)))
-        self.drift, self.noise_var, self.prior_var = filter_options(drift, noise_var, prior_var)
-        self.prior_curvature = non_negative(prior_curvature, "prior_curvature")
+        self.drift, self.noise_var, self.prior_var, self.prior_curvature = filter_options(
+            drift, noise_var, prior_var, prior_curvature)
         self.state = KalmanState()
 
     def min_samples(self, dim: int) -> int:
