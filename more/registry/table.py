@@ -184,16 +184,16 @@ def recursive_gamma(d: int) -> float:
 
 
 FLAT_PRIOR_MAX_DIM = 50
-"""The largest d at which the recursive models start from the flat prior above
-:data:`RECURSIVE_TUNED_MAX_DIM` (:func:`recursive_prior_curvature`): d = 50 was measured
-better with it, d = 100 not."""
+"""The largest d at which the recursive models start from the flat prior
+(:func:`recursive_prior_curvature`): d = 8, 25 and 50 were measured better with it, d = 100
+not."""
 
 
 def recursive_prior_curvature(d: int) -> float:
     """The curvature ``kappa`` of the recursive models' prior mean, ``R0 = -kappa I`` in the
-    whitened coordinates (:class:`~more.estimators.rls.RLS`, ``prior_curvature``): the
-    thesis's 1 (chapter 4: ``R = I`` in its minimisation convention) up to d = 26, the flat
-    prior 0 at ``26 < d <= 50`` (:data:`FLAT_PRIOR_MAX_DIM`), the thesis's 1 again above.
+    whitened coordinates (:class:`~more.estimators.rls.RLS`, ``prior_curvature``): the flat
+    prior 0 up to d = 50 (:data:`FLAT_PRIOR_MAX_DIM`), the thesis's 1 (chapter 4: ``R = I``
+    in its minimisation convention) above.
 
     The thesis gives the prior mean without a scale.  The fit is to normalised rewards (unit
     spread over a batch), and in whitened coordinates the prior model ``-z^T z`` varies over
@@ -204,17 +204,17 @@ def recursive_prior_curvature(d: int) -> float:
     fit has) more-rls-opt took, aRT in episodes to 1 cm on the tuning instances 6-8 (seed
     0), 1,946 instead of 2,476 on viapoint-10x5 and 529 instead of 678 on hole-10x5;
     more-rls 2,196 / 484 instead of 2,710 / 578, more-rls-lowrank 4,491 / 593 instead of
-    5,343 / 728, more-kf 3,852 / 1,153 instead of 3,853 / 1,424
-    (``docs/lab/step-control.md``, section 'The recursive models' flat prior at d = 50').
-    more-rls-auto keeps the thesis's prior (with the flat one it took 9,231 instead of 5,811
-    on viapoint-10x5, and 622 instead of 635 on hole-10x5).
-    At d = 100 (the low-rank model) it cost more-rls-opt on every viapoint-20x5 and
-    hole-20x5 tuning instance (same section): 1 there.  At d = 25 it was faster on the
-    tuning instances in 11 of 12 (name, board) pairs and stalled on neither Rosenbrock-8
-    nor -15 (60 seeds each); it stays 1 at d <= 26 until the archive's d = 8 and 25
-    boards, the pinned iterations and the main job are rebuilt with it."""
-    flat = RECURSIVE_TUNED_MAX_DIM < d <= FLAT_PRIOR_MAX_DIM
-    return 0.0 if flat else 1.0
+    5,343 / 728, more-kf 3,852 / 1,153 instead of 3,853 / 1,424.  At d = 25 (instances
+    6-10, seed 0) it was faster in 11 of 12 (name, board) pairs: more-rls-opt 1,471 -> 1,231
+    on viapoint, 375 -> 266 on hole, 1,623 -> 1,566 on viapoint-noisy; more-rls 2,041 ->
+    2,126 / 456 -> 307 / 2,194 -> 2,144; and it stalled on neither Rosenbrock-8 nor -15
+    (60 seeds each, every run of the four names to 1e-8, mean episodes within 5 % of the
+    thesis's prior) (``docs/lab/step-control.md``, section 'The recursive models' flat
+    prior').  more-rls-auto keeps the thesis's prior (with the flat one it took 9,231
+    instead of 5,811 on viapoint-10x5, and 622 instead of 635 on hole-10x5).  At d = 100
+    (the low-rank model) it cost more-rls-opt on every viapoint-20x5 and hole-20x5 tuning
+    instance (same section): 1 there."""
+    return 0.0 if d <= FLAT_PRIOR_MAX_DIM else 1.0
 
 
 def _recursive_step(d: int) -> dict[str, Any]:

@@ -242,23 +242,24 @@ def test_the_recursive_pace_is_twice_the_default_above_d_26():
             assert opt.search.update.schedule.gamma == default_gamma(d), (name, d)
 
 
-def test_the_recursive_models_start_flat_at_d_27_to_50():
-    """``more.registry.recursive_prior_curvature``: the thesis's prior ``R0 = -I`` at d <= 26
-    and above 50, the flat prior (``R0 = 0``) between; the recursive rows' surrogates get it
+def test_the_recursive_models_start_flat_up_to_d_50():
+    """``more.registry.recursive_prior_curvature``: the flat prior (``R0 = 0``) at d <= 50,
+    the thesis's prior ``R0 = -I`` above; the recursive rows' surrogates get it
     (more-rls-auto keeps the thesis's at every d), and the first fit starts from it."""
     assert [recursive_prior_curvature(d) for d in (1, 8, 25, 26, 27, 50, 51, 100)] == [
-        1.0, 1.0, 1.0, 1.0, 0.0, 0.0, 1.0, 1.0]
-    for d in (25, 50, 100):
+        0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 1.0]
+    for d in (8, 25, 50, 100):
         for name in ("more-rls", "more-rls-opt", "more-rls-lowrank", "more-kf"):
             sur = make_optimizer(name, dim=d, seed=0).search.surrogate
             assert sur.prior_curvature == recursive_prior_curvature(d), (name, d)
         auto = make_optimizer("more-rls-auto", dim=d, seed=0).search.surrogate
         assert auto.prior_curvature == 1.0
-    # the first fit at d = 50 starts from the flat prior: R0 = 0 before any sample
-    sur = make_optimizer("more-rls", dim=50, seed=0).search.surrogate
-    fmap = sur.maps.at(50)
-    sur.state.start(fmap, sur.prior_var, sur.prior_curvature)
-    assert not np.any(fmap.to_quadratic(sur.state.m).R)
+    # the first fit at d = 8 and 50 starts from the flat prior: R0 = 0 before any sample
+    for d in (8, 50):
+        sur = make_optimizer("more-rls", dim=d, seed=0).search.surrogate
+        fmap = sur.maps.at(d)
+        sur.state.start(fmap, sur.prior_var, sur.prior_curvature)
+        assert not np.any(fmap.to_quadratic(sur.state.m).R)
 
 
 def test_every_more_variant_shares_one_entropy_schedule():
@@ -334,7 +335,9 @@ Haswell kernels (AMD EPYC; the same code's numbers there, checked by the pinned 
 of tests/more/test_pinned_iterations.py): (evaluations, sum of every asked coordinate, sum
 of the final mean, trace of the final covariance). Other kernels have no record: the test
 is skipped there.  The MORE variants ran with the reward
-transform of then, ``"robust"`` (the default became ``"log"`` with issue 22)."""
+transform of then, ``"robust"`` (the default became ``"log"`` with issue 22), and the
+recursive ones with the thesis's prior of then, ``prior_curvature = 1`` (issue 37 made the
+prior flat at d <= 50)."""
 
 
 @pytest.mark.parametrize("name", sorted(set(AVAILABLE) & set(_SKYLAKEX)))
@@ -345,6 +348,8 @@ def test_registered_optimisers_repeat_the_runs_of_before_the_refactor(name):
         return -np.sum(100.0 * (X[:, 1:] - X[:, :-1] ** 2) ** 2 + (1 - X[:, :-1]) ** 2, axis=1)
 
     then = {"reward_transform": "robust"} if name.startswith("more-") else {}
+    if name in ("more-rls", "more-kf"):  # the thesis's prior of then (flat at d <= 50 now)
+        then["prior_curvature"] = 1.0
     opt = make_optimizer(name, dim=4, mean=np.zeros(4), sigma=0.5, seed=3, budget=400, **then)
     total, n = 0.0, 0
     while n < 400:

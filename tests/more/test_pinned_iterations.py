@@ -13,7 +13,10 @@ pool-fitted variants took the ``"select"`` transform (more-ls, more-ls-block and
 more-ls-lowrank moved; the other 18 names, more-ls-auto among them, whose first updates
 keep the rank scores, were bit for bit before); and at 67f6f6d and 425722f when issue 37 added
 more-rls-opt and more-ls-lowrank-opt (the other names bit for bit before; the Haswell file
-does not pin the two yet).  Each name runs on
+does not pin the two yet); and on top of cefb12b when the recursive models took the flat
+prior at d <= 50 (more-rls, -opt, -lowrank and more-kf moved, the other 19 names were bit
+for bit before; the four were dropped from the Haswell file, which no machine here can
+write, so that they are skipped there rather than checked against the old code).  Each name runs on
 the pure-numpy Rosenbrock below (``-f``: the optimisers maximise) from ``N(0, 0.5^2 I)``,
 seed 0, until its distribution has changed :data:`UPDATES` times (a pool-based surrogate
 waits for its pool to hold its features first) or :data:`MAX_ITERATIONS` iterations.
