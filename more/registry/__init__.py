@@ -58,24 +58,26 @@ from more.registry.options import (
 )
 from more.registry.plugins import ENTRY_POINT_GROUP, entry_points, load_factory, spec_from_factory
 from more.registry.table import (
+    FLAT_PRIOR_EPSILON,
     MORE_COST,
     MORE_RESTART_GROWTH,
     OPTIMIZERS,
     RECURSIVE_EPSILON,
     describe,
     more_variant,
+    recursive_epsilon,
     recursive_gamma,
     recursive_prior_curvature,
     recursive_samples,
 )
 
 __all__ = [
-    "ENTRY_POINT_GROUP", "KINDS", "MORE_COST", "MORE_RESTART_GROWTH", "OPTIMIZERS",
-    "RECURSIVE_EPSILON", "RESERVED_OPTIONS", "Optimizer", "OptimizerSpec", "check_contract",
-    "check_option_type", "check_optimizer", "describe", "is_available", "keyword_options",
-    "kind_of", "make_optimizer", "more_variant", "optimizer_cost", "optimizer_names", "plain",
-    "plugin_entry_points", "recursive_gamma", "recursive_prior_curvature", "recursive_samples",
-    "resolve", "restartable",
+    "ENTRY_POINT_GROUP", "FLAT_PRIOR_EPSILON", "KINDS", "MORE_COST", "MORE_RESTART_GROWTH",
+    "OPTIMIZERS", "RECURSIVE_EPSILON", "RESERVED_OPTIONS", "Optimizer", "OptimizerSpec",
+    "check_contract", "check_option_type", "check_optimizer", "describe", "is_available",
+    "keyword_options", "kind_of", "make_optimizer", "more_variant", "optimizer_cost",
+    "optimizer_names", "plain", "plugin_entry_points", "recursive_epsilon", "recursive_gamma",
+    "recursive_prior_curvature", "recursive_samples", "resolve", "restartable",
     "spec_from_factory",
 ]  # fmt: skip
 

@@ -108,9 +108,14 @@ Rosenbrock runs on tuning seeds cost less and none went back to the local minimu
 one did (``docs/lab/more-tuning.md``)."""
 
 RECURSIVE_EPSILON = 0.3
-"""KL bound of ``more-rls`` and ``more-kf`` (MORE's default is 0.5): at 0.5 via-point runs
-stalled; 0.3 is the smallest bound tried that kept Rosenbrock within 3 %
-(``docs/lab/more-tuning.md``)."""
+"""KL bound of ``more-rls`` and ``more-kf`` (MORE's default is 0.5) at d <= 26 and above 50,
+and of ``more-rls-auto`` at every d: at 0.5 via-point runs stalled; 0.3 is the smallest
+bound tried that kept Rosenbrock within 3 % (``docs/lab/more-tuning.md``; tuned at d = 8
+and 25 with the thesis's prior).  Between, :data:`FLAT_PRIOR_EPSILON`."""
+
+FLAT_PRIOR_EPSILON = 1.2
+"""KL bound of the recursive rows that start from the flat prior at ``26 < d <= 50``
+(:func:`recursive_epsilon`)."""
 
 RECURSIVE_TUNED_MAX_DIM = 26
 """The largest d at which the recursive variants' batch and pace are the ones tuned at
@@ -217,11 +222,31 @@ def recursive_prior_curvature(d: int) -> float:
     return 0.0 if d <= FLAT_PRIOR_MAX_DIM else 1.0
 
 
+def recursive_epsilon(d: int) -> float:
+    """The KL bound of the recursive rows that start from the flat prior
+    (:func:`recursive_prior_curvature`): :data:`FLAT_PRIOR_EPSILON` = 1.2 at ``26 < d <= 50``,
+    :data:`RECURSIVE_EPSILON` = 0.3 elsewhere.
+
+    With the thesis's prior the first updates at d = 50 spent the bound on contracting; from
+    the flat prior they spend it on the mean (:func:`recursive_prior_curvature`), and there
+    the bound 0.3 tuned at d = 8 and 25 was what held the mean back.  aRT in episodes to 1 cm
+    at epsilon 0.3 / 0.6 / 1.2 on the tuning instances 6-8 (seed 0), pace and prior the
+    defaults: more-rls-opt 1,946 / 1,846 / 1,791 on viapoint-10x5 and 529 / 489 / 335 on
+    hole-10x5; at 0.3 / 1.2 more-rls 2,196 / 1,881 and 484 / 339, more-rls-lowrank 4,491 /
+    3,645 and 593 / 463, more-kf 3,852 / 3,689 and 1,153 / 704, every run solved
+    (``docs/lab/step-control.md``, section 'The recursive models' KL bound from the flat
+    prior').  more-rls-auto, which keeps the thesis's prior, keeps 0.3 (at 1.2: 6,269
+    instead of 5,811 on viapoint-10x5, 580 instead of 635 on hole-10x5).  Not measured at
+    d = 100, where the thesis's prior stays, nor at d <= 26, where 0.3 was tuned."""
+    wide = RECURSIVE_TUNED_MAX_DIM < d <= FLAT_PRIOR_MAX_DIM
+    return FLAT_PRIOR_EPSILON if wide else RECURSIVE_EPSILON
+
+
 def _recursive_step(d: int) -> dict[str, Any]:
-    """What every recursive row departs by: the smaller KL bound (:data:`RECURSIVE_EPSILON`),
-    the recursive pace (:func:`recursive_gamma`) and the prior's curvature
+    """What every recursive row departs by: the KL bound (:func:`recursive_epsilon`), the
+    recursive pace (:func:`recursive_gamma`) and the prior's curvature
     (:func:`recursive_prior_curvature`)."""
-    return {"epsilon": RECURSIVE_EPSILON, "gamma": recursive_gamma(d),
+    return {"epsilon": recursive_epsilon(d), "gamma": recursive_gamma(d),
             "prior_curvature": recursive_prior_curvature(d)}
 
 
@@ -234,9 +259,10 @@ def _rls(d: int) -> dict[str, Any]:
 
 
 def _rls_auto(d: int) -> dict[str, Any]:
-    """more-rls-auto: more-rls's batch, pool, KL bound and pace, and the thesis's prior
-    curvature 1 at every d (:func:`recursive_prior_curvature` says why)."""
-    return {**_rls(d), "prior_curvature": 1.0}
+    """more-rls-auto: more-rls's batch, pool and pace, and at every d the thesis's prior
+    curvature 1 (:func:`recursive_prior_curvature` says why) and the KL bound 0.3 that goes
+    with it (:func:`recursive_epsilon`)."""
+    return {**_rls(d), "prior_curvature": 1.0, "epsilon": RECURSIVE_EPSILON}
 
 
 def pool_of(surrogate: Any, d: int, maps: type[MapRule] | None = None) -> int:

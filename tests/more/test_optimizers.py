@@ -17,6 +17,7 @@ from more.registry import (
     describe,
     is_available,
     keyword_options,
+    recursive_epsilon,
     recursive_gamma,
     recursive_prior_curvature,
     recursive_samples,
@@ -240,6 +241,20 @@ def test_the_recursive_pace_is_twice_the_default_above_d_26():
         for name in ("more-ls", "more-ls-lowrank-opt", "more-ls-auto"):
             opt = make_optimizer(name, dim=d, seed=0)
             assert opt.search.update.schedule.gamma == default_gamma(d), (name, d)
+
+
+def test_the_recursive_kl_bound_is_four_times_larger_from_the_flat_prior_at_d_27_to_50():
+    """``more.registry.recursive_epsilon``: 0.3 at d <= 26 and above 50, 1.2 between, where
+    the rows start from the flat prior; more-rls-auto (the thesis's prior) keeps 0.3 at
+    every d; the pool-fitted rows keep MORE's 0.5."""
+    assert [recursive_epsilon(d) for d in (1, 8, 25, 26, 27, 50, 51, 100)] == [
+        0.3, 0.3, 0.3, 0.3, 1.2, 1.2, 0.3, 0.3]
+    for d in (8, 25, 50, 100):
+        for name in ("more-rls", "more-rls-opt", "more-rls-lowrank", "more-kf"):
+            opt = make_optimizer(name, dim=d, seed=0).search
+            assert opt.epsilon == recursive_epsilon(d), (name, d)
+        assert make_optimizer("more-rls-auto", dim=d, seed=0).search.epsilon == 0.3
+        assert make_optimizer("more-ls", dim=d, seed=0).search.epsilon == 0.5
 
 
 def test_the_recursive_models_start_flat_up_to_d_50():
