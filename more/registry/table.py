@@ -222,14 +222,15 @@ def recursive_prior_curvature(d: int) -> float:
     return 0.0 if d <= FLAT_PRIOR_MAX_DIM else 1.0
 
 
-def recursive_epsilon(d: int) -> float:
-    """The KL bound of the recursive rows that start from the flat prior
-    (:func:`recursive_prior_curvature`): :data:`FLAT_PRIOR_EPSILON` = 1.2 at ``26 < d <= 50``,
-    :data:`RECURSIVE_EPSILON` = 0.3 elsewhere.
+def recursive_epsilon(d: int, prior_curvature: float | None = None) -> float:
+    """The KL bound of a recursive row at ``d`` whose model starts from ``prior_curvature``
+    (default: the rows' :func:`recursive_prior_curvature`): :data:`FLAT_PRIOR_EPSILON` = 1.2
+    from the flat prior above d = 26 (so at ``26 < d <= 50``), :data:`RECURSIVE_EPSILON` =
+    0.3 elsewhere and from the thesis's prior.
 
     With the thesis's prior the first updates at d = 50 spent the bound on contracting; from
     the flat prior they spend it on the mean (:func:`recursive_prior_curvature`), and there
-    the bound 0.3 tuned at d = 8 and 25 was what held the mean back.  aRT in episodes to 1 cm
+    a larger bound than the 0.3 tuned at d = 8 and 25 moved it faster.  aRT in episodes to 1 cm
     at epsilon 0.3 / 0.6 / 1.2 on the tuning instances 6-8 (seed 0), pace and prior the
     defaults: more-rls-opt 1,946 / 1,846 / 1,791 on viapoint-10x5 and 529 / 489 / 335 on
     hole-10x5; at 0.3 / 1.2 more-rls 2,196 / 1,881 and 484 / 339, more-rls-lowrank 4,491 /
@@ -238,16 +239,18 @@ def recursive_epsilon(d: int) -> float:
     prior').  more-rls-auto, which keeps the thesis's prior, keeps 0.3 (at 1.2: 6,269
     instead of 5,811 on viapoint-10x5, 580 instead of 635 on hole-10x5).  Not measured at
     d = 100, where the thesis's prior stays, nor at d <= 26, where 0.3 was tuned."""
-    wide = RECURSIVE_TUNED_MAX_DIM < d <= FLAT_PRIOR_MAX_DIM
+    kappa = recursive_prior_curvature(d) if prior_curvature is None else prior_curvature
+    wide = kappa == 0.0 and d > RECURSIVE_TUNED_MAX_DIM
     return FLAT_PRIOR_EPSILON if wide else RECURSIVE_EPSILON
 
 
-def _recursive_step(d: int) -> dict[str, Any]:
-    """What every recursive row departs by: the KL bound (:func:`recursive_epsilon`), the
-    recursive pace (:func:`recursive_gamma`) and the prior's curvature
-    (:func:`recursive_prior_curvature`)."""
-    return {"epsilon": recursive_epsilon(d), "gamma": recursive_gamma(d),
-            "prior_curvature": recursive_prior_curvature(d)}
+def _recursive_step(d: int, prior_curvature: float | None = None) -> dict[str, Any]:
+    """What every recursive row departs by: the prior's curvature (default
+    :func:`recursive_prior_curvature`), the KL bound that goes with it
+    (:func:`recursive_epsilon`) and the recursive pace (:func:`recursive_gamma`)."""
+    kappa = recursive_prior_curvature(d) if prior_curvature is None else prior_curvature
+    return {"epsilon": recursive_epsilon(d, kappa), "gamma": recursive_gamma(d),
+            "prior_curvature": kappa}
 
 
 def _rls(d: int) -> dict[str, Any]:
@@ -262,7 +265,7 @@ def _rls_auto(d: int) -> dict[str, Any]:
     """more-rls-auto: more-rls's batch, pool and pace, and at every d the thesis's prior
     curvature 1 (:func:`recursive_prior_curvature` says why) and the KL bound 0.3 that goes
     with it (:func:`recursive_epsilon`)."""
-    return {**_rls(d), "prior_curvature": 1.0, "epsilon": RECURSIVE_EPSILON}
+    return {**_rls(d), **_recursive_step(d, prior_curvature=1.0)}
 
 
 def pool_of(surrogate: Any, d: int, maps: type[MapRule] | None = None) -> int:
