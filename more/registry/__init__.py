@@ -58,7 +58,7 @@ from more.registry.options import (
 )
 from more.registry.plugins import ENTRY_POINT_GROUP, entry_points, load_factory, spec_from_factory
 from more.registry.table import (
-    FLAT_PRIOR_EPSILON,
+    LARGE_DIM_EPSILON,
     MORE_COST,
     MORE_RESTART_GROWTH,
     OPTIMIZERS,
@@ -72,7 +72,7 @@ from more.registry.table import (
 )
 
 __all__ = [
-    "ENTRY_POINT_GROUP", "FLAT_PRIOR_EPSILON", "KINDS", "MORE_COST", "MORE_RESTART_GROWTH",
+    "ENTRY_POINT_GROUP", "KINDS", "LARGE_DIM_EPSILON", "MORE_COST", "MORE_RESTART_GROWTH",
     "OPTIMIZERS", "RECURSIVE_EPSILON", "RESERVED_OPTIONS", "Optimizer", "OptimizerSpec",
     "check_contract", "check_option_type", "check_optimizer", "describe", "is_available",
     "keyword_options", "kind_of", "make_optimizer", "more_variant", "optimizer_cost",

@@ -39,7 +39,7 @@ from more.estimators.ls import LS
 from more.estimators.rls import RLS
 from more.maps import MapRule
 from more.maps.block import Block, Growing
-from more.maps.by_dim import FullOrLowRank
+from more.maps.by_dim import FULL_MAX_DIM, FullOrLowRank
 from more.maps.full import Full
 from more.maps.lowrank import RECURSIVE_RANK, LowRank
 from more.preprocessing import Preprocessing
@@ -108,14 +108,15 @@ Rosenbrock runs on tuning seeds cost less and none went back to the local minimu
 one did (``docs/lab/more-tuning.md``)."""
 
 RECURSIVE_EPSILON = 0.3
-"""KL bound of ``more-rls`` and ``more-kf`` (MORE's default is 0.5) at d <= 26 and above 50,
-and of ``more-rls-auto`` at every d: at 0.5 via-point runs stalled; 0.3 is the smallest
-bound tried that kept Rosenbrock within 3 % (``docs/lab/more-tuning.md``; tuned at d = 8
-and 25 with the thesis's prior).  Between, :data:`FLAT_PRIOR_EPSILON`."""
+"""KL bound of ``more-rls`` and ``more-kf`` (MORE's default is 0.5) at d <= 26, and of
+``more-rls-auto`` at every d: at 0.5 via-point runs stalled; 0.3 is the smallest bound tried
+that kept Rosenbrock within 3 % (``docs/lab/more-tuning.md``; tuned at d = 8 and 25 with the
+thesis's prior).  Above d = 26, :data:`LARGE_DIM_EPSILON`."""
 
-FLAT_PRIOR_EPSILON = 1.2
-"""KL bound of the recursive rows that start from the flat prior at ``26 < d <= 50``
+LARGE_DIM_EPSILON = 1.2
+"""KL bound of ``more-rls``, ``-opt``, ``-lowrank`` and ``more-kf`` above d = 26
 (:func:`recursive_epsilon`)."""
+
 
 RECURSIVE_TUNED_MAX_DIM = 26
 """The largest d at which the recursive variants' batch and pace are the ones tuned at
@@ -162,17 +163,29 @@ to 1 cm, at d = 25 viapoint 2,642 -> 2,369 and hole 383 -> 353, Rosenbrock-8 2,8
 (``docs/lab/step-control.md``, section 'The model's optimum as a candidate')."""
 
 
-def recursive_gamma(d: int) -> float:
+RECURSIVE_PACE = 0.03
+"""The entropy pace ``k`` of ``gamma = 1 - k / d`` of the recursive rows above d = 26: twice
+MORE's 0.015 (:func:`recursive_gamma`)."""
+
+FULL_QUADRATIC_PACE = 0.06
+"""The pace of more-rls and more-rls-opt at ``26 < d <= 50``, where they fit the full
+quadratic on a pool: four times MORE's (:func:`recursive_gamma`)."""
+
+
+def recursive_gamma(d: int, full_quadratic_on_pool: bool = False) -> float:
     """The entropy pace of the recursive variants (more-rls, -opt, -lowrank, -auto and
-    more-kf): MORE's ``1 - 0.015 / d``
-    (:func:`~more.updates.schedules.default_gamma`) up to d = 26, twice as fast above,
-    ``1 - 0.03 / d``.
+    more-kf): MORE's ``1 - 0.015 / d`` (:func:`~more.updates.schedules.default_gamma`) up
+    to d = 26; above, twice as fast, ``1 - 0.03 / d`` (:data:`RECURSIVE_PACE`), and four
+    times, ``1 - 0.06 / d`` (:data:`FULL_QUADRATIC_PACE`), for a row that fits the full
+    quadratic on a pool (``full_quadratic_on_pool``: more-rls and more-rls-opt, whose map
+    is the full quadratic up to d = 50, :data:`~more.maps.by_dim.FULL_MAX_DIM`).
 
     The relative entropy bound lets an update remove the fraction ``1 - gamma`` of the
     entropy above the floor; on the recursive runs at d = 50 and 100 it bound at every
     update (the dual's ``omega > 0`` throughout a viapoint-10x5 run), so the pace, not the
     KL bound, set how fast the search distribution could contract.  more-rls-opt, aRT in
-    episodes to 1 cm, tuning instances (seed 0), at ``k`` times the pace ``0.015 / d``:
+    episodes to 1 cm, tuning instances (seed 0), at ``k`` times the pace ``0.015 / d``
+    (the thesis's prior, KL bound 0.3):
     viapoint-10x5 (6-8) 2,586 / 2,476 / 1,961 at k = 1 / 2 / 4, and 1.31 m in 20,000
     episodes at k = 8 (instance 6); hole-10x5 (6-8) 770 / 678 / 685; viapoint-20x5 (6-9)
     11,575 / 6,167 at k = 1 / 2, while k = 4 was faster on three of the four instances
@@ -182,10 +195,20 @@ def recursive_gamma(d: int) -> float:
     728, more-rls-auto 0/3 -> 5,811 / 773 -> 635, more-kf 5,801 -> 3,853 / 1,369 -> 1,424
     (``docs/lab/step-control.md``, section
     'The recursive variants' entropy pace above d = 26').  k = 2 is the fastest pace that
-    lost no run at either dimension.  At d <= 26 the pace is the one tuned at d = 8 and
-    25, where a faster one lost Rosenbrock-8 (``docs/lab/more-tuning.md``, 'The entropy
-    schedule'), bit for bit."""
-    return default_gamma(d) if d <= RECURSIVE_TUNED_MAX_DIM else 1.0 - 0.03 / d
+    lost no run at either dimension.  With the flat prior and the KL bound 1.2 at d = 50
+    (:func:`recursive_prior_curvature`, :func:`recursive_epsilon`), k = 4 took a quarter
+    fewer episodes on viapoint-10x5 for the full quadratic on a pool and as many or fewer
+    on hole-10x5, seven runs on tuning instances 6-10
+    (6-8 seed 0, 9-10 seeds 0-1), all solved: viapoint-10x5 more-rls-opt 1,739 -> 1,313,
+    more-rls 1,814 -> 1,351; hole-10x5 357 -> 362, 401 -> 344; more-rls-lowrank and more-kf
+    missed 1 cm on viapoint-10x5 instance 7 at k = 4 (``docs/lab/step-control.md``,
+    'The recursive models' KL bound above d = 26'), so they keep k = 2.
+    At d <= 26 the pace is the one tuned at d = 8 and 25, where a faster one lost
+    Rosenbrock-8 (``docs/lab/more-tuning.md``, 'The entropy schedule'), bit for bit."""
+    if d <= RECURSIVE_TUNED_MAX_DIM:
+        return default_gamma(d)
+    full = full_quadratic_on_pool and d <= FULL_MAX_DIM
+    return 1.0 - (FULL_QUADRATIC_PACE if full else RECURSIVE_PACE) / d
 
 
 FLAT_PRIOR_MAX_DIM = 50
@@ -218,54 +241,63 @@ def recursive_prior_curvature(d: int) -> float:
     prior').  more-rls-auto keeps the thesis's prior (with the flat one it took 9,231
     instead of 5,811 on viapoint-10x5, and 622 instead of 635 on hole-10x5).  At d = 100
     (the low-rank model) it cost more-rls-opt on every viapoint-20x5 and hole-20x5 tuning
-    instance (same section): 1 there."""
+    instance (same section); with the KL bound 1.2 there (:func:`recursive_epsilon`) the
+    flat prior took more-rls 11,596 instead of 6,788 episodes on viapoint-20x5 (tuning
+    instances 6-9) and 881 instead of 605 on hole-20x5, more-rls-opt 7,830 instead of 8,107
+    and 642 instead of 722: 1 there."""
     return 0.0 if d <= FLAT_PRIOR_MAX_DIM else 1.0
 
 
-def recursive_epsilon(d: int, prior_curvature: float | None = None) -> float:
-    """The KL bound of a recursive row at ``d`` whose model starts from ``prior_curvature``
-    (default: the rows' :func:`recursive_prior_curvature`): :data:`FLAT_PRIOR_EPSILON` = 1.2
-    from the flat prior above d = 26 (so at ``26 < d <= 50``), :data:`RECURSIVE_EPSILON` =
-    0.3 elsewhere and from the thesis's prior.
+def recursive_epsilon(d: int) -> float:
+    """The KL bound of the recursive rows at ``d``: :data:`RECURSIVE_EPSILON` = 0.3 up to
+    d = 26, where it was tuned, :data:`LARGE_DIM_EPSILON` = 1.2 above.
 
-    With the thesis's prior the first updates at d = 50 spent the bound on contracting; from
-    the flat prior they spend it on the mean (:func:`recursive_prior_curvature`), and there
-    a larger bound than the 0.3 tuned at d = 8 and 25 moved it faster.  aRT in episodes to 1 cm
-    at epsilon 0.3 / 0.6 / 1.2 on the tuning instances 6-8 (seed 0), pace and prior the
-    defaults: more-rls-opt 1,946 / 1,846 / 1,791 on viapoint-10x5 and 529 / 489 / 335 on
-    hole-10x5; at 0.3 / 1.2 more-rls 2,196 / 1,881 and 484 / 339, more-rls-lowrank 4,491 /
-    3,645 and 593 / 463, more-kf 3,852 / 3,689 and 1,153 / 704, every run solved
-    (``docs/lab/step-control.md``, section 'The recursive models' KL bound from the flat
-    prior').  more-rls-auto, which keeps the thesis's prior, keeps 0.3 (at 1.2: 6,269
-    instead of 5,811 on viapoint-10x5, 580 instead of 635 on hole-10x5).  Not measured at
-    d = 100, where the thesis's prior stays, nor at d <= 26, where 0.3 was tuned."""
+    At d = 50 from the flat prior the first updates spend the bound on the mean
+    (:func:`recursive_prior_curvature`), and a bound larger than the 0.3 tuned at d = 8 and
+    25 moved it faster.  aRT in episodes to 1 cm at epsilon 0.3 / 0.6 / 1.2 on the tuning
+    instances 6-8 (seed 0), pace and prior the defaults of then (pace ``1 - 0.03 / d``):
+    more-rls-opt 1,946 / 1,846 / 1,791 on viapoint-10x5 and 529 / 489 / 335 on hole-10x5; at
+    0.3 / 1.2 more-rls 2,196 / 1,881 and 484 / 339, more-rls-lowrank 4,491 / 3,645 and 593 /
+    463, more-kf 3,852 / 3,689 and 1,153 / 704, every run solved; more-rls-auto (the thesis's
+    prior) 5,811 / 6,269 and 635 / 580.  At d = 100 (the low-rank model, the thesis's prior;
+    tuning instances 6-9, seed 0) 0.3 / 1.2: more-rls 11,508 / 6,788 on viapoint-20x5 and
+    1,200 / 605 on hole-20x5, more-rls-opt 12,686 / 8,107 and 821 / 722, more-rls-auto
+    12,874 / 7,700 and 1,108 / 1,005 (``docs/lab/step-control.md``, section
+    'The recursive models' KL bound above d = 26').  One bound for the five rows: only
+    more-rls-auto at d = 50 was not faster with it, 8 % slower on one board and 9 % faster
+    on the other."""
+    return RECURSIVE_EPSILON if d <= RECURSIVE_TUNED_MAX_DIM else LARGE_DIM_EPSILON
+
+
+def _recursive_step(d: int, *, prior_curvature: float | None = None,
+                    full_quadratic_on_pool: bool = False) -> dict[str, Any]:
+    """What every recursive row departs by: the KL bound (:func:`recursive_epsilon`), the
+    recursive pace (:func:`recursive_gamma`, the full model's for a row that fits the full
+    quadratic on a pool) and the prior's curvature (default
+    :func:`recursive_prior_curvature`)."""
     kappa = recursive_prior_curvature(d) if prior_curvature is None else prior_curvature
-    wide = kappa == 0.0 and d > RECURSIVE_TUNED_MAX_DIM
-    return FLAT_PRIOR_EPSILON if wide else RECURSIVE_EPSILON
-
-
-def _recursive_step(d: int, prior_curvature: float | None = None) -> dict[str, Any]:
-    """What every recursive row departs by: the prior's curvature (default
-    :func:`recursive_prior_curvature`), the KL bound that goes with it
-    (:func:`recursive_epsilon`) and the recursive pace (:func:`recursive_gamma`)."""
-    kappa = recursive_prior_curvature(d) if prior_curvature is None else prior_curvature
-    return {"epsilon": recursive_epsilon(d, kappa), "gamma": recursive_gamma(d),
+    return {"epsilon": recursive_epsilon(d),
+            "gamma": recursive_gamma(d, full_quadratic_on_pool),
             "prior_curvature": kappa}
 
 
-def _rls(d: int) -> dict[str, Any]:
-    """more-rls: a small batch, a pool of five batches, the smaller KL bound, the recursive
-    pace and prior (:func:`_recursive_step`); its model is the full quadratic up to d = 50
-    and more-rls-lowrank's above (:class:`~more.maps.by_dim.FullOrLowRank`)."""
+def _rls_pool(d: int) -> dict[str, int]:
+    """The recursive rows' batch (:func:`recursive_samples`) and a pool of five batches."""
     n = recursive_samples(d)
-    return {"samples": n, "pool_size": 5 * n, **_recursive_step(d)}
+    return {"samples": n, "pool_size": 5 * n}
+
+
+def _rls(d: int) -> dict[str, Any]:
+    """more-rls: a small batch, a pool of five batches, the recursive KL bound and prior, and
+    the full model's pace (:func:`_recursive_step`); its model is the full quadratic up to
+    d = 50 and more-rls-lowrank's above (:class:`~more.maps.by_dim.FullOrLowRank`)."""
+    return {**_rls_pool(d), **_recursive_step(d, full_quadratic_on_pool=True)}
 
 
 def _rls_auto(d: int) -> dict[str, Any]:
-    """more-rls-auto: more-rls's batch, pool and pace, and at every d the thesis's prior
-    curvature 1 (:func:`recursive_prior_curvature` says why) and the KL bound 0.3 that goes
-    with it (:func:`recursive_epsilon`)."""
-    return {**_rls(d), **_recursive_step(d, prior_curvature=1.0)}
+    """more-rls-auto: more-rls's batch, pool and KL bound, the recursive pace, and at every d
+    the thesis's prior curvature 1 (:func:`recursive_prior_curvature` says why)."""
+    return {**_rls_pool(d), **_recursive_step(d, prior_curvature=1.0)}
 
 
 def pool_of(surrogate: Any, d: int, maps: type[MapRule] | None = None) -> int:
@@ -308,7 +340,8 @@ def _blr_published(d: int) -> dict[str, Any]:
 
 
 def _kf(d: int) -> dict[str, Any]:
-    """more-kf: more-rls's KL bound, pace and prior (:func:`_recursive_step`) and half the
+    """more-kf: more-rls's KL bound and prior, the recursive pace (:func:`_recursive_step`;
+    it holds no pool, so not the full model's) and half the
     dimension as its batch (:func:`pool_free_samples`, more-rls's at d <= 26), no pool (it
     holds only the current batch, which supplies the reward normalisation; every sample
     enters the filter once)."""
@@ -335,11 +368,12 @@ def _ls_lowrank_opt(d: int) -> dict[str, Any]:
 
 
 def _rls_lowrank(d: int) -> dict[str, Any]:
-    """more-rls-lowrank: more-rls's batch, pool and KL bound, and rank
+    """more-rls-lowrank: more-rls's batch, pool, KL bound and prior, the recursive pace (the
+    full model's is more-rls's, :func:`recursive_gamma`), and rank
     :data:`~more.maps.lowrank.RECURSIVE_RANK` (15) where the pool-based form has 5: the
     recursive form needed the larger rank on the tuning instances
     (``docs/lab/lowrank-surrogate.md``, :mod:`more.maps.lowrank`)."""
-    return {**_rls(d), "rank": RECURSIVE_RANK}
+    return {**_rls_pool(d), **_recursive_step(d), "rank": RECURSIVE_RANK}
 
 
 def _cas_more(d: int) -> dict[str, Any]:

@@ -225,35 +225,47 @@ def test_the_recursive_batch_is_half_the_dimension_up_to_cma_es_batch():
         assert (opt.samples, opt.pool_size) == (n, n)
 
 
-def test_the_recursive_pace_is_twice_the_default_above_d_26():
+def test_the_recursive_pace_is_twice_the_default_above_d_26_four_times_for_the_full_model():
     """``more.registry.recursive_gamma``: MORE's ``1 - 0.015 / d`` at every d <= 26 (the
     dimensions it was tuned at, bit for bit), ``1 - 0.03 / d`` above: by hand
-    ``1 - 0.03 / 50 = 0.9994`` and ``1 - 0.03 / 100 = 0.9997``. The five recursive rows'
-    schedules get it; the pool-fitted rows keep MORE's pace."""
+    ``1 - 0.03 / 50 = 0.9994`` and ``1 - 0.03 / 100 = 0.9997``; ``1 - 0.06 / d`` for the
+    full quadratic on a pool at 26 < d <= 50 (``1 - 0.06 / 50 = 0.9988``), the low-rank
+    pace above, where more-rls's map is the low-rank one. more-rls and -opt get the full
+    model's pace; -lowrank, -auto and more-kf the recursive one; the pool-fitted rows keep
+    MORE's pace."""
     assert all(recursive_gamma(d) == default_gamma(d) for d in range(1, 27))
+    assert all(recursive_gamma(d, True) == default_gamma(d) for d in range(1, 27))
     assert recursive_gamma(27) == 1.0 - 0.03 / 27
+    assert recursive_gamma(27, True) == 1.0 - 0.06 / 27
     assert math.isclose(recursive_gamma(50), 0.9994, rel_tol=0, abs_tol=1e-15)
+    assert math.isclose(recursive_gamma(50, True), 0.9988, rel_tol=0, abs_tol=1e-15)
     assert math.isclose(recursive_gamma(100), 0.9997, rel_tol=0, abs_tol=1e-15)
+    assert recursive_gamma(51, True) == recursive_gamma(51)
+    assert recursive_gamma(100, True) == recursive_gamma(100)
     for d in (25, 50, 100):
-        for name in ("more-rls", "more-rls-opt", "more-rls-lowrank", "more-rls-auto", "more-kf"):
+        for name in ("more-rls", "more-rls-opt"):
+            opt = make_optimizer(name, dim=d, seed=0)
+            assert opt.search.update.schedule.gamma == recursive_gamma(d, True), (name, d)
+        for name in ("more-rls-lowrank", "more-rls-auto", "more-kf"):
             opt = make_optimizer(name, dim=d, seed=0)
             assert opt.search.update.schedule.gamma == recursive_gamma(d), (name, d)
         for name in ("more-ls", "more-ls-lowrank-opt", "more-ls-auto"):
             opt = make_optimizer(name, dim=d, seed=0)
             assert opt.search.update.schedule.gamma == default_gamma(d), (name, d)
+    assert make_optimizer("more-rls", dim=50, seed=0).search.update.schedule.gamma == 0.9988
 
 
-def test_the_recursive_kl_bound_is_four_times_larger_from_the_flat_prior_at_d_27_to_50():
-    """``more.registry.recursive_epsilon``: 0.3 at d <= 26 and above 50, 1.2 between, where
-    the rows start from the flat prior; more-rls-auto (the thesis's prior) keeps 0.3 at
-    every d; the pool-fitted rows keep MORE's 0.5."""
+def test_the_recursive_kl_bound_is_four_times_larger_above_d_26():
+    """``more.registry.recursive_epsilon``: 0.3 at d <= 26, where it was tuned, 1.2 above,
+    for the five recursive rows, whatever their prior; the pool-fitted rows keep MORE's
+    0.5."""
     assert [recursive_epsilon(d) for d in (1, 8, 25, 26, 27, 50, 51, 100)] == [
-        0.3, 0.3, 0.3, 0.3, 1.2, 1.2, 0.3, 0.3]
+        0.3, 0.3, 0.3, 0.3, 1.2, 1.2, 1.2, 1.2]
     for d in (8, 25, 50, 100):
-        for name in ("more-rls", "more-rls-opt", "more-rls-lowrank", "more-kf"):
+        for name in ("more-rls", "more-rls-opt", "more-rls-lowrank", "more-rls-auto",
+                     "more-kf"):
             opt = make_optimizer(name, dim=d, seed=0).search
             assert opt.epsilon == recursive_epsilon(d), (name, d)
-        assert make_optimizer("more-rls-auto", dim=d, seed=0).search.epsilon == 0.3
         assert make_optimizer("more-ls", dim=d, seed=0).search.epsilon == 0.5
 
 
