@@ -88,6 +88,41 @@ def blas_kernels(blas: str | None) -> str:
     return "+".join(found) or "unknown"
 
 
+AVX512_KERNELS = ("SkylakeX", "Cooperlake", "SapphireRapids")
+"""OpenBLAS's kernel families that use AVX-512 themselves (on a CPU where numpy's loops do)."""
+
+
+def numpy_simd() -> str:
+    """The widest x86 vector extension that numpy's own loops dispatch to on this machine:
+    ``AVX-512`` (numpy's ``AVX512_SKX`` group), ``AVX2``, or ``baseline`` (older x86, other
+    architectures). numpy picks it at import, apart from the BLAS."""
+    try:
+        from numpy._core._multiarray_umath import __cpu_features__ as features
+    except ImportError:  # numpy < 2
+        from numpy.core._multiarray_umath import __cpu_features__ as features
+    if features.get("AVX512_SKX"):
+        return "AVX-512"
+    return "AVX2" if features.get("AVX2") else "baseline"
+
+
+def numeric_platform(host: dict[str, Any]) -> str:
+    """What bit-for-bit pins are keyed by, of a :func:`machine` record ``host``: the BLAS
+    kernels (:func:`blas_kernels`), and ``+numpy-AVX-512`` where numpy's own loops run
+    AVX-512 beside kernels that do not (:data:`AVX512_KERNELS`).
+
+    The kernels alone do not decide the rounding: OpenBLAS 0.3.30 does not know the AMD
+    EPYC of the Zen 5 family and gives it its ``Haswell`` kernels, while numpy uses the
+    CPU's AVX-512 (its AVX-512 ``exp``, ``log``, ... round otherwise than its AVX2 ones), and
+    there the episodes and the optimisers' iterations differ in their last bits from those
+    of an AMD EPYC without AVX-512 on the same kernels.  A record without ``simd`` (a
+    manifest of an older reach) is keyed by its kernels, as it was."""
+    kernels = blas_kernels(host.get("blas"))
+    own = set(kernels.split("+")) & set(AVX512_KERNELS)
+    if host.get("simd") == "AVX-512" and not own and kernels != "unknown":
+        return kernels + "+numpy-AVX-512"
+    return kernels
+
+
 MACHINE_FIELDS = ("CPU", "BLAS")  # what comparable() names beside the libraries
 
 
@@ -95,7 +130,8 @@ def comparable(a: dict[str, Any], b: dict[str, Any], machine: bool = True) -> li
     """What differs between the manifests ``a`` and ``b`` in what decides a run's numbers:
     the names of the libraries of ``b`` whose versions differ (python aside) and, with
     ``machine``, ``"CPU"`` (the model) and ``"BLAS"`` (libraries and kernels,
-    :func:`same_blas`). Empty: the numbers repeat bit for bit. The one rule of the sweep
+    :func:`same_blas`, and numpy's vector extension where both record it). Empty: the
+    numbers repeat bit for bit. The one rule of the sweep
     (a folder takes runs of the same versions, from any machine: a Ray cluster's are
     many), the archive's build (one machine) and the merge with an archive (a warning per
     difference)."""
@@ -105,19 +141,23 @@ def comparable(a: dict[str, Any], b: dict[str, Any], machine: bool = True) -> li
         mine, other = a.get("machine", {}), b.get("machine", {})
         if mine.get("cpu") != other.get("cpu"):
             out.append("CPU")
-        if not same_blas(mine.get("blas"), other.get("blas")):
+        simd = (mine.get("simd"), other.get("simd"))  # older manifests do not record it
+        if not same_blas(mine.get("blas"), other.get("blas")) or (
+                None not in simd and simd[0] != simd[1]):
             out.append("BLAS")
     return out
 
 
 def machine() -> dict[str, Any]:
-    """The CPU model, architecture, core count and the BLAS in use (library, version, the
-    kernels it chose for this CPU, threads), as ``threadpoolctl`` reads them."""
+    """The CPU model, architecture, core count, the BLAS in use (library, version, the
+    kernels it chose for this CPU, threads), as ``threadpoolctl`` reads them, and the vector
+    extension of numpy's own loops (:func:`numpy_simd`)."""
     blas = sorted(f"{i.get('internal_api')} {i.get('version')} ({i.get('architecture')} "
                   f"kernels, {i.get('num_threads')} threads)" for i in threadpool_info()
                   if i.get("user_api") == "blas")  # sorted: the load order varies
     return {"cpu": _cpu_model(), "architecture": platform.machine(),
-            "cores": os.cpu_count() or 0, "blas": "; ".join(blas) or "unknown"}
+            "cores": os.cpu_count() or 0, "blas": "; ".join(blas) or "unknown",
+            "simd": numpy_simd()}
 
 
 def git_commit(where: Path | None = None) -> str:

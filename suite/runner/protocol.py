@@ -112,8 +112,8 @@ class Protocol:
     physics_recorded_with: dict[str, str] = field(default_factory=dict, hash=False)
 
     def physics(self, kernels: str) -> dict[str, str]:
-        """``{task: physics fingerprint}`` on the BLAS kernels ``kernels``
-        (:func:`suite.runner.manifest.blas_kernels`) of the boards pinned there; empty where
+        """``{task: physics fingerprint}`` on the BLAS kernels ``kernels`` (a machine's
+        :func:`suite.runner.manifest.numeric_platform`) of the boards pinned there; empty where
         the protocol pins none on those kernels."""
         return {b.task: b.physics[kernels] for b in self.boards
                 if b.physics and kernels in b.physics}

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from kernels import blas_kernels
+from kernels import numeric_platform
 
 from more import OPTIMIZERS, make_optimizer
 from more.core import MORE
@@ -355,7 +355,7 @@ _HASWELL = {
     'ngopt': (400, 565.7246528255565, 2.353866405852386, 0.014926582435178491),
 }  # fmt: skip
 ROSENBROCK_4_BY_KERNELS = {"SkylakeX": _SKYLAKEX, "Haswell": _HASWELL}
-ROSENBROCK_4_RUNS = ROSENBROCK_4_BY_KERNELS.get(blas_kernels(), {})
+ROSENBROCK_4_RUNS = ROSENBROCK_4_BY_KERNELS.get(numeric_platform(), {})
 """400 evaluations on Rosenbrock-4 from 0 (sigma 0.5, seed 3), recorded with the registry
 of before issue 21 (commit 7e84ec1) on OpenBLAS's SkylakeX kernels, and at ada2520 on its
 Haswell kernels (AMD EPYC; the same code's numbers there, checked by the pinned iterations
@@ -370,7 +370,7 @@ prior flat at d <= 50)."""
 @pytest.mark.parametrize("name", sorted(set(AVAILABLE) & set(_SKYLAKEX)))
 def test_registered_optimisers_repeat_the_runs_of_before_the_refactor(name):
     if name not in ROSENBROCK_4_RUNS:
-        pytest.skip(f"no record on this machine's BLAS kernels ({blas_kernels()})")
+        pytest.skip(f"no record on this machine's numeric platform ({numeric_platform()})")
     def rosen(X):
         return -np.sum(100.0 * (X[:, 1:] - X[:, :-1] ** 2) ** 2 + (1 - X[:, :-1]) ** 2, axis=1)
 

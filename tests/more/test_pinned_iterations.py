@@ -21,11 +21,16 @@ the pure-numpy Rosenbrock below (``-f``: the optimisers maximise) from ``N(0, 0.
 seed 0, until its distribution has changed :data:`UPDATES` times (a pool-based surrogate
 waits for its pool to hold its features first) or :data:`MAX_ITERATIONS` iterations.
 
-The pins are of one machine's BLAS kernels (``tests/kernels.py``): the file above holds
-OpenBLAS's ``SkylakeX`` kernels' (Intel Xeon), ``pinned_iterations.Haswell.npz`` the
-``Haswell`` kernels' (AMD EPYC; written at ada2520 from the code of then, the last commit
-before issue 37, whose numbers issues 38-40 left unchanged).
-Each machine checks the file of its own kernels bit for bit; on kernels without a file
+The pins are of one machine's numeric platform (``tests/kernels.py``: BLAS kernels and
+numpy's vector extension): the file above holds OpenBLAS's ``SkylakeX`` kernels' (Intel
+Xeon), ``pinned_iterations.Haswell.npz`` the ``Haswell`` kernels' (AMD EPYC without
+AVX-512; written at ada2520 from the code of then, the last commit before issue 37, whose
+numbers issues 38-40 left unchanged), and ``pinned_iterations.Haswell-numpy-AVX-512.npz``
+the ``Haswell`` kernels' beside numpy's AVX-512 loops (AMD EPYC, Zen 5, where the
+environment sets ``OPENBLAS_CORETYPE=Haswell``; written at e8828c7 from the code of then,
+which with ``OPENBLAS_CORETYPE=SkylakeX`` on the same machine gave the SkylakeX file bit
+for bit).
+Each machine checks the file of its own platform bit for bit; on one without a file
 the test is skipped, naming the command that writes one. Across kernels the runs differ
 in their last bits at first and, for a few names (more-rls-lowrank's rank choice), far
 more later: a tolerance would not make them comparable.
@@ -50,15 +55,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from kernels import blas_kernels
+from kernels import numeric_platform
 
 from more import OPTIMIZERS, make_optimizer
 from more.registry import is_available
 
 FOLDER = Path(__file__).parent / "data"
 RECORDED = {"SkylakeX": FOLDER / "pinned_iterations.npz",
-            "Haswell": FOLDER / "pinned_iterations.Haswell.npz"}
-KERNELS = blas_kernels()
+            "Haswell": FOLDER / "pinned_iterations.Haswell.npz",
+            "Haswell+numpy-AVX-512": FOLDER / "pinned_iterations.Haswell-numpy-AVX-512.npz"}
+KERNELS = numeric_platform()
 DATA = RECORDED.get(KERNELS, FOLDER / f"pinned_iterations.{KERNELS}.npz")
 DIM, SIGMA, SEED = 10, 0.5, 0
 UPDATES = 3
@@ -115,11 +121,11 @@ def test_first_iterations_bit_for_bit(name):
     if not is_available(name):
         pytest.skip(f"{name}: optional dependency missing")
     if not DATA.exists():
-        pytest.skip(f"no pins for this machine's BLAS kernels ({KERNELS}): "
+        pytest.skip(f"no pins for this machine's numeric platform ({KERNELS}): "
                     "`python tests/more/test_pinned_iterations.py` writes them")
     pinned = _pinned()
     if f"{name}/means" not in pinned:
-        pytest.skip(f"{name} is pinned on other BLAS kernels only, not on {KERNELS}")
+        pytest.skip(f"{name} is pinned on other platforms only, not on {KERNELS}")
     got = trajectory(name)
     for key, value in got.items():
         want = pinned[f"{name}/{key}"]

@@ -11,7 +11,7 @@ import pytest
 from suite.cli import main
 from suite.objectives import reaching
 from suite.runner import RunSpec, run_sweep
-from suite.runner.manifest import blas_kernels, machine, versions
+from suite.runner.manifest import blas_kernels, machine, numeric_platform, versions
 from suite.runner.physics import physics_fingerprint, physics_notes
 from suite.runner.protocol import V1
 from suite.runner.store import ResultsStore, open_results
@@ -54,7 +54,7 @@ def test_the_protocol_pins_what_this_code_simulates_with_its_versions():
     reaching = {b.task for b in V1.boards if b.task != "rosenbrock-8"}
     for kernels in V1.physics_recorded_with:  # each family pins every reaching board
         assert set(V1.physics(kernels)) == reaching, kernels
-    kernels = blas_kernels(machine()["blas"])
+    kernels = numeric_platform(machine())
     pinned = V1.physics(kernels)
     if not pinned:
         pytest.skip(f"no physics pinned on this machine's BLAS kernels ({kernels}); pinned on "
@@ -70,6 +70,19 @@ def test_blas_kernels_by_hand():
                         "kernels, 2 threads)") == "Haswell+Zen"
     assert blas_kernels("unknown") == blas_kernels(None) == "unknown"
     assert blas_kernels(machine()["blas"]) != "unknown"
+
+
+def test_numeric_platform_by_hand():
+    """The kernels, and numpy's AVX-512 beside kernels without it; a record without
+    ``simd`` (an older manifest) keyed by its kernels alone."""
+    haswell = "openblas 0.3.30 (Haswell kernels, 2 threads)"
+    skylake = "openblas 0.3.30 (SkylakeX kernels, 2 threads)"
+    assert numeric_platform({"blas": haswell, "simd": "AVX2"}) == "Haswell"
+    assert numeric_platform({"blas": haswell}) == "Haswell"
+    assert numeric_platform({"blas": haswell, "simd": "AVX-512"}) == "Haswell+numpy-AVX-512"
+    assert numeric_platform({"blas": skylake, "simd": "AVX-512"}) == "SkylakeX"
+    assert numeric_platform({"blas": "unknown", "simd": "AVX-512"}) == "unknown"
+    assert machine()["simd"] in ("AVX-512", "AVX2", "baseline")
 
 
 def test_notes_and_warnings_by_hand():
@@ -110,14 +123,15 @@ def test_a_sweep_records_its_physics_and_the_merge_checks_it(tmp_path, capsys):
         assert store.manifest()["physics"] == {}  # rosenbrock-8 has none
     capsys.readouterr()
 
-    def merged_as_if(physics: dict[str, str], blas: str) -> tuple[str, str]:
+    def merged_as_if(physics: dict[str, str], blas: str, simd: str = "AVX2"
+                     ) -> tuple[str, str]:
         """stderr and leaderboard.md of the merge, as if the folder had run ``physics``'s
-        boards on a machine of the BLAS ``blas``."""
+        boards on a machine of the BLAS ``blas`` and numpy's vector extension ``simd``."""
         store = ResultsStore(out / "results.sqlite")
         try:
             manifest = store.manifest()
-            store.write_manifest({**manifest, "physics": physics,
-                                  "machine": {**manifest["machine"], "blas": blas}})
+            store.write_manifest({**manifest, "physics": physics, "machine": {
+                **manifest["machine"], "blas": blas, "simd": simd}})
         finally:
             store.close()
         assert main(["leaderboard", str(out), "--reference", "v1", "--tasks", "rosenbrock-8",
@@ -135,7 +149,7 @@ def test_a_sweep_records_its_physics_and_the_merge_checks_it(tmp_path, capsys):
         (tmp_path / "page" / "index.html").read_text(encoding="utf-8"))
     # the same fingerprints on SkylakeX kernels: both differ from that family's pins
     err, page = merged_as_if({"hole": V1.physics("Haswell")["hole"], "viapoint": "0" * 16},
-                             "openblas 0.3.30 (SkylakeX kernels, 2 threads)")
+                             "openblas 0.3.30 (SkylakeX kernels, 2 threads)", "AVX-512")
     assert "on boards hole, viapoint: " in err
     # on kernels the protocol pins nothing on: a note, not a warning
     err, page = merged_as_if({"hole": "0" * 16}, "openblas 0.3.30 (Zen kernels, 2 threads)")
@@ -143,3 +157,8 @@ def test_a_sweep_records_its_physics_and_the_merge_checks_it(tmp_path, capsys):
     assert (f"> **Note.** The physics of the folder {out} ran on Zen BLAS kernels, where "
             "protocol v1 pins none (it pins SkylakeX, Haswell): whether its episodes repeat "
             "the protocol's to the bit is not known.") in page
+    # Haswell kernels beside numpy's AVX-512 loops (a Zen 5 EPYC): pinned on neither family
+    err, page = merged_as_if({"hole": V1.physics("Haswell")["hole"]},
+                             "openblas 0.3.30 (Haswell kernels, 2 threads)", "AVX-512")
+    assert "reach: warning: The physics" not in err
+    assert "ran on Haswell+numpy-AVX-512 BLAS kernels, where protocol v1 pins none" in page

@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 
 from suite.errors import ReachError
-from suite.runner.manifest import MACHINE_FIELDS, blas_kernels, comparable
+from suite.runner.manifest import MACHINE_FIELDS, comparable, numeric_platform
 from suite.runner.physics import physics_notes
 from suite.runner.protocol import PROTOCOLS, get_protocol
 from suite.runner.reference.roster import reference_dir
@@ -109,7 +109,7 @@ def open_reference(out_dir: str | Path, references: list[str | Path]
             (a.manifest(), f"the contributed archive {contributor(a.manifest())!r}")
             for a in archives if contributor(a.manifest())]
         for manifest, whose in sources:
-            kernels = blas_kernels(manifest.get("machine", {}).get("blas"))
+            kernels = numeric_platform(manifest.get("machine", {}))
             more_notes, more_warnings = physics_notes(
                 manifest.get("physics"), protocol.physics(kernels), whose, against, kernels,
                 tuple(protocol.physics_recorded_with))
