@@ -167,16 +167,16 @@ RECURSIVE_PACE = 0.03
 """The entropy pace ``k`` of ``gamma = 1 - k / d`` of the recursive rows above d = 26: twice
 MORE's 0.015 (:func:`recursive_gamma`)."""
 
-FULL_QUADRATIC_PACE = 0.06
+FULL_QUADRATIC_PACE = 0.09
 """The pace of more-rls and more-rls-opt at ``26 < d <= 50``, where they fit the full
-quadratic on a pool: four times MORE's (:func:`recursive_gamma`)."""
+quadratic on a pool: six times MORE's (:func:`recursive_gamma`)."""
 
 
 def recursive_gamma(d: int, full_quadratic_on_pool: bool = False) -> float:
     """The entropy pace of the recursive variants (more-rls, -opt, -lowrank, -auto and
     more-kf): MORE's ``1 - 0.015 / d`` (:func:`~more.updates.schedules.default_gamma`) up
-    to d = 26; above, twice as fast, ``1 - 0.03 / d`` (:data:`RECURSIVE_PACE`), and four
-    times, ``1 - 0.06 / d`` (:data:`FULL_QUADRATIC_PACE`), for a row that fits the full
+    to d = 26; above, twice as fast, ``1 - 0.03 / d`` (:data:`RECURSIVE_PACE`), and six
+    times, ``1 - 0.09 / d`` (:data:`FULL_QUADRATIC_PACE`), for a row that fits the full
     quadratic on a pool (``full_quadratic_on_pool``: more-rls and more-rls-opt, whose map
     is the full quadratic up to d = 50, :data:`~more.maps.by_dim.FULL_MAX_DIM`).
 
@@ -202,7 +202,13 @@ def recursive_gamma(d: int, full_quadratic_on_pool: bool = False) -> float:
     (6-8 seed 0, 9-10 seeds 0-1), all solved: viapoint-10x5 more-rls-opt 1,739 -> 1,313,
     more-rls 1,814 -> 1,351; hole-10x5 357 -> 362, 401 -> 344; more-rls-lowrank and more-kf
     missed 1 cm on viapoint-10x5 instance 7 at k = 4 (``docs/lab/step-control.md``,
-    'The recursive models' KL bound above d = 26'), so they keep k = 2.
+    'The recursive models' KL bound above d = 26'), so they keep k = 2.  For more-rls and
+    -opt k = 6 then took a sixth fewer episodes again on viapoint-10x5 and as many on
+    hole-10x5, ten runs on tuning instances 6-10 (seeds 0-1), all solved: viapoint-10x5
+    more-rls-opt 1,352 -> 1,116, more-rls 1,336 -> 1,120; hole-10x5 326 -> 314, 315 ->
+    316; k = 8 was faster still on four of the five viapoint-10x5 instances (seed 0) and
+    19.7 cm away after 20,000 episodes on the fifth (10), so k = 6 is the fastest pace
+    measured that lost no run.
     At d <= 26 the pace is the one tuned at d = 8 and 25, where a faster one lost
     Rosenbrock-8 (``docs/lab/more-tuning.md``, 'The entropy schedule'), bit for bit."""
     if d <= RECURSIVE_TUNED_MAX_DIM:

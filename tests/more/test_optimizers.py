@@ -225,20 +225,20 @@ def test_the_recursive_batch_is_half_the_dimension_up_to_cma_es_batch():
         assert (opt.samples, opt.pool_size) == (n, n)
 
 
-def test_the_recursive_pace_is_twice_the_default_above_d_26_four_times_for_the_full_model():
+def test_the_recursive_pace_is_twice_the_default_above_d_26_six_times_for_the_full_model():
     """``more.registry.recursive_gamma``: MORE's ``1 - 0.015 / d`` at every d <= 26 (the
     dimensions it was tuned at, bit for bit), ``1 - 0.03 / d`` above: by hand
-    ``1 - 0.03 / 50 = 0.9994`` and ``1 - 0.03 / 100 = 0.9997``; ``1 - 0.06 / d`` for the
-    full quadratic on a pool at 26 < d <= 50 (``1 - 0.06 / 50 = 0.9988``), the low-rank
+    ``1 - 0.03 / 50 = 0.9994`` and ``1 - 0.03 / 100 = 0.9997``; ``1 - 0.09 / d`` for the
+    full quadratic on a pool at 26 < d <= 50 (``1 - 0.09 / 50 = 0.9982``), the low-rank
     pace above, where more-rls's map is the low-rank one. more-rls and -opt get the full
     model's pace; -lowrank, -auto and more-kf the recursive one; the pool-fitted rows keep
     MORE's pace."""
     assert all(recursive_gamma(d) == default_gamma(d) for d in range(1, 27))
     assert all(recursive_gamma(d, True) == default_gamma(d) for d in range(1, 27))
     assert recursive_gamma(27) == 1.0 - 0.03 / 27
-    assert recursive_gamma(27, True) == 1.0 - 0.06 / 27
+    assert recursive_gamma(27, True) == 1.0 - 0.09 / 27
     assert math.isclose(recursive_gamma(50), 0.9994, rel_tol=0, abs_tol=1e-15)
-    assert math.isclose(recursive_gamma(50, True), 0.9988, rel_tol=0, abs_tol=1e-15)
+    assert math.isclose(recursive_gamma(50, True), 0.9982, rel_tol=0, abs_tol=1e-15)
     assert math.isclose(recursive_gamma(100), 0.9997, rel_tol=0, abs_tol=1e-15)
     assert recursive_gamma(51, True) == recursive_gamma(51)
     assert recursive_gamma(100, True) == recursive_gamma(100)
@@ -252,7 +252,7 @@ def test_the_recursive_pace_is_twice_the_default_above_d_26_four_times_for_the_f
         for name in ("more-ls", "more-ls-lowrank-opt", "more-ls-auto"):
             opt = make_optimizer(name, dim=d, seed=0)
             assert opt.search.update.schedule.gamma == default_gamma(d), (name, d)
-    assert make_optimizer("more-rls", dim=50, seed=0).search.update.schedule.gamma == 0.9988
+    assert make_optimizer("more-rls", dim=50, seed=0).search.update.schedule.gamma == 0.9982
 
 
 def test_the_recursive_kl_bound_is_four_times_larger_above_d_26():
