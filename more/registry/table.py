@@ -108,14 +108,14 @@ Rosenbrock runs on tuning seeds cost less and none went back to the local minimu
 one did (``docs/lab/more-tuning.md``)."""
 
 RECURSIVE_EPSILON = 0.3
-"""KL bound of ``more-rls`` and ``more-kf`` (MORE's default is 0.5) at d <= 26, and of
-``more-rls-auto`` at every d: at 0.5 via-point runs stalled; 0.3 is the smallest bound tried
-that kept Rosenbrock within 3 % (``docs/lab/more-tuning.md``; tuned at d = 8 and 25 with the
-thesis's prior).  Above d = 26, :data:`LARGE_DIM_EPSILON`."""
+"""KL bound of the five recursive rows (``more-rls``, ``-opt``, ``-lowrank``, ``-auto`` and
+``more-kf``; MORE's default is 0.5) at d <= 26: at 0.5 via-point runs stalled; 0.3 is the
+smallest bound tried that kept Rosenbrock within 3 % (``docs/lab/more-tuning.md``; tuned at
+d = 8 and 25 with the thesis's prior).  Above d = 26, :data:`LARGE_DIM_EPSILON`."""
 
 LARGE_DIM_EPSILON = 1.2
-"""KL bound of ``more-rls``, ``-opt``, ``-lowrank`` and ``more-kf`` above d = 26
-(:func:`recursive_epsilon`)."""
+"""KL bound of the five recursive rows above d = 26 (:func:`recursive_epsilon`; 2.4 was
+slower at d = 50 and lost a run at d = 100, ``docs/lab/step-control.md``)."""
 
 
 RECURSIVE_TUNED_MAX_DIM = 26
