@@ -115,7 +115,7 @@ d = 8 and 25 with the thesis's prior).  Above d = 26, :data:`LARGE_DIM_EPSILON`.
 
 LARGE_DIM_EPSILON = 1.2
 """KL bound of the five recursive rows above d = 26 (:func:`recursive_epsilon`; 2.4 was
-slower at d = 50 and lost a run at d = 100, ``docs/lab/step-control.md``)."""
+slower on viapoint-10x5 and lost a viapoint-20x5 run, ``docs/lab/step-control.md``)."""
 
 
 RECURSIVE_TUNED_MAX_DIM = 26
