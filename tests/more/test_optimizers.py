@@ -355,7 +355,8 @@ _HASWELL = {
     'ngopt': (400, 565.7246528255565, 2.353866405852386, 0.014926582435178491),
 }  # fmt: skip
 ROSENBROCK_4_BY_KERNELS = {"SkylakeX": _SKYLAKEX, "Haswell": _HASWELL}
-ROSENBROCK_4_RUNS = ROSENBROCK_4_BY_KERNELS.get(numeric_platform(), {})
+PLATFORM = numeric_platform()  # read once: machine() asks threadpoolctl
+ROSENBROCK_4_RUNS = ROSENBROCK_4_BY_KERNELS.get(PLATFORM, {})
 """400 evaluations on Rosenbrock-4 from 0 (sigma 0.5, seed 3), recorded with the registry
 of before issue 21 (commit 7e84ec1) on OpenBLAS's SkylakeX kernels, and at ada2520 on its
 Haswell kernels (AMD EPYC; the same code's numbers there, checked by the pinned iterations
@@ -370,7 +371,7 @@ prior flat at d <= 50)."""
 @pytest.mark.parametrize("name", sorted(set(AVAILABLE) & set(_SKYLAKEX)))
 def test_registered_optimisers_repeat_the_runs_of_before_the_refactor(name):
     if name not in ROSENBROCK_4_RUNS:
-        pytest.skip(f"no record on this machine's numeric platform ({numeric_platform()})")
+        pytest.skip(f"no record on this machine's numeric platform ({PLATFORM})")
     def rosen(X):
         return -np.sum(100.0 * (X[:, 1:] - X[:, :-1] ** 2) ** 2 + (1 - X[:, :-1]) ** 2, axis=1)
 

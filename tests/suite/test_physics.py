@@ -57,7 +57,7 @@ def test_the_protocol_pins_what_this_code_simulates_with_its_versions():
     kernels = numeric_platform(machine())
     pinned = V1.physics(kernels)
     if not pinned:
-        pytest.skip(f"no physics pinned on this machine's BLAS kernels ({kernels}); pinned on "
+        pytest.skip(f"no physics pinned on this machine's numeric platform ({kernels}); pinned on "
                     f"{', '.join(V1.physics_recorded_with)}")
     got = {task: physics_fingerprint(task) for task in pinned}
     assert got == pinned
