@@ -96,3 +96,36 @@ def affine_feature_map(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     scale = np.where(k == m, 0.5, 1.0)
     M[1 + d :, 1 + d :] = (scale[None, :] * (Ak_i * Am_j + Ak_j * Am_i)).T
     return M
+
+
+def apply_affine_feature_map(A: np.ndarray, b: np.ndarray, X: np.ndarray) -> np.ndarray:
+    """``affine_feature_map(A, b) @ X`` without the ``D x D`` matrix: each column of ``X``
+    (D, n) is a coefficient vector ``[c, l, tril Q]`` and is mapped by the substitution of
+    :func:`affine_feature_map` itself, ``c' = c + l^T b + b^T Q b``, ``l' = A^T (l + 2 Q b)``,
+    ``Q' = A^T Q A``.
+
+    ``O(n d^3)`` instead of the dense product's ``O(n D d^2) = O(n d^4)``: at d = 50 a belief's
+    carry ``M P M^T`` (n = D = 1,326) takes about a third of the dense product's time, at
+    d = 25 the dense product is faster (``docs/lab/step-control.md``, 'The full model's
+    carry-over'); the two agree to rounding (``tests/more/test_features_preprocessing.py``).
+    """
+    d = A.shape[0]
+    i, j = tril_indices(d)
+    n = X.shape[1]
+    c, lin, q = X[0], X[1 : 1 + d], X[1 + d :]
+    off = (i != j)[:, None]
+    # Q[i, j, :] = Q[j, i, :] for every column, columns last: the tril coefficient of
+    # x_i x_j (i > j) is 2 Q_ij (module doc)
+    Q = np.empty((d * d, n))
+    half = np.where(off, 0.5 * q, q)
+    Q[i * d + j] = half
+    Q[j * d + i] = half
+    Qb = (b @ Q.reshape(d, d * n)).reshape(d, n)  # (Q b)[k, :], Q symmetric
+    AtQ = (A.T @ Q.reshape(d, d * n)).reshape(d, d, n)  # (A^T Q)[k, j, :]
+    AtQA = np.matmul(A.T, AtQ)  # [k, m, :] = sum_j A[j, m] (A^T Q)[k, j] = (A^T Q A)[k, m]
+    out = np.empty_like(X)
+    out[0] = c + b @ lin + b @ Qb
+    out[1 : 1 + d] = A.T @ (lin + 2.0 * Qb)
+    q_new = AtQA.reshape(d * d, n)[i * d + j]
+    out[1 + d :] = np.where(off, 2.0 * q_new, q_new)
+    return out

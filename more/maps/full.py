@@ -1,10 +1,11 @@
-"""The full quadratic feature map (thesis 4.1.2, eq. 4.2) with its dense carry-over.
+"""The full quadratic feature map (thesis 4.1.2, eq. 4.2) with its exact carry-over.
 
 ``phi(z) = [1, z, tril(z z^T)]``, ``D = 1 + d + d(d+1)/2`` (:mod:`more.features`), in the
 full Cholesky whitening: the block map of :mod:`more.maps.block` with one block of ``d``
-has the same features in the same order.  Its carry-over is the dense exact map of
+has the same features in the same order.  Its carry-over is the exact map of
 :func:`more.features.affine_feature_map` under *any* affine change of coordinates (a
-quadratic stays a quadratic), which RLS, KF and the full level of the recursive ladder use;
+quadratic stays a quadratic), as a dense product below :data:`STRUCTURED_CARRY_DIM` and by
+the substitution itself from it on, which RLS, KF and the full level of the recursive ladder use;
 :class:`~more.maps.block.BlockMap` with ``b = d`` carries the same belief through the sparse
 product instead (RLS on :class:`~more.maps.block.Block` at ``d <= block_size``, the
 block level of ``more-rls-auto``), whose rounding differs.
@@ -20,6 +21,7 @@ from more._validate import integer
 from more.features import (
     Quadratic,
     affine_feature_map,
+    apply_affine_feature_map,
     beta_to_quadratic,
     n_features,
     quadratic_features,
@@ -30,6 +32,14 @@ from more.whitening import Whitening
 
 if TYPE_CHECKING:  # annotations only
     from more.maps import Added, FeatureMap
+
+
+STRUCTURED_CARRY_DIM = 30
+"""The dimension from which :meth:`FullMap.carry` maps the belief by the substitution
+instead of the dense ``D x D`` product: where the two cost the same on a 2-core AMD EPYC
+(one BLAS thread; d = 28: 11.5 / 12.6 ms, d = 30: 16.6 / 16.1, d = 50: 196 / 72,
+``docs/lab/step-control.md``, 'The full model's carry-over'). Below it every run is the
+dense product's, bit for bit (every pinned and archived run at d <= 25)."""
 
 
 class Full(MapRule):
@@ -72,9 +82,18 @@ class FullMap:
         self, old: FeatureMap, m: np.ndarray, P: np.ndarray, A: np.ndarray, b: np.ndarray,
         scale: float, shift: float,
     ) -> tuple[np.ndarray, np.ndarray, Added]:
-        """``T = scale M(A, b)`` dense (:func:`more.features.affine_feature_map`), exact."""
-        T = scale * affine_feature_map(A, b)
-        m = T @ m
+        """``T = scale M(A, b)`` (:func:`more.features.affine_feature_map`), exact: the dense
+        product below :data:`STRUCTURED_CARRY_DIM`, the substitution column by column
+        (:func:`more.features.apply_affine_feature_map`, ``M (M P)^T = M P M^T`` for the
+        symmetric ``P``) from it on."""
+        if self.dim < STRUCTURED_CARRY_DIM:
+            T = scale * affine_feature_map(A, b)
+            m = T @ m
+            m[0] += shift
+            P = T @ P @ T.T
+            return m, 0.5 * (P + P.T), None
+        m = scale * apply_affine_feature_map(A, b, m[:, None])[:, 0]
         m[0] += shift
-        P = T @ P @ T.T
+        MP = apply_affine_feature_map(A, b, P)
+        P = (scale * scale) * apply_affine_feature_map(A, b, np.ascontiguousarray(MP.T))
         return m, 0.5 * (P + P.T), None

@@ -6,11 +6,13 @@ import pytest
 from more.features import (
     Quadratic,
     affine_feature_map,
+    apply_affine_feature_map,
     beta_to_quadratic,
     n_features,
     quadratic_features,
     quadratic_to_beta,
 )
+from more.maps.full import STRUCTURED_CARRY_DIM, FullMap
 from more.pool import SamplePool
 from more.preprocessing import Preprocessing
 from more.rewards import RewardNormalizer, soft_clip, soft_clip_inverse
@@ -50,6 +52,48 @@ def test_affine_feature_map_is_exact():
     np.testing.assert_allclose(
         quadratic_features(Z @ A.T + b) @ beta, quadratic_features(Z) @ (M @ beta), rtol=1e-10
     )
+
+
+@pytest.mark.parametrize("d", [1, 2, 7, 30])
+def test_the_substitution_is_the_dense_feature_map(d):
+    """apply_affine_feature_map(A, b, X) == affine_feature_map(A, b) @ X: by the function
+    values (phi(A z + b) . beta == phi(z) . beta') and against the dense matrix."""
+    rng = np.random.default_rng(d)
+    A, b = rng.standard_normal((d, d)), rng.standard_normal(d)
+    X = rng.standard_normal((n_features(d), 5))
+    mapped = apply_affine_feature_map(A, b, X)
+    Z = rng.standard_normal((9, d))
+    np.testing.assert_allclose(
+        quadratic_features(Z) @ mapped, quadratic_features(Z @ A.T + b) @ X, rtol=1e-10
+    )
+    np.testing.assert_allclose(mapped, affine_feature_map(A, b) @ X, rtol=1e-12, atol=1e-12)
+
+
+def test_the_full_maps_carry_is_the_dense_product_at_every_d():
+    """FullMap.carry below STRUCTURED_CARRY_DIM is the dense T P T^T bit for bit; from it on
+    the substitution, equal to the dense product to rounding (a belief of the size of a
+    d = 30 and a d = 40 run's)."""
+    rng = np.random.default_rng(5)
+    for d in (STRUCTURED_CARRY_DIM - 1, STRUCTURED_CARRY_DIM, 40):
+        fmap = FullMap(d)
+        D = fmap.n_features
+        A = np.tril(rng.standard_normal((d, d))) / np.sqrt(d) + np.eye(d)
+        b, m = rng.standard_normal(d), rng.standard_normal(D)
+        G = rng.standard_normal((D, D))
+        P = G @ G.T / D
+        m2, P2, added = fmap.carry(fmap, m.copy(), P, A, b, 0.8, 0.3)
+        T = 0.8 * affine_feature_map(A, b)
+        dense_P = T @ P @ T.T
+        dense_P = 0.5 * (dense_P + dense_P.T)
+        dense_m = T @ m
+        dense_m[0] += 0.3
+        assert added is None
+        if d < STRUCTURED_CARRY_DIM:
+            assert np.array_equal(P2, dense_P) and np.array_equal(m2, dense_m)
+        else:
+            np.testing.assert_allclose(P2, dense_P, rtol=0, atol=1e-12 * np.abs(dense_P).max())
+            np.testing.assert_allclose(m2, dense_m, rtol=0, atol=1e-12 * np.abs(dense_m).max())
+            assert np.array_equal(P2, P2.T)
 
 
 def test_whitening_round_trips_and_whitens():
