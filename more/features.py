@@ -98,34 +98,63 @@ def affine_feature_map(A: np.ndarray, b: np.ndarray) -> np.ndarray:
     return M
 
 
-def apply_affine_feature_map(A: np.ndarray, b: np.ndarray, X: np.ndarray) -> np.ndarray:
+def apply_affine_feature_map(
+    A: np.ndarray, b: np.ndarray, X: np.ndarray, out: np.ndarray | None = None,
+    work: dict[str, np.ndarray] | None = None,
+) -> np.ndarray:
     """``affine_feature_map(A, b) @ X`` without the ``D x D`` matrix: each column of ``X``
     (D, n) is a coefficient vector ``[c, l, tril Q]`` and is mapped by the substitution of
     :func:`affine_feature_map` itself, ``c' = c + l^T b + b^T Q b``, ``l' = A^T (l + 2 Q b)``,
     ``Q' = A^T Q A``.
 
-    ``O(n d^3)`` instead of the dense product's ``O(n D d^2) = O(n d^4)``: at d = 50 a belief's
-    carry ``M P M^T`` (n = D = 1,326) takes about a third of the dense product's time, at
-    d = 25 the dense product is faster (``docs/lab/step-control.md``, 'The full model's
-    carry-over'); the two agree to rounding (``tests/more/test_features_preprocessing.py``).
+    ``O(n d^3)`` instead of the dense product's ``O(n D^2) = O(n d^4)``; the two agree to
+    rounding (``tests/more/test_features_preprocessing.py``). ``out`` (D, n) takes the
+    result; ``work`` keeps the temporaries (two of ``d^2 n`` floats, 26 MB each for a
+    d = 50 belief) from call to call: a fresh array of that size costs as much in page
+    faults as the products themselves (``docs/results/bench-scaling.md``, 'The full
+    model's carry-over by substitution'). Neither changes a bit of the result.
     """
     d = A.shape[0]
     i, j = tril_indices(d)
     n = X.shape[1]
     c, lin, q = X[0], X[1 : 1 + d], X[1 + d :]
-    off = (i != j)[:, None]
+    work = {} if work is None else work
+    factor = _tril_factors(d)
     # Q[i, j, :] = Q[j, i, :] for every column, columns last: the tril coefficient of
     # x_i x_j (i > j) is 2 Q_ij (module doc)
-    Q = np.empty((d * d, n))
-    half = np.where(off, 0.5 * q, q)
+    Q = work_buffer(work, "Q", (d * d, n))
+    half = work_buffer(work, "tril", q.shape)
+    np.multiply(q, factor[0], out=half)
     Q[i * d + j] = half
     Q[j * d + i] = half
     Qb = (b @ Q.reshape(d, d * n)).reshape(d, n)  # (Q b)[k, :], Q symmetric
-    AtQ = (A.T @ Q.reshape(d, d * n)).reshape(d, d, n)  # (A^T Q)[k, j, :]
-    AtQA = np.matmul(A.T, AtQ)  # [k, m, :] = sum_j A[j, m] (A^T Q)[k, j] = (A^T Q A)[k, m]
-    out = np.empty_like(X)
+    AtQ = np.matmul(A.T, Q.reshape(d, d * n), out=work_buffer(work, "AtQ", (d, d * n)))
+    # [k, m, :] = sum_j A[j, m] (A^T Q)[k, j] = (A^T Q A)[k, m], into Q's memory (used up)
+    AtQA = np.matmul(A.T, AtQ.reshape(d, d, n), out=Q.reshape(d, d, n))
+    out = np.empty_like(X) if out is None else out
     out[0] = c + b @ lin + b @ Qb
     out[1 : 1 + d] = A.T @ (lin + 2.0 * Qb)
-    q_new = AtQA.reshape(d * d, n)[i * d + j]
-    out[1 + d :] = np.where(off, 2.0 * q_new, q_new)
+    np.take(AtQA.reshape(d * d, n), i * d + j, axis=0, out=half)
+    np.multiply(half, factor[1], out=out[1 + d :])
     return out
+
+
+@lru_cache(maxsize=64)
+def _tril_factors(dim: int) -> tuple[np.ndarray, np.ndarray]:
+    """Per tril coefficient (a column): ``Q_ij`` from it (1 on the diagonal, 1/2 off it) and
+    it from ``Q_ij`` (1, 2)."""
+    i, j = tril_indices(dim)
+    off = (i != j)[:, None]
+    half, double = np.where(off, 0.5, 1.0), np.where(off, 2.0, 1.0)
+    half.setflags(write=False)
+    double.setflags(write=False)
+    return half, double
+
+
+def work_buffer(work: dict[str, np.ndarray], name: str, shape: tuple[int, ...]) -> np.ndarray:
+    """The array ``work[name]`` of ``shape``, made anew where it is missing or of another
+    shape."""
+    buf = work.get(name)
+    if buf is None or buf.shape != shape:
+        buf = work[name] = np.empty(shape)
+    return buf

@@ -23,7 +23,7 @@ and reward normalisation of the fit that left it) and the operations on it:
   the belief over the old coefficients maps *exactly* to a belief over the new ones:
   ``m' = T m + c``, ``P' = T P T^T`` with ``T = (s_old / s_new) M`` where ``M``
   re-expresses a quadratic in old coordinates as one in new coordinates (the feature
-  map's :meth:`~more.maps.FeatureMap.carry`: dense for the full quadratic, sparse for a
+  map's :meth:`~more.maps.FeatureMap.carry`: exact for the full quadratic, sparse for a
   block one, a projection for the low-rank one, whose basis changes) and ``c = (o_old -
   o_new) / s_new e_0``.
   With a warping reward transform (``"rank"``, ``"robust"``) only its affine part is mapped;

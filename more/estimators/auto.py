@@ -20,7 +20,7 @@ diagonal   ``1 + 2 d`` (51)              as RLS on :class:`~more.maps.block.Bloc
                                          (whitening by the covariance's diagonal)
 block      ``1 + d + (d/b) b(b+1)/2``    as RLS on :class:`~more.maps.block.Block`
            (101)                         (block-diagonal whitening)
-full       ``1 + d + d(d+1)/2`` (351)    as :class:`~more.estimators.rls.RLS` (dense
+full       ``1 + d + d(d+1)/2`` (351)    as :class:`~more.estimators.rls.RLS` (exact
                                          :class:`~more.maps.full.FullMap`, full Cholesky
                                          whitening)
 =========  ============================  ===========================================
@@ -217,7 +217,7 @@ def ladder_maps(
     keep: Callable[[Rung, list[Rung]], bool],
 ) -> list[Rung]:
     """The feature maps of a ladder of ``models`` (names of ``"linear"``, ``"diagonal"``,
-    ``"block"``, ``"full"``) at ``dim``, in that order (the full one with its dense carry-over,
+    ``"block"``, ``"full"``) at ``dim``, in that order (the full one with its exact carry-over,
     :class:`~more.maps.full.FullMap`); duplicates dropped (at d <= block
     the block model is the full one), and a structure left out where ``keep(structure,
     those so far)`` is false."""

@@ -22,7 +22,7 @@ the signatures): :class:`~more.maps.full.Full`; :class:`~more.maps.block.Linear`
 :class:`~more.maps.lowrank.LowRank` (``rank``); :class:`~more.maps.block.Growing`
 (CAS-MORE's linear, diagonal, full as the pool grows).
 
-The implementations: :class:`~more.maps.full.FullMap` (the full quadratic, dense exact
+The implementations: :class:`~more.maps.full.FullMap` (the full quadratic, exact
 carry-over), :class:`~more.maps.block.BlockMap` (blocks of ``b`` consecutive coordinates:
 ``b = 1`` diagonal, ``b = 0`` linear; sparse exact carry-over) and
 :class:`~more.maps.lowrank.LowRankMap` (diagonal plus a low-rank part on a basis that

@@ -13,7 +13,7 @@ order), so that
 * ``1 < b < d`` is the **block** quadratic, ``D = 1 + d + (d / b) b (b + 1) / 2``
   (``1 + 25 + 5 * 15 = 101`` at d = 25, b = 5, against 351 for the full one);
 * ``b = d`` is the full quadratic of :mod:`more.features` (same features, same order;
-  :class:`more.maps.full.FullMap` is that map with the dense carry-over);
+  :class:`more.maps.full.FullMap` is that map with its own exact carry-over);
 * ``b = 0`` is the **linear** model ``[1, z]`` (``D = 1 + d``), used by the auto ladder.
 
 The coefficient of ``z_i^2`` is ``R_ii`` and that of ``z_i z_j`` (``i > j``) is ``2 R_ij``,

@@ -26,6 +26,7 @@ from more.features import (
     n_features,
     quadratic_features,
     quadratic_to_beta,
+    work_buffer,
 )
 from more.maps import MapRule
 from more.whitening import Whitening
@@ -34,12 +35,15 @@ if TYPE_CHECKING:  # annotations only
     from more.maps import Added, FeatureMap
 
 
-STRUCTURED_CARRY_DIM = 30
+STRUCTURED_CARRY_DIM = 27
 """The dimension from which :meth:`FullMap.carry` maps the belief by the substitution
-instead of the dense ``D x D`` product: where the two cost the same on a 2-core AMD EPYC
-(one BLAS thread; d = 28: 11.5 / 12.6 ms, d = 30: 16.6 / 16.1, d = 50: 196 / 72,
-``docs/lab/step-control.md``, 'The full model's carry-over'). Below it every run is the
-dense product's, bit for bit (every pinned and archived run at d <= 25)."""
+instead of the dense ``D x D`` product. The substitution is the faster at every d measured
+(20-50: 2.3-3.3 times; d = 25: 11.3 against 4.0 ms, d = 50: 168 against 71 ms on a 2-core
+AMD EPYC, one BLAS thread: ``docs/results/bench-scaling.md``, 'The full model's carry-over by
+substitution'), but its rounding differs: below this dimension every run stays the dense
+product's, bit for bit (the main job, the pinned iterations at d = 10 and every archived
+run at d <= 25), as every other rule of issue 37 acts at d > 26 only
+(:mod:`more.registry.table`)."""
 
 
 class Full(MapRule):
@@ -58,6 +62,7 @@ class FullMap:
         self.dim = integer(dim, "dim")
         self.block = self.dim
         self.n_features = n_features(self.dim)
+        self._work: dict[str, np.ndarray] = {}  # the carry's temporaries, kept (carry)
 
     def whitening(self, mean: np.ndarray, cov: np.ndarray) -> Whitening:
         """The full Cholesky whitening (thesis 4.2.2)."""
@@ -92,8 +97,12 @@ class FullMap:
             m[0] += shift
             P = T @ P @ T.T
             return m, 0.5 * (P + P.T), None
+        work, D = self._work, self.n_features
         m = scale * apply_affine_feature_map(A, b, m[:, None])[:, 0]
         m[0] += shift
-        MP = apply_affine_feature_map(A, b, P)
-        P = (scale * scale) * apply_affine_feature_map(A, b, np.ascontiguousarray(MP.T))
+        MP = apply_affine_feature_map(A, b, P, work_buffer(work, "MP", (D, D)), work)
+        MPt = work_buffer(work, "MPt", (D, D))
+        np.copyto(MPt, MP.T)
+        P = apply_affine_feature_map(A, b, MPt, MP, work)  # M (M P)^T, into MP's memory
+        P *= scale * scale
         return m, 0.5 * (P + P.T), None

@@ -71,8 +71,8 @@ def test_the_substitution_is_the_dense_feature_map(d):
 
 def test_the_full_maps_carry_is_the_dense_product_at_every_d():
     """FullMap.carry below STRUCTURED_CARRY_DIM is the dense T P T^T bit for bit; from it on
-    the substitution, equal to the dense product to rounding (a belief of the size of a
-    d = 30 and a d = 40 run's)."""
+    the substitution, equal to the dense product to rounding, and the same bits whether its
+    map's kept temporaries are fresh or left by an earlier carry."""
     rng = np.random.default_rng(5)
     for d in (STRUCTURED_CARRY_DIM - 1, STRUCTURED_CARRY_DIM, 40):
         fmap = FullMap(d)
@@ -94,6 +94,10 @@ def test_the_full_maps_carry_is_the_dense_product_at_every_d():
             np.testing.assert_allclose(P2, dense_P, rtol=0, atol=1e-12 * np.abs(dense_P).max())
             np.testing.assert_allclose(m2, dense_m, rtol=0, atol=1e-12 * np.abs(dense_m).max())
             assert np.array_equal(P2, P2.T)
+            fmap.carry(fmap, m.copy(), dense_P, A.T, b, 1.1, 0.0)  # other values in the buffers
+            m3, P3, _ = fmap.carry(fmap, m.copy(), P, A, b, 0.8, 0.3)
+            m4, P4, _ = FullMap(d).carry(fmap, m.copy(), P, A, b, 0.8, 0.3)
+            assert np.array_equal(P3, P2) and np.array_equal(P4, P2) and np.array_equal(m3, m2)
 
 
 def test_whitening_round_trips_and_whitens():
