@@ -109,34 +109,53 @@ def apply_affine_feature_map(
 
     ``O(n d^3)`` instead of the dense product's ``O(n D^2) = O(n d^4)``; the two agree to
     rounding (``tests/more/test_features_preprocessing.py``). ``out`` (D, n) takes the
-    result; ``work`` keeps the temporaries (two of ``d^2 n`` floats, 26 MB each for a
-    d = 50 belief) from call to call: a fresh array of that size costs as much in page
-    faults as the products themselves (``docs/results/bench-scaling.md``, 'The full
-    model's carry-over by substitution'). Neither changes a bit of the result.
+    result; ``work`` keeps the temporaries (two of ``d^2`` floats per column, 26 MB each
+    for a d = 50 belief) from call to call: a fresh array of that size costs as much in
+    page faults as the products themselves (``docs/results/bench-scaling.md``, 'The full
+    model's carry-over by substitution'). Neither changes a bit of the result. The columns
+    are mapped in chunks of :data:`CHUNK_BYTES` of temporaries (one chunk up to d = 50 for
+    a belief: 1,326 columns; 838 columns of the 5,151 at d = 100).
     """
+    d = A.shape[0]
+    n = X.shape[1]
+    out = np.empty_like(X) if out is None else out
+    work = {} if work is None else work
+    width = max(1, min(n, CHUNK_BYTES // (8 * d * d)))
+    for start in range(0, n, width):
+        cols = slice(start, min(n, start + width))
+        _substitute(A, b, X[:, cols], out[:, cols], work, width)
+    return out
+
+
+CHUNK_BYTES = 64 * 2**20
+"""The most memory one of :func:`apply_affine_feature_map`'s two large temporaries takes."""
+
+
+def _substitute(A: np.ndarray, b: np.ndarray, X: np.ndarray, out: np.ndarray,
+                work: dict[str, np.ndarray], width: int) -> None:
+    """:func:`apply_affine_feature_map` on the columns of ``X`` (at most ``width``) into
+    ``out``, with the temporaries of ``work``."""
     d = A.shape[0]
     i, j = tril_indices(d)
     n = X.shape[1]
     c, lin, q = X[0], X[1 : 1 + d], X[1 + d :]
-    work = {} if work is None else work
     factor = _tril_factors(d)
     # Q[i, j, :] = Q[j, i, :] for every column, columns last: the tril coefficient of
     # x_i x_j (i > j) is 2 Q_ij (module doc)
-    Q = work_buffer(work, "Q", (d * d, n))
-    half = work_buffer(work, "tril", q.shape)
+    Q = work_buffer(work, "Q", (d * d * width,))[: d * d * n].reshape(d * d, n)
+    half = work_buffer(work, "tril", (len(i) * width,))[: len(i) * n].reshape(len(i), n)
     np.multiply(q, factor[0], out=half)
     Q[i * d + j] = half
     Q[j * d + i] = half
     Qb = (b @ Q.reshape(d, d * n)).reshape(d, n)  # (Q b)[k, :], Q symmetric
-    AtQ = np.matmul(A.T, Q.reshape(d, d * n), out=work_buffer(work, "AtQ", (d, d * n)))
+    AtQ = work_buffer(work, "AtQ", (d * d * width,))[: d * d * n].reshape(d, d * n)
+    np.matmul(A.T, Q.reshape(d, d * n), out=AtQ)
     # [k, m, :] = sum_j A[j, m] (A^T Q)[k, j] = (A^T Q A)[k, m], into Q's memory (used up)
     AtQA = np.matmul(A.T, AtQ.reshape(d, d, n), out=Q.reshape(d, d, n))
-    out = np.empty_like(X) if out is None else out
     out[0] = c + b @ lin + b @ Qb
     out[1 : 1 + d] = A.T @ (lin + 2.0 * Qb)
     np.take(AtQA.reshape(d * d, n), i * d + j, axis=0, out=half)
     np.multiply(half, factor[1], out=out[1 + d :])
-    return out
 
 
 @lru_cache(maxsize=64)

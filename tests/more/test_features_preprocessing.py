@@ -69,6 +69,24 @@ def test_the_substitution_is_the_dense_feature_map(d):
     np.testing.assert_allclose(mapped, affine_feature_map(A, b) @ X, rtol=1e-12, atol=1e-12)
 
 
+def test_the_substitution_in_chunks_of_columns_is_the_same(monkeypatch):
+    """With temporaries for two columns at a time (the chunks of a d = 100 belief, made
+    small), the columns map as in one chunk, and the last, narrower chunk too."""
+    import more.features as features
+
+    rng = np.random.default_rng(3)
+    d = 6
+    A, b = rng.standard_normal((d, d)), rng.standard_normal(d)
+    X = rng.standard_normal((n_features(d), 7))
+    whole = apply_affine_feature_map(A, b, X)
+    monkeypatch.setattr(features, "CHUNK_BYTES", 2 * 8 * d * d)
+    work: dict[str, np.ndarray] = {}
+    chunked = apply_affine_feature_map(A, b, X, work=work)
+    assert work["Q"].size == 2 * d * d
+    np.testing.assert_allclose(chunked, whole, rtol=1e-14, atol=1e-14)
+    np.testing.assert_allclose(chunked, affine_feature_map(A, b) @ X, rtol=1e-12, atol=1e-12)
+
+
 def test_the_full_maps_carry_is_the_dense_product_at_every_d():
     """FullMap.carry below STRUCTURED_CARRY_DIM is the dense T P T^T bit for bit; from it on
     the substitution, equal to the dense product to rounding, and the same bits whether its
