@@ -47,6 +47,7 @@ from scipy.linalg.blas import dger as _dger
 
 from more._validate import non_negative, positive
 from more.features import Quadratic
+from more.maps.full import STRUCTURED_CARRY_DIM, FullMap
 from more.preprocessing import to_original
 from more.rewards import RewardNormalizer
 from more.whitening import Whitening
@@ -122,6 +123,14 @@ class KalmanState:
     def update(self, H: np.ndarray, y: np.ndarray, drift: float, noise_var: float) -> None:
         """Algorithm 1 over the rows of ``H`` (design matrix) and ``y``: drift ``drift I``
         before each row, measurement noise ``noise_var``."""
+        if isinstance(self.map, FullMap) and self.map.dim >= STRUCTURED_CARRY_DIM:
+            self._update_deferred(H, y, drift, noise_var)  # d >= 27: the pinned runs aside
+        else:
+            self._update_sequential(H, y, drift, noise_var)
+
+    def _update_sequential(self, H: np.ndarray, y: np.ndarray, drift: float,
+                           noise_var: float) -> None:
+        """:meth:`update` row by row, the covariance downdated in place per row."""
         m = self.m
         P = np.ascontiguousarray(self.P)
         Pt = P.T  # Fortran-ordered view of the same memory, for BLAS's in-place rank-1 update
@@ -139,3 +148,28 @@ class KalmanState:
             # up to rounding since K Ph^T is symmetric; 10x faster than np.outer at D=351
             _dger(-1.0, Ph, K, a=Pt, overwrite_a=True)
         self.P = 0.5 * (P + P.T)
+
+    def _update_deferred(self, H: np.ndarray, y: np.ndarray, drift: float,
+                         noise_var: float) -> None:
+        """:meth:`update`'s recursion with the covariance's downdates deferred: after ``n``
+        rows ``P_n = P_0 + n q I - U_n^T U_n`` with ``U_n``'s rows ``u_i = P_i^- h_i /
+        sqrt(S_i)``, so ``P_n^- h = P_0 h + (n + 1) q h - U_n^T (U_n h)`` and ``P_0 H^T`` is
+        one product: two passes over ``P`` per fit instead of three per row (the same
+        recursion, another rounding)."""
+        m = self.m
+        P0 = self.P
+        k = len(y)
+        G = H @ P0  # row n: (P_0 h_n)^T, P_0 symmetric
+        U = np.empty_like(G)  # row n: u_n^T
+        for n, (h, yn) in enumerate(zip(H, y, strict=True)):
+            Ph = G[n] + ((n + 1) * drift) * h  # P_n^- h (eq. 2.8), downdates below
+            if n:
+                Ph -= (U[:n] @ h) @ U[:n]
+            S = float(h @ Ph) + noise_var
+            v = yn - float(h @ m)
+            m += Ph * (v / S)
+            U[n] = Ph / np.sqrt(S)
+        P = P0 - U.T @ U
+        P[np.diag_indices_from(P)] += k * drift
+        self.P = 0.5 * (P + P.T)
+

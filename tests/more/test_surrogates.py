@@ -154,3 +154,34 @@ def test_rls_fit_equals_the_filter_run_by_hand():
     np.testing.assert_array_equal(rls.state.m, ref.m)
     rls.reset()
     assert rls.state.empty
+
+
+@pytest.mark.parametrize("drift", [0.0, 1e-3])
+def test_the_deferred_kalman_update_is_the_sequential_one(drift):
+    """From d = 27 (STRUCTURED_CARRY_DIM) the full map's belief takes the rows with the
+    downdates deferred (P_n = P_0 + n q I - U^T U); it is Algorithm 1 row by row to rounding,
+    on a belief a carry left (not the prior's identity) and 30 rows of a d = 27 pool."""
+    from more.maps.full import STRUCTURED_CARRY_DIM
+
+    d = STRUCTURED_CARRY_DIM
+    rng = np.random.default_rng(7)
+    D = n_features(d)
+    G = rng.standard_normal((D, D))
+    H = quadratic_features(rng.standard_normal((30, d)))
+    y = rng.standard_normal(30)
+    states = []
+    for _ in range(2):
+        state = KalmanState()
+        state.start(FullMap(d), 1.0)
+        state.P = G @ G.T / D + 0.1 * np.eye(D)
+        state.m = rng.standard_normal(D) if not states else states[0][1].copy()
+        states.append((state, state.m.copy()))
+    (deferred, m0), (sequential, _) = states
+    deferred.update(H, y, drift, 0.7)
+    sequential._update_sequential(H, y, drift, 0.7)
+    assert not np.array_equal(deferred.P, sequential.P)  # another rounding, another path
+    scale = np.abs(sequential.P).max()
+    np.testing.assert_allclose(deferred.P, sequential.P, rtol=0, atol=1e-10 * scale)
+    np.testing.assert_allclose(deferred.m, sequential.m, rtol=0,
+                               atol=1e-10 * np.abs(sequential.m - m0).max())
+    assert np.array_equal(deferred.P, deferred.P.T)
