@@ -47,7 +47,7 @@ from scipy.linalg.blas import dger as _dger
 
 from more._validate import non_negative, positive
 from more.features import Quadratic
-from more.maps.full import STRUCTURED_CARRY_DIM, FullMap
+from more.maps.full import LARGE_BELIEF_DIM, FullMap
 from more.preprocessing import to_original
 from more.rewards import RewardNormalizer
 from more.whitening import Whitening
@@ -123,8 +123,8 @@ class KalmanState:
     def update(self, H: np.ndarray, y: np.ndarray, drift: float, noise_var: float) -> None:
         """Algorithm 1 over the rows of ``H`` (design matrix) and ``y``: drift ``drift I``
         before each row, measurement noise ``noise_var``."""
-        if isinstance(self.map, FullMap) and self.map.dim >= STRUCTURED_CARRY_DIM:
-            self._update_deferred(H, y, drift, noise_var)  # d >= 27: the pinned runs aside
+        if isinstance(self.map, FullMap) and self.map.dim >= LARGE_BELIEF_DIM:
+            self._update_deferred(H, y, drift, noise_var)  # below: the pinned runs' update
         else:
             self._update_sequential(H, y, drift, noise_var)
 
@@ -172,4 +172,3 @@ class KalmanState:
         P = P0 - U.T @ U
         P[np.diag_indices_from(P)] += k * drift
         self.P = 0.5 * (P + P.T)
-

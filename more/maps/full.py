@@ -4,7 +4,7 @@
 full Cholesky whitening: the block map of :mod:`more.maps.block` with one block of ``d``
 has the same features in the same order.  Its carry-over is the exact map of
 :func:`more.features.affine_feature_map` under *any* affine change of coordinates (a
-quadratic stays a quadratic), as a dense product below :data:`STRUCTURED_CARRY_DIM` and by
+quadratic stays a quadratic), as a dense product below :data:`LARGE_BELIEF_DIM` and by
 the substitution itself from it on, which RLS, KF and the full level of the recursive ladder use;
 :class:`~more.maps.block.BlockMap` with ``b = d`` carries the same belief through the sparse
 product instead (RLS on :class:`~more.maps.block.Block` at ``d <= block_size``, the
@@ -35,9 +35,10 @@ if TYPE_CHECKING:  # annotations only
     from more.maps import Added, FeatureMap
 
 
-STRUCTURED_CARRY_DIM = 27
-"""The dimension from which :meth:`FullMap.carry` maps the belief by the substitution
-instead of the dense ``D x D`` product. The substitution is the faster at every d measured
+LARGE_BELIEF_DIM = 27
+"""The dimension from which the full map's belief is carried by the substitution instead of
+the dense ``D x D`` product (:meth:`FullMap.carry`) and updated with its downdates deferred
+(:meth:`more.kalman.KalmanState.update`). The substitution is the faster at every d measured
 (20-50: 2.3-3.3 times; d = 25: 11.3 against 4.0 ms, d = 50: 168 against 71 ms on a 2-core
 AMD EPYC, one BLAS thread: ``docs/results/bench-scaling.md``, 'The full model's carry-over by
 substitution'), but its rounding differs: below this dimension every run stays the dense
@@ -88,10 +89,10 @@ class FullMap:
         scale: float, shift: float,
     ) -> tuple[np.ndarray, np.ndarray, Added]:
         """``T = scale M(A, b)`` (:func:`more.features.affine_feature_map`), exact: the dense
-        product below :data:`STRUCTURED_CARRY_DIM`, the substitution column by column
+        product below :data:`LARGE_BELIEF_DIM`, the substitution column by column
         (:func:`more.features.apply_affine_feature_map`, ``M (M P)^T = M P M^T`` for the
         symmetric ``P``) from it on."""
-        if self.dim < STRUCTURED_CARRY_DIM:
+        if self.dim < LARGE_BELIEF_DIM:
             T = scale * affine_feature_map(A, b)
             m = T @ m
             m[0] += shift

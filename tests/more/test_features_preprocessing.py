@@ -12,7 +12,7 @@ from more.features import (
     quadratic_features,
     quadratic_to_beta,
 )
-from more.maps.full import STRUCTURED_CARRY_DIM, FullMap
+from more.maps.full import LARGE_BELIEF_DIM, FullMap
 from more.pool import SamplePool
 from more.preprocessing import Preprocessing
 from more.rewards import RewardNormalizer, soft_clip, soft_clip_inverse
@@ -88,11 +88,11 @@ def test_the_substitution_in_chunks_of_columns_is_the_same(monkeypatch):
 
 
 def test_the_full_maps_carry_is_the_dense_product_at_every_d():
-    """FullMap.carry below STRUCTURED_CARRY_DIM is the dense T P T^T bit for bit; from it on
+    """FullMap.carry below LARGE_BELIEF_DIM is the dense T P T^T bit for bit; from it on
     the substitution, equal to the dense product to rounding, and the same bits whether its
     map's kept temporaries are fresh or left by an earlier carry."""
     rng = np.random.default_rng(5)
-    for d in (STRUCTURED_CARRY_DIM - 1, STRUCTURED_CARRY_DIM, 40):
+    for d in (LARGE_BELIEF_DIM - 1, LARGE_BELIEF_DIM, 40):
         fmap = FullMap(d)
         D = fmap.n_features
         A = np.tril(rng.standard_normal((d, d))) / np.sqrt(d) + np.eye(d)
@@ -106,7 +106,7 @@ def test_the_full_maps_carry_is_the_dense_product_at_every_d():
         dense_m = T @ m
         dense_m[0] += 0.3
         assert added is None
-        if d < STRUCTURED_CARRY_DIM:
+        if d < LARGE_BELIEF_DIM:
             assert np.array_equal(P2, dense_P) and np.array_equal(m2, dense_m)
         else:
             np.testing.assert_allclose(P2, dense_P, rtol=0, atol=1e-12 * np.abs(dense_P).max())

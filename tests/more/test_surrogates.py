@@ -158,12 +158,12 @@ def test_rls_fit_equals_the_filter_run_by_hand():
 
 @pytest.mark.parametrize("drift", [0.0, 1e-3])
 def test_the_deferred_kalman_update_is_the_sequential_one(drift):
-    """From d = 27 (STRUCTURED_CARRY_DIM) the full map's belief takes the rows with the
+    """From d = 27 (LARGE_BELIEF_DIM) the full map's belief takes the rows with the
     downdates deferred (P_n = P_0 + n q I - U^T U); it is Algorithm 1 row by row to rounding,
     on a belief a carry left (not the prior's identity) and 30 rows of a d = 27 pool."""
-    from more.maps.full import STRUCTURED_CARRY_DIM
+    from more.maps.full import LARGE_BELIEF_DIM
 
-    d = STRUCTURED_CARRY_DIM
+    d = LARGE_BELIEF_DIM
     rng = np.random.default_rng(7)
     D = n_features(d)
     G = rng.standard_normal((D, D))
