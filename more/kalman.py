@@ -31,7 +31,10 @@ and reward normalisation of the fit that left it) and the operations on it:
 * :meth:`KalmanState.update`: Algorithm 1 over the rows of a design matrix, with drift
   ``Q_n = q I`` per sample and a fixed measurement noise.  The updates stay sequential (with drift
   ``Q_n > 0`` a block update is *not* equivalent); the rank-one downdate of ``P`` is done
-  in place with BLAS ``dger`` (a d = 25 ask+tell went from ~20 ms to ~12 ms).
+  in place with BLAS ``dger`` (a d = 25 ask+tell went from ~20 ms to ~12 ms). For the full
+  map from :data:`more.maps.full.LARGE_BELIEF_DIM` on, the same sequential recursion keeps
+  its downdates aside and writes ``P`` once per fit (:meth:`KalmanState._update_deferred`:
+  at d = 50 60 -> 25 ms per fit of 75 rows).
 
 Used by the recursive estimators (:mod:`more.estimators.rls`, :mod:`more.estimators.kf`,
 :mod:`more.estimators.auto`),
