@@ -109,22 +109,27 @@ def _closed_pipe() -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """The ``reach`` command on ``argv``; its exit code. Without ``argv``, this process's
+    command line, and the command owns the process's signals to its end (``reach run``
+    ignores a SIGTERM that comes after one has stopped its sweep)."""
+    own_process = argv is None
     argv = sys.argv[1:] if argv is None else argv
     try:
         try:
-            return _main(argv)
+            return _main(argv, own_process)
         finally:
             sys.stdout.flush()  # a closed pipe shows here, while it can still be handled
     except BrokenPipeError:
         return _closed_pipe()
 
 
-def _main(argv: list[str]) -> int:
+def _main(argv: list[str], own_process: bool = False) -> int:
     try:
         command = next((a for a in argv if not a.startswith("-")), None)
         parser = build_parser(command if command in COMMANDS else None)
         args = parser.parse_args(argv)
         args.argv = list(argv)
+        args.own_process = own_process
         if args.command is None:
             parser.print_help()
             return 2

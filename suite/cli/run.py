@@ -290,8 +290,9 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path("results") / name
     _check_out_dir(out)
     try:
-        # SIGTERM is handled like Ctrl-C, during the sweep and while the outputs are written
-        with interrupt_on_sigterm():
+        # SIGTERM is handled like Ctrl-C, during the sweep and while the outputs are written;
+        # once it has stopped the sweep, the reach process ignores more of it to its exit
+        with interrupt_on_sigterm(then_ignore=getattr(args, "own_process", False)):
             report = run_sweep(plan, out, engine=args.engine, workers=args.workers or None,
                                address=args.address,
                                on_run_stored=lambda store: write_leaderboard(store, out, "--out"),

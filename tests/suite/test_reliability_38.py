@@ -132,6 +132,35 @@ def test_the_reference_roster_build_starts_and_stores_runs(tmp_path, tasks):
     assert "Traceback" not in err and "interrupted (SIGTERM)" in err, err
 
 
+def test_a_sigterm_after_the_interrupted_sweep_has_nothing_left_to_stop():
+    """interrupt_on_sigterm: a SIGTERM in the block raises SweepInterrupted; with
+    then_ignore (the reach process) a second SIGTERM after a block so interrupted is
+    ignored, so the process prints its line and exits 143 instead of being killed by the
+    default action on its way out; without it, or after a block not interrupted, the
+    previous handler is back (an in-process caller keeps its signals)."""
+    import os
+    import signal
+
+    from suite.runner.engines import SweepInterrupted, interrupt_on_sigterm
+
+    original = signal.getsignal(signal.SIGTERM)
+    try:
+        for then_ignore in (False, True):
+            with interrupt_on_sigterm(then_ignore=then_ignore):
+                pass
+            assert signal.getsignal(signal.SIGTERM) is original
+        with pytest.raises(SweepInterrupted) as caught, interrupt_on_sigterm():
+            os.kill(os.getpid(), signal.SIGTERM)
+        assert caught.value.signum == signal.SIGTERM
+        assert signal.getsignal(signal.SIGTERM) is original
+        with pytest.raises(SweepInterrupted), interrupt_on_sigterm(then_ignore=True):
+            os.kill(os.getpid(), signal.SIGTERM)
+        assert signal.getsignal(signal.SIGTERM) is signal.SIG_IGN
+        os.kill(os.getpid(), signal.SIGTERM)  # ignored: this test process lives on
+    finally:
+        signal.signal(signal.SIGTERM, original)
+
+
 # -- I/O errors name their path and argument ---------------------------------------------
 def test_io_errors_name_the_argument_and_the_cause(tmp_path):
     import errno

@@ -24,20 +24,30 @@ class SweepInterrupted(KeyboardInterrupt):
 
 
 @contextmanager
-def interrupt_on_sigterm() -> Iterator[None]:
-    """Within the block, SIGTERM raises :class:`SweepInterrupted` in the main thread."""
+def interrupt_on_sigterm(*, then_ignore: bool = False) -> Iterator[None]:
+    """Within the block, SIGTERM raises :class:`SweepInterrupted` in the main thread; after
+    it the previous handler is back.
+
+    ``then_ignore``: after a block that a SIGTERM interrupted, further SIGTERMs are ignored
+    instead, for a process on its way out (the ``reach`` command itself) with what it
+    finished stored: a second SIGTERM that arrives once the sweep has stopped (``kill`` twice,
+    the run in flight already ended) has nothing left to stop, and would otherwise kill the
+    process by the default action between its last line and its exit code 143."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
+    raised = False
 
     def _raise(signum: int, frame: Any) -> None:
+        nonlocal raised
+        raised = True
         raise SweepInterrupted(signum)
 
     previous = signal.signal(signal.SIGTERM, _raise)
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN if raised and then_ignore else previous)
 
 
 def _die_with_parent(parent: int) -> None:
