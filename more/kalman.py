@@ -50,7 +50,7 @@ from scipy.linalg.blas import dger as _dger
 
 from more._validate import non_negative, positive
 from more.features import Quadratic
-from more.maps.full import LARGE_BELIEF_DIM, FullMap
+from more.maps.full import FullMap
 from more.preprocessing import to_original
 from more.rewards import RewardNormalizer
 from more.whitening import Whitening
@@ -126,7 +126,7 @@ class KalmanState:
     def update(self, H: np.ndarray, y: np.ndarray, drift: float, noise_var: float) -> None:
         """Algorithm 1 over the rows of ``H`` (design matrix) and ``y``: drift ``drift I``
         before each row, measurement noise ``noise_var``."""
-        if isinstance(self.map, FullMap) and self.map.dim >= LARGE_BELIEF_DIM:
+        if isinstance(self.map, FullMap) and self.map.large:
             self._update_deferred(H, y, drift, noise_var)  # below: the pinned runs' update
         else:
             self._update_sequential(H, y, drift, noise_var)
@@ -165,9 +165,8 @@ class KalmanState:
         G = H @ P0  # row n: (P_0 h_n)^T, P_0 symmetric
         U = np.empty_like(G)  # row n: u_n^T
         for n, (h, yn) in enumerate(zip(H, y, strict=True)):
-            Ph = G[n] + ((n + 1) * drift) * h  # P_n^- h (eq. 2.8), downdates below
-            if n:
-                Ph -= (U[:n] @ h) @ U[:n]
+            Ph = G[n] + ((n + 1) * drift) * h  # P_n^- h (eq. 2.8), less the downdates:
+            Ph -= (U[:n] @ h) @ U[:n]  # exact zeros at n = 0
             S = float(h @ Ph) + noise_var
             v = yn - float(h @ m)
             m += Ph * (v / S)

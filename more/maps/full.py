@@ -63,6 +63,7 @@ class FullMap:
         self.dim = integer(dim, "dim")
         self.block = self.dim
         self.n_features = n_features(self.dim)
+        self.large = self.dim >= LARGE_BELIEF_DIM  # substitution carry, deferred update
         self._work: dict[str, np.ndarray] = {}  # the carry's temporaries, kept (carry)
 
     def whitening(self, mean: np.ndarray, cov: np.ndarray) -> Whitening:
@@ -92,7 +93,7 @@ class FullMap:
         product below :data:`LARGE_BELIEF_DIM`, the substitution column by column
         (:func:`more.features.apply_affine_feature_map`, ``M (M P)^T = M P M^T`` for the
         symmetric ``P``) from it on."""
-        if self.dim < LARGE_BELIEF_DIM:
+        if not self.large:
             T = scale * affine_feature_map(A, b)
             m = T @ m
             m[0] += shift
